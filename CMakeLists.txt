@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.25)
+project(skyprune VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# Invariant checks (assert) stay on in release builds: see docs in README, "Errors".
+string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
+
+option(SKYPRUNE_WERROR "Treat warnings as errors" ON)
+set(SKYPRUNE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(SKYPRUNE_WERROR)
+  list(APPEND SKYPRUNE_WARNINGS -Werror)
+endif()
+
+# Bullet in double precision: Debian ships it as the "-float64" configuration.
+find_package(Bullet REQUIRED CONFIG CONFIGS BulletConfig-float64.cmake)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(assimp REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+add_library(bullet_f64 INTERFACE)
+target_compile_definitions(bullet_f64 INTERFACE BT_USE_DOUBLE_PRECISION)
+# Bullet's headers are not warning-clean: include them as system headers.
+target_include_directories(bullet_f64 SYSTEM INTERFACE ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR})
+target_link_directories(bullet_f64 INTERFACE ${BULLET_ROOT_DIR}/${BULLET_LIBRARY_DIRS})
+target_link_libraries(bullet_f64 INTERFACE BulletDynamics-float64 BulletCollision-float64 LinearMath-float64)
+
+function(skyprune_module name)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
+  add_library(skyprune_${name} STATIC ${srcs})
+  target_include_directories(skyprune_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_compile_options(skyprune_${name} PRIVATE ${SKYPRUNE_WARNINGS})
+endfunction()
+
+# control: Eigen only (no Bullet, no YAML, no clock).
+skyprune_module(control)
+target_link_libraries(skyprune_control PUBLIC Eigen3::Eigen)
+
+# physics: Bullet, Eigen, assimp.
+skyprune_module(physics)
+target_link_libraries(skyprune_physics PUBLIC Eigen3::Eigen bullet_f64 PRIVATE assimp::assimp)
+
+# sim: scenario loading, the loop, recorder.
+skyprune_module(sim)
+target_link_libraries(skyprune_sim PUBLIC skyprune_control skyprune_physics yaml-cpp nlohmann_json::nlohmann_json)
+
+add_executable(skyprune src/app/main.cpp)
+target_compile_options(skyprune PRIVATE ${SKYPRUNE_WARNINGS})
+target_link_libraries(skyprune PRIVATE skyprune_sim CLI11::CLI11)
+
+enable_testing()
+add_subdirectory(tests)
+add_subdirectory(bench)

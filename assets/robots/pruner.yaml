@@ -1,0 +1,24 @@
+# The default aerial pruning robot: an X quadrotor with two side ducts and a saw on a cutter arm.
+# Values from design/model.md section 10 (marked "assumed" there where the source paper is silent).
+name: pruner
+mass_kg: 9.0
+inertia_kgm2: [0.45, 0.80, 1.20]     # principal, about the CoM, body axes (x fwd, y left, z up)
+mesh: ../meshes/airframe.obj         # collision mesh in the body frame (scripts/make_airframe_mesh.py)
+contact_point_m: [0.70, 0.0, -0.12]  # saw contact point r_T in the body frame
+rotors:
+  arm_length_m: 0.55
+  k_f: 1.35e-4                       # N/(rad/s)^2
+  k_m: 4.0e-6                        # N m/(rad/s)^2
+  omega_min_radps: 80.0
+  omega_max_radps: 577.0             # F_max 45 N per rotor
+  time_constant_s: 0.04
+  inertia_kgm2: 1.5e-3
+ducts:
+  half_spacing_m: 0.30
+  max_thrust_N: 15.0
+  time_constant_s: 0.05
+  height_m: 0.0
+drag:
+  linear_Nspm: [0.25, 0.25, 0.4]
+  quadratic_Ns2pm2: [0.15, 0.15, 0.3]
+  angular_Nmspr: [0.02, 0.02, 0.02]

@@ -1,0 +1,8 @@
+file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${bench_srcs})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${SKYPRUNE_WARNINGS})
+  target_compile_definitions(${name} PRIVATE SKYPRUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(${name} PRIVATE skyprune_sim benchmark::benchmark)
+endforeach()

@@ -1,0 +1,23 @@
+# Constant attitude references, no disturbance (the paper's simulation section, first case).
+# Fly it with any controller: --set controller.type=mpc | pid
+name: paper_step
+description: Attitude steps of 0.2/0.2/0.3 rad from level hover, no disturbance.
+duration_s: 5.0
+seed: 1
+robot: ../assets/robots/pruner.yaml
+physics:
+  rate_hz: 1000
+controller:
+  type: nftsm
+  rate_hz: 500
+mission:
+  type: tracking
+  hover_point_m: [0.0, 0.0, 20.0]
+initial:
+  position_m: [0.0, 0.0, 20.0]
+reference:
+  roll:  {type: step, value_rad: 0.2, at_s: 0.5}
+  pitch: {type: step, value_rad: 0.2, at_s: 0.5}
+  yaw:   {type: step, value_rad: 0.3, at_s: 0.5}
+checks:
+  exit_status: completed

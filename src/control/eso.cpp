@@ -1,0 +1,60 @@
+#include "control/eso.h"
+
+#include <cassert>
+#include <cmath>
+
+#include "control/config_check.h"
+#include "control/math_util.h"
+
+namespace skyprune::control {
+
+void EsoConfig::validate() const {
+  using detail::require;
+  require(bandwidth_radps > 0.0 && std::isfinite(bandwidth_radps), "eso.bandwidth_radps",
+          bandwidth_radps, "> 0");
+  require(alpha1 > 0.0 && alpha1 <= 1.0, "eso.alpha1", alpha1, "0 < alpha1 <= 1");
+  require(alpha2 > 0.0 && alpha2 <= 1.0, "eso.alpha2", alpha2, "0 < alpha2 <= 1");
+  require(delta > 0.0 && std::isfinite(delta), "eso.delta", delta, "> 0");
+}
+
+EsoGains esoGains(const EsoConfig& config) {
+  const double w = config.bandwidth_radps;
+  if (config.type == EsoConfig::Type::Linear) return {3.0 * w, 3.0 * w * w, w * w * w};
+  return {3.0 * w, 3.0 * w * w * std::pow(config.delta, 1.0 - config.alpha1),
+          w * w * w * std::pow(config.delta, 1.0 - config.alpha2)};
+}
+
+Eso::Eso(const EsoConfig& config, double b0) : config_(config), gains_(esoGains(config)), b0_(b0) {
+  config_.validate();
+  detail::require(b0 > 0.0 && std::isfinite(b0), "eso.b0", b0, "> 0 (1/J of the axis)");
+}
+
+void Eso::reset(double angle_rad, double rate_radps, double disturbance_radps2) {
+  z_ = {wrapAngle(angle_rad), rate_radps, disturbance_radps2};
+}
+
+void Eso::setB0(double b0) {
+  assert(b0 > 0.0);
+  b0_ = b0;
+}
+
+Eso::Output Eso::update(const Input& in, double dt_s) {
+  assert(dt_s > 0.0);
+  const double e = wrapAngle(z_.angle_rad - in.angle_rad);
+  double fe1 = e;
+  double fe2 = e;
+  if (config_.type == EsoConfig::Type::Nonlinear) {
+    fe1 = fal(e, config_.alpha1, config_.delta);
+    fe2 = fal(e, config_.alpha2, config_.delta);
+  }
+  // Explicit Euler: every right-hand side uses the state at the start of the step.
+  const double z1_dot = z_.rate_radps - gains_.beta1 * e;
+  const double z2_dot = z_.disturbance_radps2 - gains_.beta2 * fe1 + b0_ * in.u_prev;
+  const double z3_dot = -gains_.beta3 * fe2;
+  z_.angle_rad = wrapAngle(z_.angle_rad + dt_s * z1_dot);
+  z_.rate_radps += dt_s * z2_dot;
+  z_.disturbance_radps2 += dt_s * z3_dot;
+  return z_;
+}
+
+}  // namespace skyprune::control

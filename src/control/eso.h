@@ -1,0 +1,72 @@
+// Extended state observer for one rotational axis (model.md §4).
+//
+// Plant in ESO form: theta_dd = b0 * u + F(t), with b0 = 1 / J_axis (1/(kg m^2)) and F (rad/s^2)
+// the lumped disturbance: inertia error, cross couplings, cutting and wind torques.
+// States: z1 ~ theta (rad), z2 ~ theta_dot (rad/s), z3 ~ F (rad/s^2).
+//
+// Nonlinear form after J. Han, "From PID to active disturbance rejection control", IEEE TIE 2009,
+// with fal() gains; linear form (fal(e) -> e) after Z. Gao, "Scaling and bandwidth-
+// parameterization based controller tuning", ACC 2003. Both are discretised with forward Euler at
+// the control period and run before the control law, fed with the control of the last period.
+#pragma once
+
+namespace skyprune::control {
+
+struct EsoConfig {
+  enum class Type { Nonlinear, Linear };
+  Type type = Type::Nonlinear;
+  double bandwidth_radps = 100.0;  // observer bandwidth omega_o; keep omega_o * h <~ 0.3
+  double alpha1 = 0.5;             // fal exponent of the z2 correction, (0, 1]
+  double alpha2 = 0.25;            // fal exponent of the z3 correction, (0, 1]
+  double delta = 0.01;             // linear band of fal, rad, > 0
+  void validate() const;           // throws std::invalid_argument naming the key ("eso.*")
+};
+
+// Observer gains. Linear: beta = (3 w, 3 w^2, w^3). Nonlinear: beta1 = 3 w,
+// beta2 = 3 w^2 delta^(1 - alpha1), beta3 = w^3 delta^(1 - alpha2), so that inside |e| <= delta
+// the nonlinear observer is exactly the linear one with all three poles at -w (model.md §4).
+struct EsoGains {
+  double beta1, beta2, beta3;
+};
+EsoGains esoGains(const EsoConfig& config);
+
+class Eso {
+ public:
+  struct Input {
+    double angle_rad;  // measured angle
+    double u_prev;     // control applied over the last period (N m when b0 = 1/J)
+  };
+  struct Output {
+    double angle_rad;           // z1
+    double rate_radps;          // z2
+    double disturbance_radps2;  // z3
+  };
+
+  // Throws std::invalid_argument if the config is invalid or b0 <= 0 (b0 in 1/(kg m^2)).
+  Eso(const EsoConfig& config, double b0);
+
+  // Set the state, e.g. at take-off or after a controller switch.
+  void reset(double angle_rad, double rate_radps = 0.0, double disturbance_radps2 = 0.0);
+
+  // Change the input gain (e.g. when the allocation switches to moments about the saw contact and
+  // the inertia about the pivot replaces the CoM inertia, model.md §7). The state is kept, so z3
+  // absorbs the mismatch transient without a bump in z1, z2.
+  void setB0(double b0);  // precondition b0 > 0 (assert)
+  double b0() const { return b0_; }
+
+  // One forward-Euler step of length dt_s (> 0). The estimation error z1 - theta is wrapped to
+  // (-pi, pi] and z1 is kept wrapped, so a yaw axis may cross +-pi.
+  Output update(const Input& in, double dt_s);
+
+  const Output& state() const { return z_; }
+  const EsoConfig& config() const { return config_; }
+  const EsoGains& gains() const { return gains_; }
+
+ private:
+  EsoConfig config_;
+  EsoGains gains_;
+  double b0_;
+  Output z_{0.0, 0.0, 0.0};
+};
+
+}  // namespace skyprune::control

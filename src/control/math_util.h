@@ -1,0 +1,41 @@
+// Scalar helpers shared by the flight-control laws.
+//
+// Pure functions, no state. Angles in rad. See model.md §4 (fal) and §5 (sig, sat).
+#pragma once
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <numbers>
+
+namespace skyprune::control {
+
+// sig^a(x) = |x|^a sign(x) (model.md §5). Defined for a >= 0; sig(0, a) = 0.
+inline double sig(double x, double a) {
+  if (x == 0.0) return 0.0;
+  return std::copysign(std::pow(std::abs(x), a), x);
+}
+
+// Unit saturation: clamp to [-1, 1]. The boundary-layer replacement of sign() (model.md §5).
+inline double sat(double x) { return std::clamp(x, -1.0, 1.0); }
+
+// Han's fal function (model.md §4): |e|^alpha sign(e) outside the band |e| <= delta and the
+// straight line e / delta^(1 - alpha) inside it. The two pieces meet at |e| = delta, so fal is
+// continuous and odd; inside the band its slope is delta^(alpha - 1), which is what lets the
+// bandwidth-tuned nonlinear ESO coincide with the linear one for small errors.
+// Preconditions: 0 < alpha <= 1, delta > 0.
+inline double fal(double e, double alpha, double delta) {
+  assert(delta > 0.0);
+  if (std::abs(e) > delta) return sig(e, alpha);
+  return e / std::pow(delta, 1.0 - alpha);
+}
+
+// Wrap an angle to (-pi, pi].
+inline double wrapAngle(double a_rad) {
+  constexpr double kPi = std::numbers::pi;
+  double r = std::remainder(a_rad, 2.0 * kPi);  // in [-pi, pi]
+  if (r <= -kPi) r += 2.0 * kPi;
+  return r;
+}
+
+}  // namespace skyprune::control

@@ -1,0 +1,77 @@
+// Rotors and ducted thrusters as force generators (design/model.md section 2). Pure: Eigen only.
+//
+// Rotor i at p_i in B (X layout, numbering seen from above: 1 front-right CCW, 2 front-left CW,
+// 3 rear-left CCW, 4 rear-right CW). Thrust k_f w^2 along +z_B; reaction torque k_m w^2 about z_B
+// opposite to the spin: CCW rotors (1, 3) push the airframe CW (-z), CW rotors (2, 4) push +z.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <array>
+
+namespace skyprune::physics {
+
+struct RotorBankParams {
+  double arm_length_m = 0.55;
+  double k_f = 1.35e-4;
+  double k_m = 4.0e-6;
+  double omega_min_radps = 80.0;
+  double omega_max_radps = 577.0;
+  double time_constant_s = 0.04;
+  double rotor_inertia_kgm2 = 1.5e-3;
+};
+
+/// Hub positions p_i in B (z = 0 plane), index 0 = rotor 1.
+std::array<Eigen::Vector3d, 4> rotorPositions_B(double arm_length_m);
+/// Spin sign about +z_B seen from above: +1 CCW, -1 CW.
+constexpr std::array<double, 4> kRotorSpin{+1.0, -1.0, +1.0, -1.0};
+
+struct RotorWrench {
+  Eigen::Vector3d force_B_N;    ///< total thrust
+  Eigen::Vector3d torque_B_Nm;  ///< arm moments + reaction torques + rotor gyroscopic term
+};
+
+class RotorBank {
+ public:
+  explicit RotorBank(const RotorBankParams& p);
+  /// First-order lag towards the commanded speeds (clamped to the limits), exact discretisation.
+  void step(const Eigen::Vector4d& omega_cmd_radps, double dt_s);
+  void setSpeeds(const Eigen::Vector4d& omega_radps);
+  const Eigen::Vector4d& speeds_radps() const { return omega_radps_; }
+  /// Forces and torques on the airframe at body rate w_B (the rotor gyroscopic term
+  /// -w x (J_r Omega_r e3) with Omega_r = sum spin_i w_i, sign as in model.md section 2).
+  RotorWrench wrench(const Eigen::Vector3d& w_WB_B_radps) const;
+  /// Sum of the rotors' spin angular momentum about z_B, kg m^2/s (for the gyroscopic term).
+  double angularMomentum_z() const;
+  const RotorBankParams& params() const { return p_; }
+
+ private:
+  RotorBankParams p_;
+  std::array<Eigen::Vector3d, 4> pos_B_m_;
+  Eigen::Vector4d omega_radps_ = Eigen::Vector4d::Zero();
+};
+
+struct DuctParams {
+  double half_spacing_m = 0.30;
+  double max_thrust_N = 15.0;
+  double time_constant_s = 0.05;
+  double height_m = 0.0;
+};
+
+/// Two unidirectional ducts at y = +-d, thrust along +x_B, first-order lag on thrust.
+class DuctPair {
+ public:
+  explicit DuctPair(const DuctParams& p);
+  void step(double left_cmd_N, double right_cmd_N, double dt_s);
+  double left_N() const { return left_N_; }
+  double right_N() const { return right_N_; }
+  RotorWrench wrench() const;
+
+ private:
+  DuctParams p_;
+  double left_N_ = 0.0;
+  double right_N_ = 0.0;
+};
+
+}  // namespace skyprune::physics

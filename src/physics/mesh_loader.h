@@ -1,0 +1,48 @@
+// Mesh files (OBJ, STL, PLY, glTF, ... anything assimp reads) into triangle soups and into Bullet
+// collision shapes. The same files feed the renderer later, so no geometry lives only in code.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+class btCollisionShape;
+class btCompoundShape;
+
+namespace skyprune::physics {
+
+/// A missing or unreadable asset. The message names the file and why.
+class AssetError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One named part of a mesh file: vertices in the file's frame (metres), triangles as index triples.
+struct MeshPart {
+  std::string name;
+  std::vector<Eigen::Vector3d> vertices_m;
+  std::vector<unsigned> indices;
+};
+
+/// Loads every mesh of the file (node transforms applied). Throws AssetError.
+std::vector<MeshPart> loadMeshFile(const std::string& path);
+
+/// Axis-aligned bounds of all parts: {min, max}.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> meshBounds(const std::vector<MeshPart>& parts);
+
+/// Collision shape: one convex hull per part, gathered in a compound (a part per hull keeps concave
+/// assemblies such as an airframe with arms honest). Children are owned by the returned holder.
+struct CollisionShape {
+  std::unique_ptr<btCompoundShape> compound;
+  std::vector<std::unique_ptr<btCollisionShape>> children;
+  CollisionShape();
+  ~CollisionShape();
+  CollisionShape(CollisionShape&&) noexcept;
+  CollisionShape& operator=(CollisionShape&&) noexcept;
+};
+CollisionShape makeConvexHullCompound(const std::vector<MeshPart>& parts);
+
+}  // namespace skyprune::physics

@@ -1,0 +1,62 @@
+#include "physics/sensors.h"
+
+#include <cassert>
+#include <cmath>
+
+namespace skyprune::physics {
+
+SampleClock::SampleClock(double rate_hz, double physics_rate_hz) : ratio_(rate_hz / physics_rate_hz) {
+  assert(rate_hz > 0.0 && physics_rate_hz > 0.0);
+}
+
+bool SampleClock::due(std::int64_t tick) const {
+  if (ratio_ >= 1.0) return true;  // faster than physics: every tick
+  // A sample whenever floor(k * ratio) increments; exact for integer divisors.
+  const auto k = static_cast<double>(tick);
+  return tick == 0 || std::floor(k * ratio_ + 1e-9) != std::floor((k - 1.0) * ratio_ + 1e-9);
+}
+
+Gyro::Gyro(const GyroParams& p, double physics_rate_hz, std::uint64_t seed)
+    : p_(p), clock_(p.rate_hz, physics_rate_hz), rng_(seed) {
+  bias_ = Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_)) * p_.bias_std_radps;
+}
+
+const Eigen::Vector3d& Gyro::sample(std::int64_t tick, const Eigen::Vector3d& w_WB_B_radps) {
+  if (clock_.due(tick) || !has_reading_) {
+    const Eigen::Vector3d n(normal_(rng_), normal_(rng_), normal_(rng_));
+    reading_ = w_WB_B_radps + bias_ + n * p_.noise_std_radps;
+    has_reading_ = true;
+  }
+  return reading_;
+}
+
+AttitudeSensor::AttitudeSensor(const AttitudeSensorParams& p, double physics_rate_hz, std::uint64_t seed)
+    : p_(p), clock_(p.rate_hz, physics_rate_hz), rng_(seed) {}
+
+const Eigen::Quaterniond& AttitudeSensor::sample(std::int64_t tick, const Eigen::Quaterniond& q_WB) {
+  if (clock_.due(tick) || !has_reading_) {
+    const Eigen::Vector3d n = Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_)) * p_.noise_std_rad;
+    const double angle = n.norm();
+    const Eigen::Quaterniond dq =
+        angle > 0.0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, n / angle)) : Eigen::Quaterniond::Identity();
+    reading_ = (q_WB * dq).normalized();
+    has_reading_ = true;
+  }
+  return reading_;
+}
+
+PositionSensor::PositionSensor(const PositionSensorParams& p, double physics_rate_hz, std::uint64_t seed)
+    : p_(p), clock_(p.rate_hz, physics_rate_hz), rng_(seed) {}
+
+const PositionSensor::Reading& PositionSensor::sample(std::int64_t tick, const BodyState& truth) {
+  if (clock_.due(tick) || !has_reading_) {
+    const Eigen::Vector3d np(normal_(rng_), normal_(rng_), normal_(rng_));
+    const Eigen::Vector3d nv(normal_(rng_), normal_(rng_), normal_(rng_));
+    reading_.p_WB_m = truth.p_WB_m + np * p_.noise_std_m;
+    reading_.v_WB_W_mps = truth.v_WB_W_mps + nv * p_.velocity_noise_std_mps;
+    has_reading_ = true;
+  }
+  return reading_;
+}
+
+}  // namespace skyprune::physics

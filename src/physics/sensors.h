@@ -1,0 +1,98 @@
+// Sensors: what the controller sees instead of the truth. Each is sampled at its own rate (the
+// reading is held between samples), with white noise and a per-run constant bias drawn from its
+// own seeded generator, so runs repeat bit for bit and one sensor's draws never shift another's.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <random>
+
+namespace skyprune::physics {
+
+/// Truth of the airframe at one instant.
+struct BodyState {
+  Eigen::Vector3d p_WB_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_WB_W_mps = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d w_WB_B_radps = Eigen::Vector3d::Zero();
+};
+
+struct GyroParams {
+  double rate_hz = 1000.0;
+  double noise_std_radps = 0.002;
+  double bias_std_radps = 0.001;
+};
+struct AttitudeSensorParams {
+  double rate_hz = 250.0;
+  double noise_std_rad = 0.0005;
+};
+struct PositionSensorParams {
+  double rate_hz = 50.0;
+  double noise_std_m = 0.005;
+  double velocity_noise_std_mps = 0.01;
+};
+
+/// Sample-and-hold schedule on the integer tick clock: samples at ticks k with k*rate/physics_rate
+/// crossing an integer (no accumulated time).
+class SampleClock {
+ public:
+  SampleClock(double rate_hz, double physics_rate_hz);
+  bool due(std::int64_t tick) const;
+
+ private:
+  double ratio_;
+};
+
+class Gyro {
+ public:
+  Gyro(const GyroParams& p, double physics_rate_hz, std::uint64_t seed);
+  /// Call every physics tick; returns the held reading.
+  const Eigen::Vector3d& sample(std::int64_t tick, const Eigen::Vector3d& w_WB_B_radps);
+  const Eigen::Vector3d& bias() const { return bias_; }
+
+ private:
+  GyroParams p_;
+  SampleClock clock_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  Eigen::Vector3d bias_;
+  Eigen::Vector3d reading_ = Eigen::Vector3d::Zero();
+  bool has_reading_ = false;
+};
+
+/// An attitude estimate as a filter would give it: the truth turned by a small random rotation.
+class AttitudeSensor {
+ public:
+  AttitudeSensor(const AttitudeSensorParams& p, double physics_rate_hz, std::uint64_t seed);
+  const Eigen::Quaterniond& sample(std::int64_t tick, const Eigen::Quaterniond& q_WB);
+
+ private:
+  AttitudeSensorParams p_;
+  SampleClock clock_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  Eigen::Quaterniond reading_ = Eigen::Quaterniond::Identity();
+  bool has_reading_ = false;
+};
+
+class PositionSensor {
+ public:
+  PositionSensor(const PositionSensorParams& p, double physics_rate_hz, std::uint64_t seed);
+  struct Reading {
+    Eigen::Vector3d p_WB_m = Eigen::Vector3d::Zero();
+    Eigen::Vector3d v_WB_W_mps = Eigen::Vector3d::Zero();
+  };
+  const Reading& sample(std::int64_t tick, const BodyState& truth);
+
+ private:
+  PositionSensorParams p_;
+  SampleClock clock_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  Reading reading_;
+  bool has_reading_ = false;
+};
+
+}  // namespace skyprune::physics

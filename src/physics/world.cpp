@@ -1,0 +1,105 @@
+#include "physics/world.h"
+
+#include <btBulletDynamicsCommon.h>
+
+#include <cassert>
+
+namespace skyprune::physics {
+
+namespace {
+btVector3 toBt(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d toEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+}  // namespace
+
+World::World(const WorldParams& p) : dt_s_(1.0 / p.rate_hz) {
+  collision_config_ = std::make_unique<btDefaultCollisionConfiguration>();
+  dispatcher_ = std::make_unique<btCollisionDispatcher>(collision_config_.get());
+  broadphase_ = std::make_unique<btDbvtBroadphase>();
+  solver_ = std::make_unique<btSequentialImpulseConstraintSolver>();
+  world_ = std::make_unique<btDiscreteDynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(),
+                                                     collision_config_.get());
+  world_->setGravity(btVector3(0.0, 0.0, -p.gravity_mps2));
+  // Randomised solver order would break repeatability.
+  world_->getSolverInfo().m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
+
+  ground_shape_ = std::make_unique<btStaticPlaneShape>(btVector3(0.0, 0.0, 1.0), 0.0);
+  btTransform identity;
+  identity.setIdentity();
+  ground_motion_ = std::make_unique<btDefaultMotionState>(identity);
+  btRigidBody::btRigidBodyConstructionInfo info(0.0, ground_motion_.get(), ground_shape_.get());
+  info.m_friction = 0.8;
+  info.m_restitution = 0.05;
+  ground_body_ = std::make_unique<btRigidBody>(info);
+  world_->addRigidBody(ground_body_.get());
+}
+
+World::~World() {
+  if (airframe_body_) world_->removeRigidBody(airframe_body_.get());
+  if (ground_body_) world_->removeRigidBody(ground_body_.get());
+}
+
+void World::addAirframe(const AirframeBodyParams& p, const BodyState& initial) {
+  assert(!airframe_body_ && "one airframe per world");
+  airframe_params_ = p;
+  const std::vector<MeshPart> parts = loadMeshFile(p.mesh_path);
+  bottom_m_ = -meshBounds(parts).first.z();
+  airframe_shape_ = makeConvexHullCompound(parts);
+
+  btTransform start;
+  start.setIdentity();
+  start.setOrigin(toBt(initial.p_WB_m));
+  start.setRotation(btQuaternion(initial.q_WB.x(), initial.q_WB.y(), initial.q_WB.z(), initial.q_WB.w()));
+  airframe_motion_ = std::make_unique<btDefaultMotionState>(start);
+  // Mass and inertia come from the robot config, not from the collision shape.
+  btRigidBody::btRigidBodyConstructionInfo info(p.mass_kg, airframe_motion_.get(), airframe_shape_.compound.get(),
+                                                toBt(p.inertia_kgm2));
+  info.m_friction = 0.6;
+  info.m_restitution = 0.1;
+  info.m_linearDamping = 0.0;
+  info.m_angularDamping = 0.0;
+  airframe_body_ = std::make_unique<btRigidBody>(info);
+  airframe_body_->setActivationState(DISABLE_DEACTIVATION);
+  // w x J w integrated implicitly in the body frame (stable for large rates).
+  airframe_body_->setFlags(BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY);
+  airframe_body_->setLinearVelocity(toBt(initial.v_WB_W_mps));
+  airframe_body_->setAngularVelocity(toBt(initial.q_WB * initial.w_WB_B_radps));
+  world_->addRigidBody(airframe_body_.get());
+}
+
+BodyState World::airframeState() const {
+  assert(airframe_body_);
+  BodyState s;
+  const btTransform& T = airframe_body_->getCenterOfMassTransform();
+  s.p_WB_m = toEigen(T.getOrigin());
+  const btQuaternion q = T.getRotation();
+  s.q_WB = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized();
+  s.v_WB_W_mps = toEigen(airframe_body_->getLinearVelocity());
+  s.w_WB_B_radps = s.q_WB.conjugate() * toEigen(airframe_body_->getAngularVelocity());
+  return s;
+}
+
+void World::applyAirframeWrench_B(const Eigen::Vector3d& F_B_N, const Eigen::Vector3d& tau_B_Nm) {
+  const Eigen::Quaterniond q = airframeState().q_WB;
+  airframe_body_->applyCentralForce(toBt(q * F_B_N));
+  airframe_body_->applyTorque(toBt(q * tau_B_Nm));
+}
+
+void World::applyAirframeForce_W(const Eigen::Vector3d& F_W_N) { airframe_body_->applyCentralForce(toBt(F_W_N)); }
+
+void World::step() { world_->stepSimulation(dt_s_, 0, dt_s_); }
+
+bool World::airframeTouchesGround() const {
+  const int n = dispatcher_->getNumManifolds();
+  for (int i = 0; i < n; ++i) {
+    const btPersistentManifold* m = dispatcher_->getManifoldByIndexInternal(i);
+    const bool pair = (m->getBody0() == airframe_body_.get() && m->getBody1() == ground_body_.get()) ||
+                      (m->getBody1() == airframe_body_.get() && m->getBody0() == ground_body_.get());
+    if (!pair) continue;
+    for (int c = 0; c < m->getNumContacts(); ++c) {
+      if (m->getContactPoint(c).getDistance() < 0.005) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace skyprune::physics

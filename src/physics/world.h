@@ -1,0 +1,83 @@
+// The Bullet world: fixed-step, deterministic, with a ground plane and the airframe body.
+//
+// Bullet carries the rigid bodies and their contacts; every force generator (rotors, ducts, drag,
+// disturbances) is applied by the caller before each step, because Bullet clears forces after it
+// (bullet3 btDiscreteDynamicsWorld::stepSimulation). stepSimulation(dt, 0): one internal step per
+// call, no interpolation, no variable substeps, so the same inputs give the same bits.
+#pragma once
+
+#include "physics/mesh_loader.h"
+#include "physics/sensors.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <memory>
+#include <string>
+
+class btDefaultCollisionConfiguration;
+class btCollisionDispatcher;
+class btBroadphaseInterface;
+class btSequentialImpulseConstraintSolver;
+class btDiscreteDynamicsWorld;
+class btCollisionShape;
+class btRigidBody;
+class btDefaultMotionState;
+
+namespace skyprune::physics {
+
+struct WorldParams {
+  double rate_hz = 1000.0;
+  double gravity_mps2 = 9.81;
+};
+
+struct AirframeBodyParams {
+  double mass_kg = 9.0;
+  Eigen::Vector3d inertia_kgm2{0.45, 0.80, 1.20};  ///< principal, body axes; from config, not the mesh
+  std::string mesh_path;                           ///< collision mesh, B frame (origin at the CoM)
+};
+
+class World {
+ public:
+  explicit World(const WorldParams& p);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  /// Creates the airframe body at the given state. Throws AssetError for a bad mesh.
+  void addAirframe(const AirframeBodyParams& p, const BodyState& initial);
+  /// Lowest point of the airframe mesh below the CoM (m, positive): rest height on the ground.
+  double airframeBottom_m() const { return bottom_m_; }
+
+  BodyState airframeState() const;
+  /// Wrench on the airframe for the next step: force through the CoM and torque, both in B.
+  void applyAirframeWrench_B(const Eigen::Vector3d& F_B_N, const Eigen::Vector3d& tau_B_Nm);
+  /// Force in W applied at the CoM (gravity is Bullet's own).
+  void applyAirframeForce_W(const Eigen::Vector3d& F_W_N);
+
+  /// One fixed step of 1/rate_hz.
+  void step();
+  double dt_s() const { return dt_s_; }
+  /// True when the airframe has a contact point with the ground after the last step.
+  bool airframeTouchesGround() const;
+  const AirframeBodyParams& airframeParams() const { return airframe_params_; }
+
+ private:
+  double dt_s_;
+  // Owned in creation order; the destructor unlinks the bodies first (bullet3 HelloWorld.cpp).
+  std::unique_ptr<btDefaultCollisionConfiguration> collision_config_;
+  std::unique_ptr<btCollisionDispatcher> dispatcher_;
+  std::unique_ptr<btBroadphaseInterface> broadphase_;
+  std::unique_ptr<btSequentialImpulseConstraintSolver> solver_;
+  std::unique_ptr<btDiscreteDynamicsWorld> world_;
+  std::unique_ptr<btCollisionShape> ground_shape_;
+  std::unique_ptr<btDefaultMotionState> ground_motion_;
+  std::unique_ptr<btRigidBody> ground_body_;
+  CollisionShape airframe_shape_;
+  std::unique_ptr<btDefaultMotionState> airframe_motion_;
+  std::unique_ptr<btRigidBody> airframe_body_;
+  AirframeBodyParams airframe_params_;
+  double bottom_m_ = 0.0;
+};
+
+}  // namespace skyprune::physics

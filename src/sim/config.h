@@ -1,0 +1,446 @@
+// Scenario and robot configuration: plain structs with SI defaults, one place for every number.
+//
+// Each struct lists its keys once, in `fields(V&)`: the same list drives the YAML reader (with
+// validation and unknown-key rejection, see config_io.h) and the writer of the expanded
+// scenario.yaml. Units are in the key names; angles in scenario files are radians unless the key
+// says `_deg`. Defaults are those of design/model.md section 10; "(assumed)" marks numbers the
+// source paper does not give.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace skyprune::sim {
+
+/// A numeric constraint on a key; the reader reports "expected ..." from it.
+struct Range {
+  double lo = -1e300;
+  double hi = 1e300;
+  bool lo_open = false;  ///< lo itself is not allowed
+  static Range positive() { return {0.0, 1e300, true}; }
+  static Range nonNegative() { return {0.0, 1e300, false}; }
+  static Range closed(double a, double b) { return {a, b, false}; }
+  static Range any() { return {}; }
+};
+
+// ---------------------------------------------------------------- robot (assets/robots/*.yaml)
+
+struct RotorsConfig {
+  double arm_length_m = 0.55;            ///< CoM to rotor hub (X layout, half-span L/sqrt 2)
+  double k_f = 1.35e-4;                  ///< thrust coefficient, N/(rad/s)^2
+  double k_m = 4.0e-6;                   ///< reaction torque coefficient, N m/(rad/s)^2
+  double omega_min_radps = 80.0;         ///< idle speed (assumed)
+  double omega_max_radps = 577.0;        ///< F_max = 45 N
+  double time_constant_s = 0.04;         ///< first-order motor lag
+  double inertia_kgm2 = 1.5e-3;          ///< J_r, rotor + motor bell about its axis
+  template <class V> void fields(V& v) {
+    v.field("arm_length_m", arm_length_m, Range::positive());
+    v.field("k_f", k_f, Range::positive());
+    v.field("k_m", k_m, Range::positive());
+    v.field("omega_min_radps", omega_min_radps, Range::nonNegative());
+    v.field("omega_max_radps", omega_max_radps, Range::positive());
+    v.field("time_constant_s", time_constant_s, Range::positive());
+    v.field("inertia_kgm2", inertia_kgm2, Range::nonNegative());
+  }
+};
+
+struct DuctsConfig {
+  double half_spacing_m = 0.30;          ///< d: ducts at y = +-d
+  double max_thrust_N = 15.0;            ///< each, unidirectional along +x_B
+  double time_constant_s = 0.05;         ///< thrust lag (assumed)
+  double height_m = 0.0;                 ///< z of the thrust line in B (h_d)
+  template <class V> void fields(V& v) {
+    v.field("half_spacing_m", half_spacing_m, Range::positive());
+    v.field("max_thrust_N", max_thrust_N, Range::positive());
+    v.field("time_constant_s", time_constant_s, Range::positive());
+    v.field("height_m", height_m);
+  }
+};
+
+struct DragConfig {
+  Eigen::Vector3d linear_Nspm{0.25, 0.25, 0.4};       ///< per body axis, N/(m/s) (assumed)
+  Eigen::Vector3d quadratic_Ns2pm2{0.15, 0.15, 0.3};  ///< per body axis, N/(m/s)^2 (assumed)
+  Eigen::Vector3d angular_Nmspr{0.02, 0.02, 0.02};    ///< rotational damping, N m/(rad/s) (assumed)
+  template <class V> void fields(V& v) {
+    v.field("linear_Nspm", linear_Nspm, Range::nonNegative());
+    v.field("quadratic_Ns2pm2", quadratic_Ns2pm2, Range::nonNegative());
+    v.field("angular_Nmspr", angular_Nmspr, Range::nonNegative());
+  }
+};
+
+struct RobotConfig {
+  std::string name = "pruner";
+  double mass_kg = 9.0;
+  Eigen::Vector3d inertia_kgm2{0.45, 0.80, 1.20};  ///< principal, about the CoM, body axes
+  std::string mesh;  ///< collision mesh file (required); relative to the file that names it
+  Eigen::Vector3d contact_point_m{0.70, 0.0, -0.12};  ///< r_T, saw contact point in B
+  RotorsConfig rotors;
+  DuctsConfig ducts;
+  DragConfig drag;
+  template <class V> void fields(V& v) {
+    v.field("name", name);
+    v.field("mass_kg", mass_kg, Range::positive());
+    v.field("inertia_kgm2", inertia_kgm2, Range::positive());
+    v.path("mesh", mesh);
+    v.field("contact_point_m", contact_point_m);
+    v.section("rotors", rotors);
+    v.section("ducts", ducts);
+    v.section("drag", drag);
+  }
+};
+
+// ---------------------------------------------------------------- scenario
+
+struct PhysicsConfig {
+  double rate_hz = 1000.0;
+  double gravity_mps2 = 9.81;
+  template <class V> void fields(V& v) {
+    v.field("rate_hz", rate_hz, Range::closed(100.0, 20000.0));
+    v.field("gravity_mps2", gravity_mps2, Range::nonNegative());
+  }
+};
+
+/// Plant/model mismatch: the simulated body differs from what the controllers assume.
+struct PlantConfig {
+  double inertia_scale = 1.0;  ///< true J = scale * robot J (controllers keep the robot's J)
+  double mass_scale = 1.0;     ///< true m = scale * robot m
+  template <class V> void fields(V& v) {
+    v.field("inertia_scale", inertia_scale, Range::closed(0.2, 5.0));
+    v.field("mass_scale", mass_scale, Range::closed(0.2, 5.0));
+  }
+};
+
+struct EsoSection {
+  std::string type = "nonlinear";  ///< nonlinear (fal) | linear
+  double bandwidth_radps = 100.0;  ///< omega_o; keep omega_o * h <= 0.3
+  double alpha1 = 0.5;
+  double alpha2 = 0.25;
+  double delta = 0.01;
+  template <class V> void fields(V& v) {
+    v.choice("type", type, {"nonlinear", "linear"});
+    v.field("bandwidth_radps", bandwidth_radps, Range::positive());
+    v.field("alpha1", alpha1, {0.0, 1.0, true});
+    v.field("alpha2", alpha2, {0.0, 1.0, true});
+    v.field("delta", delta, Range::positive());
+  }
+};
+
+struct NftsmSection {
+  double k1 = 1.0, g1 = 2.0, k2 = 0.1, g2 = 5.0 / 3.0, epsilon = 10.0, k = 50.0, phi = 0.02;
+  template <class V> void fields(V& v) {
+    v.field("k1", k1, Range::positive());
+    v.field("g1", g1, Range::positive());
+    v.field("k2", k2, Range::positive());
+    v.field("g2", g2, {1.0, 2.0, true});
+    v.field("epsilon", epsilon, Range::positive());
+    v.field("k", k, Range::positive());
+    v.field("phi", phi, Range::positive());
+  }
+};
+
+struct MpcSection {
+  double horizon_s = 0.12;
+  double q_angle = 2000.0;
+  double q_rate = 10.0;
+  double r = 0.01;
+  template <class V> void fields(V& v) {
+    v.field("horizon_s", horizon_s, Range::positive());
+    v.field("q_angle", q_angle, Range::nonNegative());
+    v.field("q_rate", q_rate, Range::nonNegative());
+    v.field("r", r, Range::positive());
+  }
+};
+
+struct PidSection {
+  Eigen::Vector3d attitude_p{6.5, 6.5, 2.8};
+  double yaw_weight = 0.4;
+  Eigen::Vector3d rate_p{0.15, 0.15, 0.2};
+  Eigen::Vector3d rate_i{0.2, 0.2, 0.1};
+  Eigen::Vector3d rate_d{0.003, 0.003, 0.0};
+  Eigen::Vector3d integrator_limit{0.3, 0.3, 0.3};
+  Eigen::Vector3d rate_max_radps{3.8, 3.8, 3.5};
+  template <class V> void fields(V& v) {
+    v.field("attitude_p", attitude_p, Range::nonNegative());
+    v.field("yaw_weight", yaw_weight, Range::closed(0.0, 1.0));
+    v.field("rate_p", rate_p, Range::nonNegative());
+    v.field("rate_i", rate_i, Range::nonNegative());
+    v.field("rate_d", rate_d, Range::nonNegative());
+    v.field("integrator_limit", integrator_limit, Range::nonNegative());
+    v.field("rate_max_radps", rate_max_radps, Range::positive());
+  }
+};
+
+struct PositionSection {
+  Eigen::Vector3d pos_p{1.0, 1.0, 1.5};
+  Eigen::Vector3d vel_p{2.0, 2.0, 4.0};
+  Eigen::Vector3d vel_i{0.4, 0.4, 1.0};
+  double max_speed_xy_mps = 2.0;
+  double max_speed_z_mps = 1.5;
+  double max_tilt_deg = 20.0;
+  template <class V> void fields(V& v) {
+    v.field("pos_p", pos_p, Range::nonNegative());
+    v.field("vel_p", vel_p, Range::nonNegative());
+    v.field("vel_i", vel_i, Range::nonNegative());
+    v.field("max_speed_xy_mps", max_speed_xy_mps, Range::positive());
+    v.field("max_speed_z_mps", max_speed_z_mps, Range::positive());
+    v.field("max_tilt_deg", max_tilt_deg, {0.0, 60.0, true});
+  }
+};
+
+struct ControllerConfig {
+  std::string type = "nftsm";  ///< nftsm | mpc | pid
+  double rate_hz = 500.0;      ///< attitude loop; must divide physics.rate_hz
+  EsoSection eso;
+  NftsmSection nftsm;
+  MpcSection mpc;
+  PidSection pid;
+  PositionSection position;
+  template <class V> void fields(V& v) {
+    v.choice("type", type, {"nftsm", "mpc", "pid"});
+    v.field("rate_hz", rate_hz, Range::closed(50.0, 20000.0));
+    v.section("eso", eso);
+    v.section("nftsm", nftsm);
+    v.section("mpc", mpc);
+    v.section("pid", pid);
+    v.section("position", position);
+  }
+};
+
+struct GyroConfig {
+  double rate_hz = 1000.0;
+  double noise_std_radps = 0.002;   ///< white noise per sample
+  double bias_std_radps = 0.001;    ///< constant bias drawn once per run
+  template <class V> void fields(V& v) {
+    v.field("rate_hz", rate_hz, Range::positive());
+    v.field("noise_std_radps", noise_std_radps, Range::nonNegative());
+    v.field("bias_std_radps", bias_std_radps, Range::nonNegative());
+  }
+};
+
+struct AttitudeSensorConfig {
+  double rate_hz = 250.0;
+  double noise_std_rad = 0.0005;
+  template <class V> void fields(V& v) {
+    v.field("rate_hz", rate_hz, Range::positive());
+    v.field("noise_std_rad", noise_std_rad, Range::nonNegative());
+  }
+};
+
+struct PositionSensorConfig {
+  double rate_hz = 50.0;
+  double noise_std_m = 0.005;
+  double velocity_noise_std_mps = 0.01;
+  template <class V> void fields(V& v) {
+    v.field("rate_hz", rate_hz, Range::positive());
+    v.field("noise_std_m", noise_std_m, Range::nonNegative());
+    v.field("velocity_noise_std_mps", velocity_noise_std_mps, Range::nonNegative());
+  }
+};
+
+struct SensorsConfig {
+  GyroConfig gyro;
+  AttitudeSensorConfig attitude;
+  PositionSensorConfig position;
+  template <class V> void fields(V& v) {
+    v.section("gyro", gyro);
+    v.section("attitude", attitude);
+    v.section("position", position);
+  }
+};
+
+struct ContactDetectionConfig {
+  double lag_s = 0.05;
+  template <class V> void fields(V& v) { v.field("lag_s", lag_s, Range::closed(0.0, 2.0)); }
+};
+
+struct BranchConfig {
+  double diameter_m = 0.045;
+  std::string species = "eucalyptus";
+  std::optional<double> length_m;  ///< default: allometry of model.md section 9
+  template <class V> void fields(V& v) {
+    v.field("diameter_m", diameter_m, {0.0, 0.3, true});
+    v.choice("species", species, {"pine", "poplar", "willow", "camphor", "eucalyptus"});
+    v.field("length_m", length_m, Range::positive());
+  }
+};
+
+struct MissionConfig {
+  std::string type = "tracking";  ///< tracking | hover | path | cut
+  Eigen::Vector3d hover_point_m{0.0, 0.0, 2.0};   ///< hover: target; tracking: altitude hold
+  Eigen::Vector3d path_end_m{5.0, 0.0, 2.0};      ///< path: straight line from hover_point_m
+  double path_speed_mps = 0.5;
+  double path_start_s = 2.0;
+  double approach_speed_mps = 0.03;
+  template <class V> void fields(V& v) {
+    v.choice("type", type, {"tracking", "hover", "path", "cut"});
+    v.field("hover_point_m", hover_point_m);
+    v.field("path_end_m", path_end_m);
+    v.field("path_speed_mps", path_speed_mps, Range::positive());
+    v.field("path_start_s", path_start_s, Range::nonNegative());
+    v.field("approach_speed_mps", approach_speed_mps, {0.0, 2.0, true});
+  }
+};
+
+struct InitialConfig {
+  Eigen::Vector3d position_m{0.0, 0.0, 2.0};
+  double yaw_rad = 0.0;
+  bool on_ground = false;  ///< start resting on the ground with rotors idle (take-off)
+  template <class V> void fields(V& v) {
+    v.field("position_m", position_m);
+    v.field("yaw_rad", yaw_rad);
+    v.field("on_ground", on_ground);
+  }
+};
+
+/// One axis of the attitude reference: a constant, a step or a sine (plus offset).
+struct AxisReference {
+  std::string type = "constant";  ///< constant | step | sine
+  double value_rad = 0.0;         ///< constant and step: the value (step: after at_s)
+  double at_s = 0.0;              ///< step time
+  double amplitude_rad = 0.0;     ///< sine
+  double frequency_hz = 0.0;      ///< sine
+  double phase_rad = 0.0;         ///< sine
+  double offset_rad = 0.0;        ///< added to every type
+  template <class V> void fields(V& v) {
+    v.choice("type", type, {"constant", "step", "sine"});
+    v.field("value_rad", value_rad, Range::closed(-3.2, 3.2));
+    v.field("at_s", at_s, Range::nonNegative());
+    v.field("amplitude_rad", amplitude_rad, Range::closed(-1.5, 1.5));
+    v.field("frequency_hz", frequency_hz, Range::closed(0.0, 50.0));
+    v.field("phase_rad", phase_rad);
+    v.field("offset_rad", offset_rad, Range::closed(-3.2, 3.2));
+  }
+};
+
+struct ReferenceConfig {
+  AxisReference roll, pitch, yaw;
+  template <class V> void fields(V& v) {
+    v.section("roll", roll);
+    v.section("pitch", pitch);
+    v.section("yaw", yaw);
+  }
+};
+
+struct TorqueStep {
+  double start_s = 0.0;
+  double end_s = 1e9;
+  Eigen::Vector3d torque_Nm{0.0, 0.0, 0.0};  ///< body frame
+  template <class V> void fields(V& v) {
+    v.field("start_s", start_s, Range::nonNegative());
+    v.field("end_s", end_s, Range::nonNegative());
+    v.field("torque_Nm", torque_Nm, Range::closed(-200.0, 200.0));
+  }
+};
+
+struct TorqueSine {
+  double start_s = 0.0;
+  double end_s = 1e9;
+  Eigen::Vector3d amplitude_Nm{0.0, 0.0, 0.0};  ///< body frame
+  double frequency_hz = 1.0;
+  double phase_rad = 0.0;
+  template <class V> void fields(V& v) {
+    v.field("start_s", start_s, Range::nonNegative());
+    v.field("end_s", end_s, Range::nonNegative());
+    v.field("amplitude_Nm", amplitude_Nm, Range::closed(-200.0, 200.0));
+    v.field("frequency_hz", frequency_hz, Range::closed(0.0, 100.0));
+    v.field("phase_rad", phase_rad);
+  }
+};
+
+struct WindConfig {
+  Eigen::Vector3d velocity_mps{0.0, 0.0, 0.0};      ///< mean, world frame
+  Eigen::Vector3d gust_amplitude_mps{0.0, 0.0, 0.0};
+  double gust_frequency_hz = 0.5;
+  template <class V> void fields(V& v) {
+    v.field("velocity_mps", velocity_mps, Range::closed(-30.0, 30.0));
+    v.field("gust_amplitude_mps", gust_amplitude_mps, Range::closed(-30.0, 30.0));
+    v.field("gust_frequency_hz", gust_frequency_hz, Range::closed(0.0, 20.0));
+  }
+};
+
+struct DisturbanceConfig {
+  std::vector<TorqueStep> torque_steps;
+  std::vector<TorqueSine> torque_sines;
+  WindConfig wind;
+  template <class V> void fields(V& v) {
+    v.list("torque_steps", torque_steps);
+    v.list("torque_sines", torque_sines);
+    v.section("wind", wind);
+  }
+};
+
+/// Pass/fail limits evaluated on the summary; an unset key is not checked.
+struct ChecksConfig {
+  std::optional<std::string> exit_status;
+  std::optional<bool> cut_success;
+  std::optional<double> max_abs_roll_deg, max_abs_pitch_deg, max_abs_yaw_error_deg;
+  std::optional<double> max_rms_roll_error_deg, max_rms_pitch_error_deg, max_rms_yaw_error_deg;
+  std::optional<double> max_cut_duration_s;
+  template <class V> void fields(V& v) {
+    v.field("exit_status", exit_status);
+    v.field("cut_success", cut_success);
+    v.field("max_abs_roll_deg", max_abs_roll_deg, Range::nonNegative());
+    v.field("max_abs_pitch_deg", max_abs_pitch_deg, Range::nonNegative());
+    v.field("max_abs_yaw_error_deg", max_abs_yaw_error_deg, Range::nonNegative());
+    v.field("max_rms_roll_error_deg", max_rms_roll_error_deg, Range::nonNegative());
+    v.field("max_rms_pitch_error_deg", max_rms_pitch_error_deg, Range::nonNegative());
+    v.field("max_rms_yaw_error_deg", max_rms_yaw_error_deg, Range::nonNegative());
+    v.field("max_cut_duration_s", max_cut_duration_s, Range::positive());
+  }
+};
+
+struct OutputConfig {
+  double telemetry_rate_hz = 100.0;  ///< 0: one row per control tick
+  template <class V> void fields(V& v) {
+    v.field("telemetry_rate_hz", telemetry_rate_hz, Range::nonNegative());
+  }
+};
+
+struct Scenario {
+  std::string name = "unnamed";
+  std::string description;
+  double duration_s = 10.0;
+  std::uint64_t seed = 1;
+  RobotConfig robot;
+  PlantConfig plant;
+  PhysicsConfig physics;
+  ControllerConfig controller;
+  SensorsConfig sensors;
+  ContactDetectionConfig contact_detection;
+  std::string allocation_switching = "step";  ///< step | blend | off
+  double allocation_blend_s = 0.3;            ///< ramp time of the blended switch
+  BranchConfig branch;
+  MissionConfig mission;
+  InitialConfig initial;
+  ReferenceConfig reference;
+  DisturbanceConfig disturbance;
+  ChecksConfig checks;
+  OutputConfig output;
+  template <class V> void fields(V& v) {
+    v.field("name", name);
+    v.field("description", description);
+    v.field("duration_s", duration_s, {0.0, 3600.0, true});
+    v.field("seed", seed);
+    v.section("robot", robot);
+    v.section("plant", plant);
+    v.section("physics", physics);
+    v.section("controller", controller);
+    v.section("sensors", sensors);
+    v.section("contact_detection", contact_detection);
+    v.choice("allocation_switching", allocation_switching, {"step", "blend", "off"});
+    v.field("allocation_blend_s", allocation_blend_s, Range::closed(0.0, 5.0));
+    v.section("branch", branch);
+    v.section("mission", mission);
+    v.section("initial", initial);
+    v.section("reference", reference);
+    v.section("disturbance", disturbance);
+    v.section("checks", checks);
+    v.section("output", output);
+  }
+};
+
+}  // namespace skyprune::sim

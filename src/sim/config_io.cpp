@@ -1,0 +1,412 @@
+#include "sim/config_io.h"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace skyprune::sim {
+
+std::string formatValue(double x) {
+  if (std::isinf(x)) return x > 0 ? ".inf" : "-.inf";
+  if (std::isnan(x)) return ".nan";
+  std::array<char, 64> buf{};
+  auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), x);
+  std::string s(buf.data(), end);
+  // Keep floats recognisable as floats in YAML ("1" would read back the same, but "1.0" says more).
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+namespace {
+
+std::string describeRange(Range r) {
+  std::ostringstream os;
+  const bool has_lo = r.lo > -1e299;
+  const bool has_hi = r.hi < 1e299;
+  if (has_lo && has_hi) {
+    os << "a number in " << (r.lo_open ? "(" : "[") << formatValue(r.lo) << ", " << formatValue(r.hi) << "]";
+  } else if (has_lo) {
+    os << "a number " << (r.lo_open ? "> " : ">= ") << formatValue(r.lo);
+  } else if (has_hi) {
+    os << "a number <= " << formatValue(r.hi);
+  } else {
+    os << "a number";
+  }
+  return os.str();
+}
+
+bool inRange(double x, Range r) {
+  if (std::isnan(x)) return false;
+  if (r.lo_open ? !(x > r.lo) : !(x >= r.lo)) return false;
+  return x <= r.hi;
+}
+
+std::string scalarText(const YAML::Node& n) {
+  if (!n || n.IsNull()) return "null";
+  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsSequence()) return "a list";
+  return "a mapping";
+}
+
+}  // namespace
+
+YAML::Node loadYamlFile(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path.string() + ": cannot open file");
+  try {
+    return YAML::Load(in);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(path.string() + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+}
+
+FieldReader::FieldReader(const YAML::Node& map, std::string prefix, const Origin& origin)
+    : map_(map), prefix_(std::move(prefix)), origin_(origin) {}
+
+YAML::Node FieldReader::lookup(const char* key) const {
+  if (!map_ || !map_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+  for (auto it = map_.begin(); it != map_.end(); ++it) {
+    if (it->first.IsScalar() && it->first.Scalar() == key) return it->second;
+  }
+  return YAML::Node(YAML::NodeType::Undefined);
+}
+
+std::string FieldReader::dotted(const char* key) const {
+  return prefix_.empty() ? std::string(key) : prefix_ + "." + key;
+}
+
+std::string FieldReader::where(const YAML::Node& node) const {
+  std::string w = origin_.label;
+  if (origin_.has_lines && node && node.Mark().line >= 0) w += ":" + std::to_string(node.Mark().line + 1);
+  return w;
+}
+
+void FieldReader::fail(const char* key, const YAML::Node& node, const std::string& expected) const {
+  throw ConfigError(where(node) + ": key '" + dotted(key) + "': expected " + expected + ", got " +
+                    scalarText(node));
+}
+
+double FieldReader::number(const char* key, const YAML::Node& node, Range range) const {
+  if (!node.IsScalar()) fail(key, node, describeRange(range));
+  double x = 0.0;
+  try {
+    x = node.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(key, node, describeRange(range));
+  }
+  if (!inRange(x, range)) fail(key, node, describeRange(range));
+  return x;
+}
+
+void FieldReader::field(const char* key, double& value, Range range) {
+  known_.insert(key);
+  if (const YAML::Node n = lookup(key)) value = number(key, n, range);
+}
+
+void FieldReader::field(const char* key, std::optional<double>& value, Range range) {
+  known_.insert(key);
+  const YAML::Node n = lookup(key);
+  if (!n) return;
+  if (n.IsNull()) {
+    value.reset();
+    return;
+  }
+  value = number(key, n, range);
+}
+
+void FieldReader::field(const char* key, Eigen::Vector3d& value, Range range) {
+  known_.insert(key);
+  const YAML::Node n = lookup(key);
+  if (!n) return;
+  const std::string expected = "a list of 3 numbers, each " + describeRange(range).substr(2);
+  if (!n.IsSequence() || n.size() != 3) fail(key, n, expected);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const YAML::Node e = n[i];
+    if (!e.IsScalar()) fail(key, n, expected);
+    double x = 0.0;
+    try {
+      x = e.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, e, expected);
+    }
+    if (!inRange(x, range)) fail(key, e, expected);
+    value[static_cast<Eigen::Index>(i)] = x;
+  }
+}
+
+void FieldReader::field(const char* key, bool& value) {
+  known_.insert(key);
+  const YAML::Node n = lookup(key);
+  if (!n) return;
+  try {
+    if (!n.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
+    value = n.as<bool>();
+  } catch (const YAML::Exception&) {
+    fail(key, n, "true or false");
+  }
+}
+
+void FieldReader::field(const char* key, std::optional<bool>& value) {
+  known_.insert(key);
+  const YAML::Node n = lookup(key);
+  if (!n) return;
+  if (n.IsNull()) {
+    value.reset();
+    return;
+  }
+  bool b = false;
+  try {
+    if (!n.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
+    b = n.as<bool>();
+  } catch (const YAML::Exception&) {
+    fail(key, n, "true, false or null");
+  }
+  value = b;
+}
+
+void FieldReader::field(const char* key, std::string& value) {
+  known_.insert(key);
+  const YAML::Node n = lookup(key);
+  if (!n) return;
+  if (!n.IsScalar()) fail(key, n, "a string");
+  value = n.Scalar();
+}
+
+void FieldReader::field(const char* key, std::optional<std::string>& value) {
+  known_.insert(key);
+  const YAML::Node n = lookup(key);
+  if (!n) return;
+  if (n.IsNull()) {
+    value.reset();
+    return;
+  }
+  if (!n.IsScalar()) fail(key, n, "a string or null");
+  value = n.Scalar();
+}
+
+void FieldReader::field(const char* key, std::uint64_t& value) {
+  known_.insert(key);
+  const YAML::Node n = lookup(key);
+  if (!n) return;
+  const std::string& s = n.IsScalar() ? n.Scalar() : std::string();
+  std::uint64_t v = 0;
+  auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec != std::errc() || end != s.data() + s.size()) fail(key, n, "a non-negative integer");
+  value = v;
+}
+
+void FieldReader::choice(const char* key, std::string& value, std::initializer_list<const char*> choices) {
+  known_.insert(key);
+  const YAML::Node n = lookup(key);
+  if (!n) return;
+  std::string expected = "one of";
+  for (const char* c : choices) expected += std::string(" ") + c;
+  if (!n.IsScalar()) fail(key, n, expected);
+  for (const char* c : choices) {
+    if (n.Scalar() == c) {
+      value = c;
+      return;
+    }
+  }
+  fail(key, n, expected);
+}
+
+void FieldReader::path(const char* key, std::string& value) {
+  known_.insert(key);
+  const YAML::Node n = lookup(key);
+  if (!n) {
+    // A default path is relative to where the default lives: left as is, resolved by the loader.
+    return;
+  }
+  if (!n.IsScalar()) fail(key, n, "a file path");
+  std::filesystem::path p = n.Scalar();
+  if (p.is_relative()) p = origin_.base_dir / p;
+  p = p.lexically_normal();
+  if (!std::filesystem::exists(p)) fail(key, n, "an existing file (" + p.string() + " not found)");
+  value = p.string();
+}
+
+void FieldReader::finish() const {
+  if (!map_ || !map_.IsMap()) return;
+  for (auto it = map_.begin(); it != map_.end(); ++it) {
+    const std::string k = it->first.IsScalar() ? it->first.Scalar() : std::string("?");
+    if (known_.count(k)) continue;
+    std::string expected = "one of";
+    for (const std::string& kk : known_) expected += " " + kk;
+    throw ConfigError(where(it->first) + ": unknown key '" + dotted(k.c_str()) + "' (expected " + expected + ")");
+  }
+}
+
+// ---------------------------------------------------------------- writer
+
+void FieldWriter::field(const char* key, const double& value, Range) {
+  out_ << YAML::Key << key << YAML::Value << formatValue(value);
+}
+void FieldWriter::field(const char* key, const std::optional<double>& value, Range) {
+  out_ << YAML::Key << key << YAML::Value;
+  if (value) out_ << formatValue(*value); else out_ << YAML::Null;
+}
+void FieldWriter::field(const char* key, const Eigen::Vector3d& value, Range) {
+  out_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (int i = 0; i < 3; ++i) out_ << formatValue(value[i]);
+  out_ << YAML::EndSeq;
+}
+void FieldWriter::field(const char* key, const bool& value) {
+  out_ << YAML::Key << key << YAML::Value << (value ? "true" : "false");
+}
+void FieldWriter::field(const char* key, const std::optional<bool>& value) {
+  out_ << YAML::Key << key << YAML::Value;
+  if (value) out_ << (*value ? "true" : "false"); else out_ << YAML::Null;
+}
+void FieldWriter::field(const char* key, const std::string& value) {
+  out_ << YAML::Key << key << YAML::Value << YAML::DoubleQuoted << value;
+}
+void FieldWriter::field(const char* key, const std::optional<std::string>& value) {
+  out_ << YAML::Key << key << YAML::Value;
+  if (value) out_ << YAML::DoubleQuoted << *value; else out_ << YAML::Null;
+}
+void FieldWriter::field(const char* key, const std::uint64_t& value) {
+  out_ << YAML::Key << key << YAML::Value << std::to_string(value);
+}
+void FieldWriter::choice(const char* key, const std::string& value, std::initializer_list<const char*>) {
+  out_ << YAML::Key << key << YAML::Value << value;
+}
+
+// ---------------------------------------------------------------- scenario
+
+namespace {
+
+/// Builds {a: {b: VALUE}} from "a.b=VALUE"; VALUE is parsed as YAML (numbers, lists, strings).
+YAML::Node setOverride(const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw ConfigError("--set " + assignment + ": expected KEY=VALUE (e.g. branch.diameter_m=0.03)");
+  }
+  const std::string key = assignment.substr(0, eq);
+  YAML::Node value;
+  try {
+    value = YAML::Load(assignment.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw ConfigError("--set " + assignment + ": value is not valid YAML: " + e.msg);
+  }
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string p; std::getline(ss, p, '.');) {
+    if (p.empty()) throw ConfigError("--set " + assignment + ": empty component in key '" + key + "'");
+    parts.push_back(p);
+  }
+  YAML::Node node = value;
+  for (auto it = parts.rbegin(); it != parts.rend(); ++it) {
+    YAML::Node parent(YAML::NodeType::Map);
+    parent[*it] = node;
+    node = parent;
+  }
+  return node;
+}
+
+Scenario readScenario(const YAML::Node& root, const Origin& origin, const std::vector<std::string>& sets) {
+  if (!root.IsMap()) throw ConfigError(origin.label + ": expected a mapping of scenario keys");
+  bool has_robot = false;
+  for (auto it = root.begin(); it != root.end(); ++it) has_robot |= it->first.Scalar() == "robot";
+  if (!has_robot) {
+    throw ConfigError(origin.label + ": key 'robot': required, expected a robot file path "
+                      "(e.g. ../assets/robots/pruner.yaml) or a mapping with 'file:' and overrides");
+  }
+  Scenario s;
+  {
+    FieldReader r(root, "", origin);
+    s.fields(r);
+    r.finish();
+  }
+  for (const std::string& a : sets) {
+    Origin set_origin{"--set " + a, std::filesystem::current_path(), false};
+    const YAML::Node n = setOverride(a);
+    FieldReader r(n, "", set_origin);
+    s.fields(r);
+    r.finish();
+  }
+  return s;
+}
+
+}  // namespace
+
+void validateScenario(const Scenario& s, const std::string& label) {
+  auto bad = [&](const std::string& key, const std::string& msg) {
+    throw ConfigError(label + ": key '" + key + "': " + msg);
+  };
+  const double ratio = s.physics.rate_hz / s.controller.rate_hz;
+  if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0) {
+    bad("controller.rate_hz", "expected an integer divisor of physics.rate_hz (" + formatValue(s.physics.rate_hz) +
+                                  "), got " + formatValue(s.controller.rate_hz));
+  }
+  if (std::abs(s.physics.rate_hz - std::round(s.physics.rate_hz)) > 1e-9) {
+    bad("physics.rate_hz", "expected a whole number of hertz, got " + formatValue(s.physics.rate_hz));
+  }
+  if (s.robot.rotors.omega_min_radps >= s.robot.rotors.omega_max_radps) {
+    bad("robot.rotors.omega_min_radps", "expected less than omega_max_radps");
+  }
+  const double hover_per_rotor_N = s.robot.mass_kg * s.plant.mass_scale * s.physics.gravity_mps2 / 4.0;
+  const double f_max_N = s.robot.rotors.k_f * s.robot.rotors.omega_max_radps * s.robot.rotors.omega_max_radps;
+  if (hover_per_rotor_N >= 0.95 * f_max_N) {
+    bad("robot.mass_kg", "the rotors cannot lift it: hover needs " + formatValue(hover_per_rotor_N) +
+                             " N per rotor, F_max is " + formatValue(f_max_N) + " N");
+  }
+  if (s.controller.eso.bandwidth_radps / s.controller.rate_hz > 0.6) {
+    bad("controller.eso.bandwidth_radps", "expected bandwidth_radps / controller.rate_hz <= 0.6 for a stable "
+                                          "discrete observer, got " +
+                                              formatValue(s.controller.eso.bandwidth_radps / s.controller.rate_hz));
+  }
+  if (s.controller.nftsm.g1 <= s.controller.nftsm.g2) bad("controller.nftsm.g1", "expected g1 > g2");
+  if (s.mission.type == "cut") {
+    bad("mission.type", "'cut' needs the cutting model, which this version does not have yet "
+                        "(see README, \"Not finished\"); expected tracking, hover or path");
+  }
+  for (std::size_t i = 0; i < s.disturbance.torque_steps.size(); ++i) {
+    if (s.disturbance.torque_steps[i].end_s < s.disturbance.torque_steps[i].start_s) {
+      bad("disturbance.torque_steps[" + std::to_string(i) + "].end_s", "expected end_s >= start_s");
+    }
+  }
+  if (s.robot.mesh.empty()) bad("robot.mesh", "expected a mesh file path in the robot file");
+  if (s.checks.exit_status) {
+    const std::string& e = *s.checks.exit_status;
+    if (e != "completed" && e != "crashed" && e != "diverged") {
+      bad("checks.exit_status", "expected one of completed crashed diverged, got '" + e + "'");
+    }
+  }
+}
+
+Scenario parseScenario(const std::string& yaml_text, const std::string& label, const std::filesystem::path& base_dir,
+                       const std::vector<std::string>& sets) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(label + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  Origin origin{label, base_dir, true};
+  Scenario s = readScenario(root, origin, sets);
+  validateScenario(s, label);
+  return s;
+}
+
+Scenario loadScenario(const std::filesystem::path& path, const std::vector<std::string>& sets) {
+  if (!std::filesystem::exists(path)) throw ConfigError(path.string() + ": scenario file not found");
+  const YAML::Node root = loadYamlFile(path);
+  Origin origin{path.string(), path.parent_path(), true};
+  Scenario s = readScenario(root, origin, sets);
+  validateScenario(s, path.string());
+  return s;
+}
+
+std::string emitScenario(Scenario s) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  FieldWriter w(out);
+  s.fields(w);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace skyprune::sim

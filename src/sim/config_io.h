@@ -1,0 +1,180 @@
+// Reading and writing the configuration structs of config.h.
+//
+// One key list per struct (its `fields(V&)`) drives both directions:
+//  * FieldReader walks a YAML mapping, sets only the keys present (so files overlay one another:
+//    robot file, then the scenario's robot overrides, then --set), validates each value and rejects
+//    unknown keys; every error names the file, the line, the dotted key and what was expected.
+//  * FieldWriter emits every key with its current value: the expanded scenario.yaml.
+#pragma once
+
+#include "sim/config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <initializer_list>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace skyprune::sim {
+
+/// Bad input: the message names file, line, key and what was expected. The app exits with 2.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Where the YAML being read came from, for error messages and relative paths.
+struct Origin {
+  std::string label;                  ///< file path as given, or "--set KEY=VALUE"
+  std::filesystem::path base_dir;     ///< relative paths in this source resolve against it
+  bool has_lines = true;              ///< false for --set (no line numbers)
+};
+
+std::string formatValue(double x);  ///< shortest round-trip decimal
+
+class FieldReader {
+ public:
+  FieldReader(const YAML::Node& map, std::string prefix, const Origin& origin);
+
+  void field(const char* key, double& value, Range range = Range::any());
+  void field(const char* key, std::optional<double>& value, Range range = Range::any());
+  void field(const char* key, Eigen::Vector3d& value, Range range = Range::any());
+  void field(const char* key, bool& value);
+  void field(const char* key, std::optional<bool>& value);
+  void field(const char* key, std::string& value);
+  void field(const char* key, std::optional<std::string>& value);
+  void field(const char* key, std::uint64_t& value);
+  void choice(const char* key, std::string& value, std::initializer_list<const char*> choices);
+  /// A file path: resolved against the source's folder and checked to exist.
+  void path(const char* key, std::string& value);
+
+  template <class S>
+  void section(const char* key, S& s) {
+    known_.insert(key);
+    const YAML::Node child = lookup(key);
+    if (!child) return;
+    if constexpr (requires { s.mesh; s.rotors; }) {
+      if (child.IsScalar()) {  // robot: path/to/robot.yaml
+        readRobotFile(key, child, s);
+        return;
+      }
+    }
+    if (!child.IsMap()) fail(key, child, "a mapping");
+    if constexpr (requires { s.mesh; s.rotors; }) {
+      if (child["file"]) readRobotFile(key, child["file"], s);
+    }
+    FieldReader sub(child, dotted(key), origin_);
+    if constexpr (requires { s.mesh; s.rotors; }) sub.known_.insert("file");
+    s.fields(sub);
+    sub.finish();
+  }
+
+  template <class S>
+  void list(const char* key, std::vector<S>& items) {
+    known_.insert(key);
+    const YAML::Node child = lookup(key);
+    if (!child) return;
+    if (child.IsNull()) {
+      items.clear();
+      return;
+    }
+    if (!child.IsSequence()) fail(key, child, "a list of mappings");
+    items.clear();
+    for (std::size_t i = 0; i < child.size(); ++i) {
+      const YAML::Node item = child[i];
+      const std::string item_key = std::string(key) + "[" + std::to_string(i) + "]";
+      if (!item.IsMap()) fail(item_key.c_str(), item, "a mapping");
+      S s;
+      FieldReader sub(item, dotted(item_key.c_str()), origin_);
+      s.fields(sub);
+      sub.finish();
+      items.push_back(s);
+    }
+  }
+
+  /// Throws for any key of the mapping that no field() asked for.
+  void finish() const;
+
+  [[noreturn]] void fail(const char* key, const YAML::Node& node, const std::string& expected) const;
+
+ private:
+  YAML::Node lookup(const char* key) const;
+  std::string dotted(const char* key) const;
+  std::string where(const YAML::Node& node) const;
+  double number(const char* key, const YAML::Node& node, Range range) const;
+  template <class S>
+  void readRobotFile(const char* key, const YAML::Node& file_node, S& s);
+
+  YAML::Node map_;
+  std::string prefix_;
+  const Origin& origin_;
+  std::set<std::string> known_;
+};
+
+/// Loads a YAML file, turning syntax errors into ConfigError with the file and line.
+YAML::Node loadYamlFile(const std::filesystem::path& path);
+
+template <class S>
+void FieldReader::readRobotFile(const char* key, const YAML::Node& file_node, S& s) {
+  if (!file_node.IsScalar()) fail(key, file_node, "a robot file path");
+  std::filesystem::path p = file_node.as<std::string>();
+  if (p.is_relative()) p = origin_.base_dir / p;
+  if (!std::filesystem::exists(p)) fail(key, file_node, "an existing robot file (" + p.string() + " not found)");
+  const YAML::Node root = loadYamlFile(p);
+  if (!root.IsMap()) throw ConfigError(p.string() + ": expected a mapping of robot parameters");
+  Origin robot_origin{p.string(), p.parent_path(), true};
+  FieldReader sub(root, "", robot_origin);
+  s.fields(sub);
+  sub.finish();
+}
+
+class FieldWriter {
+ public:
+  explicit FieldWriter(YAML::Emitter& out) : out_(out) {}
+  void field(const char* key, const double& value, Range = Range::any());
+  void field(const char* key, const std::optional<double>& value, Range = Range::any());
+  void field(const char* key, const Eigen::Vector3d& value, Range = Range::any());
+  void field(const char* key, const bool& value);
+  void field(const char* key, const std::optional<bool>& value);
+  void field(const char* key, const std::string& value);
+  void field(const char* key, const std::optional<std::string>& value);
+  void field(const char* key, const std::uint64_t& value);
+  void choice(const char* key, const std::string& value, std::initializer_list<const char*>);
+  void path(const char* key, const std::string& value) { field(key, value); }
+  template <class S>
+  void section(const char* key, S& s) {
+    out_ << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    s.fields(*this);
+    out_ << YAML::EndMap;
+  }
+  template <class S>
+  void list(const char* key, std::vector<S>& items) {
+    out_ << YAML::Key << key << YAML::Value << YAML::BeginSeq;
+    for (S& s : items) {
+      out_ << YAML::BeginMap;
+      s.fields(*this);
+      out_ << YAML::EndMap;
+    }
+    out_ << YAML::EndSeq;
+  }
+
+ private:
+  YAML::Emitter& out_;
+};
+
+/// Loads a scenario file and applies `--set KEY=VALUE` overrides (same validation as the file).
+Scenario loadScenario(const std::filesystem::path& path, const std::vector<std::string>& sets = {});
+/// Parses a scenario from text (tests, inline scenarios); relative paths resolve against base_dir.
+Scenario parseScenario(const std::string& yaml_text, const std::string& label,
+                       const std::filesystem::path& base_dir, const std::vector<std::string>& sets = {});
+/// Cross-field checks (rates divide, mission supported, ...); throws ConfigError.
+void validateScenario(const Scenario& s, const std::string& label);
+/// The fully expanded scenario: every key, every default.
+std::string emitScenario(Scenario s);
+
+}  // namespace skyprune::sim

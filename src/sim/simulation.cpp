@@ -1,0 +1,399 @@
+#include "sim/simulation.h"
+
+#include "control/allocation.h"
+#include "control/math_util.h"
+#include "control/position_loop.h"
+#include "physics/actuators.h"
+#include "physics/aerodynamics.h"
+#include "physics/frames.h"
+#include "physics/sensors.h"
+#include "physics/world.h"
+#include "sim/attitude_stack.h"
+#include "sim/config_io.h"
+#include "sim/reference.h"
+#include "sim/summary.h"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+
+namespace skyprune::sim {
+
+void writeFileAtomic(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw std::runtime_error(tmp.string() + ": cannot open for writing");
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error(tmp.string() + ": write failed");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+/// Body rate beyond which the state is treated as numerically gone (rad/s).
+constexpr double kDivergedRate_radps = 60.0;
+/// Tilt beyond which the airframe cannot recover (rad): the run ends as crashed.
+constexpr double kCrashTilt_rad = 80.0 * M_PI / 180.0;
+
+physics::RotorBankParams rotorParams(const RobotConfig& r) {
+  physics::RotorBankParams p;
+  p.arm_length_m = r.rotors.arm_length_m;
+  p.k_f = r.rotors.k_f;
+  p.k_m = r.rotors.k_m;
+  p.omega_min_radps = r.rotors.omega_min_radps;
+  p.omega_max_radps = r.rotors.omega_max_radps;
+  p.time_constant_s = r.rotors.time_constant_s;
+  p.rotor_inertia_kgm2 = r.rotors.inertia_kgm2;
+  return p;
+}
+
+control::RotorGeometry rotorGeometry(const RobotConfig& r) {
+  control::RotorGeometry g;
+  g.arm_length_m = r.rotors.arm_length_m;
+  g.k_f = r.rotors.k_f;
+  g.k_m = r.rotors.k_m;
+  g.omega_min_radps = r.rotors.omega_min_radps;
+  g.omega_max_radps = r.rotors.omega_max_radps;
+  return g;
+}
+
+/// Torque each axis can get at hover without touching the rotor limits: roll/pitch move all four
+/// rotors by +-dF (4 a dF), yaw by the rotor yaw authority.
+Eigen::Vector3d torqueAuthority(const RobotConfig& r, double gravity_mps2) {
+  const control::RotorGeometry g = rotorGeometry(r);
+  const double f_hover_N = r.mass_kg * gravity_mps2;
+  const double F_bar = f_hover_N / 4.0;
+  const double F_max = g.k_f * g.omega_max_radps * g.omega_max_radps;
+  const double F_min = g.k_f * g.omega_min_radps * g.omega_min_radps;
+  const double dF = std::min(F_max - F_bar, F_bar - F_min);
+  const double a = g.halfSpan_m();
+  return {4.0 * a * dF, 4.0 * a * dF, control::rotorYawAuthority_Nm(g, f_hover_N)};
+}
+
+struct PathTarget {
+  Eigen::Vector3d p_W_m, v_W_mps;
+  bool moving = false;
+};
+
+PathTarget pathTarget(const MissionConfig& m, double t_s) {
+  PathTarget out{m.hover_point_m, Eigen::Vector3d::Zero(), false};
+  if (m.type != "path" || t_s < m.path_start_s) return out;
+  const Eigen::Vector3d d = m.path_end_m - m.hover_point_m;
+  const double length_m = d.norm();
+  if (length_m <= 0.0) return out;
+  const double s_m = (t_s - m.path_start_s) * m.path_speed_mps;
+  if (s_m >= length_m) {
+    out.p_W_m = m.path_end_m;
+    return out;
+  }
+  out.p_W_m = m.hover_point_m + d * (s_m / length_m);
+  out.v_W_mps = d / length_m * m.path_speed_mps;
+  out.moving = true;
+  return out;
+}
+
+struct StatsAccumulator {
+  double max_roll = 0, max_pitch = 0, max_yaw_err = 0;
+  Eigen::Vector3d sum_sq = Eigen::Vector3d::Zero();
+  long n = 0;
+  void add(const Eigen::Vector3d& euler, const Eigen::Vector3d& ref) {
+    Eigen::Vector3d e = euler - ref;
+    e[2] = control::wrapAngle(e[2]);
+    max_roll = std::max(max_roll, std::abs(euler[0]));
+    max_pitch = std::max(max_pitch, std::abs(euler[1]));
+    max_yaw_err = std::max(max_yaw_err, std::abs(e[2]));
+    sum_sq += e.cwiseAbs2();
+    ++n;
+  }
+  AttitudeStats stats() const {
+    AttitudeStats s;
+    s.max_abs_roll_deg = max_roll * kRadToDeg;
+    s.max_abs_pitch_deg = max_pitch * kRadToDeg;
+    s.max_abs_yaw_error_deg = max_yaw_err * kRadToDeg;
+    if (n > 0) {
+      const Eigen::Vector3d rms = (sum_sq / static_cast<double>(n)).cwiseSqrt() * kRadToDeg;
+      s.rms_roll_error_deg = rms[0];
+      s.rms_pitch_error_deg = rms[1];
+      s.rms_yaw_error_deg = rms[2];
+    }
+    s.samples = n;
+    return s;
+  }
+};
+
+bool finite(const physics::BodyState& s) {
+  return s.p_WB_m.allFinite() && s.v_WB_W_mps.allFinite() && s.q_WB.coeffs().allFinite() && s.w_WB_B_radps.allFinite();
+}
+
+}  // namespace
+
+RunResult runScenario(const Scenario& sc, const RunOptions& options) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  RunResult result;
+
+  const double physics_rate_hz = sc.physics.rate_hz;
+  const double dt_s = 1.0 / physics_rate_hz;
+  const auto control_div = static_cast<std::int64_t>(std::llround(physics_rate_hz / sc.controller.rate_hz));
+  const double control_dt_s = dt_s * static_cast<double>(control_div);
+  const std::int64_t telemetry_div =
+      sc.output.telemetry_rate_hz <= 0.0
+          ? 1
+          : std::max<std::int64_t>(1, std::llround(sc.controller.rate_hz / sc.output.telemetry_rate_hz));
+  const auto total_ticks = static_cast<std::int64_t>(std::llround(sc.duration_s * physics_rate_hz));
+
+  // ---- the plant (truth may differ from the robot file the controllers know)
+  const double mass_true_kg = sc.robot.mass_kg * sc.plant.mass_scale;
+  const Eigen::Vector3d inertia_true_kgm2 = sc.robot.inertia_kgm2 * sc.plant.inertia_scale;
+  physics::BodyState initial;
+  initial.p_WB_m = sc.initial.position_m;
+  initial.q_WB = quaternionFromEulerZyx({0.0, 0.0, sc.initial.yaw_rad});
+  if (sc.initial.on_ground) {
+    // Rest on the skids: the lowest point of the mesh just above the ground plane.
+    initial.p_WB_m.z() = -physics::meshBounds(physics::loadMeshFile(sc.robot.mesh)).first.z() + 1e-3;
+  }
+  physics::World world_storage({physics_rate_hz, sc.physics.gravity_mps2});
+  physics::World* w = &world_storage;
+  w->addAirframe({mass_true_kg, inertia_true_kgm2, sc.robot.mesh}, initial);
+
+  physics::RotorBank rotors(rotorParams(sc.robot));
+  physics::DuctPair ducts({sc.robot.ducts.half_spacing_m, sc.robot.ducts.max_thrust_N, sc.robot.ducts.time_constant_s,
+                           sc.robot.ducts.height_m});
+  physics::DragParams drag{sc.robot.drag.linear_Nspm, sc.robot.drag.quadratic_Ns2pm2, sc.robot.drag.angular_Nmspr};
+  physics::WindField wind{sc.disturbance.wind.velocity_mps, sc.disturbance.wind.gust_amplitude_mps,
+                          sc.disturbance.wind.gust_frequency_hz};
+  const double omega_hover_radps = std::sqrt(mass_true_kg * sc.physics.gravity_mps2 / (4.0 * sc.robot.rotors.k_f));
+  rotors.setSpeeds(Eigen::Vector4d::Constant(sc.initial.on_ground ? sc.robot.rotors.omega_min_radps : omega_hover_radps));
+
+  // Each random source has its own stream derived from the scenario seed.
+  physics::Gyro gyro({sc.sensors.gyro.rate_hz, sc.sensors.gyro.noise_std_radps, sc.sensors.gyro.bias_std_radps},
+                     physics_rate_hz, sc.seed * 0x9E3779B97F4A7C15ull + 1);
+  physics::AttitudeSensor attitude_sensor({sc.sensors.attitude.rate_hz, sc.sensors.attitude.noise_std_rad},
+                                          physics_rate_hz, sc.seed * 0x9E3779B97F4A7C15ull + 2);
+  physics::PositionSensor position_sensor({sc.sensors.position.rate_hz, sc.sensors.position.noise_std_m,
+                                           sc.sensors.position.velocity_noise_std_mps},
+                                          physics_rate_hz, sc.seed * 0x9E3779B97F4A7C15ull + 3);
+
+  // ---- the flight stack (nominal parameters only)
+  const Eigen::Vector3d authority_Nm = torqueAuthority(sc.robot, sc.physics.gravity_mps2);
+  AttitudeStack attitude(sc.controller, sc.robot.inertia_kgm2, authority_Nm);
+  control::PositionLoopConfig plc;
+  plc.mass_kg = sc.robot.mass_kg;
+  plc.gravity_mps2 = sc.physics.gravity_mps2;
+  plc.pos_p = sc.controller.position.pos_p;
+  plc.vel_p = sc.controller.position.vel_p;
+  plc.vel_i = sc.controller.position.vel_i;
+  plc.max_speed_xy_mps = sc.controller.position.max_speed_xy_mps;
+  plc.max_speed_z_mps = sc.controller.position.max_speed_z_mps;
+  plc.max_tilt_rad = sc.controller.position.max_tilt_deg * M_PI / 180.0;
+  control::PositionLoop position_loop(plc);
+  control::DuctGeometry duct_geometry;
+  duct_geometry.half_spacing_m = sc.robot.ducts.half_spacing_m;
+  duct_geometry.max_thrust_N = sc.robot.ducts.max_thrust_N;
+  const control::Allocator allocator(rotorGeometry(sc.robot), duct_geometry);
+
+  std::unique_ptr<TelemetryWriter> telemetry;
+  if (!options.out_dir.empty()) {
+    std::filesystem::create_directories(options.out_dir);
+    writeFileAtomic(options.out_dir / "scenario.yaml", emitScenario(sc));
+    telemetry = std::make_unique<TelemetryWriter>(options.out_dir / "telemetry.csv");
+  }
+
+  // Carried between control ticks.
+  Eigen::Vector4d rotor_cmd_radps = rotors.speeds_radps();
+  double duct_left_cmd_N = 0.0, duct_right_cmd_N = 0.0;
+  Eigen::Vector3d applied_torque_Nm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d unallocated_torque_Nm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d w_prev_B_radps = w->airframeState().w_WB_B_radps;
+  Eigen::Vector3d w_dot_B_radps2 = Eigen::Vector3d::Zero();
+  StatsAccumulator stats;
+  Eigen::Vector3d eso_err_sq = Eigen::Vector3d::Zero();
+  long eso_samples = 0;
+  double pos_err_sq = 0.0;
+  long pos_samples = 0;
+  double collective_sum_N = 0.0;
+  long collective_samples = 0;
+  bool airborne = !sc.initial.on_ground;
+  bool initialised = false;
+  std::int64_t progress_every = std::max<std::int64_t>(1, total_ticks / 100);
+  TelemetryRow row;
+  std::int64_t tick = 0;
+  std::int64_t control_tick = 0;
+
+  for (; tick < total_ticks; ++tick) {
+    const double t_s = static_cast<double>(tick) * dt_s;
+    const physics::BodyState truth = w->airframeState();
+
+    // ---- sensors (sampled on their own schedules; held between samples)
+    const Eigen::Vector3d& gyro_B = gyro.sample(tick, truth.w_WB_B_radps);
+    const Eigen::Quaterniond& q_meas = attitude_sensor.sample(tick, truth.q_WB);
+    const physics::PositionSensor::Reading& pos_meas = position_sensor.sample(tick, truth);
+
+    if (tick % control_div == 0) {
+      AttitudeReadings readings{q_meas, eulerZyxFromQuaternion(q_meas), gyro_B};
+      if (!initialised) {
+        attitude.reset(readings);
+        initialised = true;
+      }
+      // ---- mission: what to fly
+      const PathTarget path = pathTarget(sc.mission, t_s);
+      const bool tracking = sc.mission.type == "tracking";
+      const AxisTarget yaw_ref = evaluateReference(sc.reference.yaw, t_s);
+      control::PositionLoop::Input pin{};
+      pin.p_W_m = pos_meas.p_WB_m;
+      pin.v_W_mps = pos_meas.v_WB_W_mps;
+      pin.p_ref_W_m = path.p_W_m;
+      pin.v_ref_W_mps = path.v_W_mps;
+      pin.a_ref_W_mps2 = Eigen::Vector3d::Zero();
+      pin.yaw_ref_rad = yaw_ref.angle_rad + sc.initial.yaw_rad;
+      pin.roll_rad = readings.euler_rad[0];
+      pin.pitch_rad = readings.euler_rad[1];
+      pin.hold_xy = !tracking;
+      const control::PositionLoop::Output pout = position_loop.update(pin, control_dt_s);
+
+      AttitudeTargets targets;
+      if (tracking) {
+        const AxisTarget r = evaluateReference(sc.reference.roll, t_s);
+        const AxisTarget p = evaluateReference(sc.reference.pitch, t_s);
+        targets.angle_rad = {r.angle_rad, p.angle_rad, pin.yaw_ref_rad};
+        targets.rate_radps = {r.rate_radps, p.rate_radps, yaw_ref.rate_radps};
+        targets.accel_radps2 = {r.accel_radps2, p.accel_radps2, yaw_ref.accel_radps2};
+      } else {
+        targets.angle_rad = {pout.roll_ref_rad, pout.pitch_ref_rad, pin.yaw_ref_rad};
+        targets.rate_radps = {0.0, 0.0, yaw_ref.rate_radps};
+        targets.accel_radps2 = {0.0, 0.0, yaw_ref.accel_radps2};
+      }
+
+      // ---- attitude control and allocation
+      const AttitudeCommand cmd = attitude.update(readings, targets, applied_torque_Nm, unallocated_torque_Nm, control_dt_s);
+      control::AllocatorInput ain{};
+      ain.collective_N = pout.collective_N;
+      ain.torque_Nm = cmd.torque_B_Nm;
+      ain.feed_N = 0.0;
+      ain.contact_weight = 0.0;
+      ain.x_T_m = sc.robot.contact_point_m.x();
+      const control::AllocatorOutput aout = allocator.update(ain);
+      rotor_cmd_radps = aout.rotor_omega_radps;
+      duct_left_cmd_N = aout.duct_left_N;
+      duct_right_cmd_N = aout.duct_right_N;
+
+      // The lumped disturbance as the ESO defines it: F = theta_dd - b0 u, with u the torque the
+      // observer is told about (last tick's achieved torque) and theta_dd the true angular
+      // acceleration over the last physics step (small-angle: Euler rates ~ body rates).
+      const Eigen::Vector3d dist_true = w_dot_B_radps2 - attitude.b0().cwiseProduct(applied_torque_Nm);
+      applied_torque_Nm = aout.achieved_torque_Nm;
+      unallocated_torque_Nm = aout.unallocated_torque_Nm;
+
+      // ---- bookkeeping on truth
+      const Eigen::Vector3d euler_true = eulerZyxFromQuaternion(truth.q_WB);
+      stats.add(euler_true, targets.angle_rad);
+      if (control_tick > 0) {
+        eso_err_sq += (cmd.eso_disturbance_radps2 - dist_true).cwiseAbs2();
+        ++eso_samples;
+      }
+      if (!tracking) {
+        pos_err_sq += (truth.p_WB_m - path.p_W_m).squaredNorm();
+        ++pos_samples;
+      }
+      if (t_s >= sc.duration_s - 1.0) {
+        collective_sum_N += pout.collective_N;
+        ++collective_samples;
+      }
+      result.final_position_error_m = (truth.p_WB_m - path.p_W_m).norm();
+
+      row.t_s = t_s;
+      if (tracking) {
+        row.phase = "tracking";
+      } else if (!airborne) {
+        row.phase = "takeoff";
+      } else if (sc.initial.on_ground && truth.p_WB_m.z() < path.p_W_m.z() - 0.2 && !path.moving) {
+        row.phase = "takeoff";
+      } else {
+        row.phase = path.moving ? "path" : "hover";
+      }
+      row.euler_rad = euler_true;
+      row.euler_ref_rad = targets.angle_rad;
+      row.w_B_radps = truth.w_WB_B_radps;
+      row.p_W_m = truth.p_WB_m;
+      row.v_W_mps = truth.v_WB_W_mps;
+      row.rotor_radps = rotors.speeds_radps();
+      row.duct_left_N = ducts.left_N();
+      row.duct_right_N = ducts.right_N();
+      row.torque_cmd_Nm = cmd.torque_B_Nm;
+      row.eso_dist = cmd.eso_disturbance_radps2;
+      row.dist_true = dist_true;
+      row.collective_N = pout.collective_N;
+      const Eigen::Vector3d tau_dist = disturbanceTorque_B(sc.disturbance, t_s);
+      row.disturbance_torque_x_Nm = tau_dist.x();
+      row.disturbance_torque_y_Nm = tau_dist.y();
+      row.disturbance_torque_z_Nm = tau_dist.z();
+      row.gamma = aout.gamma;
+      row.saturated = aout.saturated ? 1 : 0;
+      if (options.on_sample) options.on_sample(row);
+      if (telemetry && control_tick % telemetry_div == 0) telemetry->write(row);
+      ++control_tick;
+    }
+
+    // ---- actuators and forces on the body
+    rotors.step(rotor_cmd_radps, dt_s);
+    ducts.step(duct_left_cmd_N, duct_right_cmd_N, dt_s);
+    const physics::RotorWrench rw = rotors.wrench(truth.w_WB_B_radps);
+    const physics::RotorWrench dw = ducts.wrench();
+    const Eigen::Vector3d v_air_B = truth.q_WB.conjugate() * (truth.v_WB_W_mps - wind.at(t_s));
+    const Eigen::Vector3d F_B = rw.force_B_N + dw.force_B_N + physics::dragForce_B(drag, v_air_B);
+    const Eigen::Vector3d tau_B = rw.torque_B_Nm + dw.torque_B_Nm + physics::dragTorque_B(drag, truth.w_WB_B_radps) +
+                                  disturbanceTorque_B(sc.disturbance, t_s);
+    w->applyAirframeWrench_B(F_B, tau_B);
+    w->step();
+
+    // ---- after the step: derivatives for the true disturbance, exit conditions
+    const physics::BodyState next = w->airframeState();
+    w_dot_B_radps2 = (next.w_WB_B_radps - w_prev_B_radps) / dt_s;
+    w_prev_B_radps = next.w_WB_B_radps;
+    if (!finite(next) || next.w_WB_B_radps.norm() > kDivergedRate_radps || next.p_WB_m.norm() > 1e5) {
+      result.exit_status = "diverged";
+      result.exit_reason = "state left the numerical envelope (non-finite, |w| > 60 rad/s or |p| > 100 km)";
+      ++tick;
+      break;
+    }
+    const double tilt_rad = std::acos(std::clamp((next.q_WB * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
+    if (tilt_rad > kCrashTilt_rad) {
+      result.exit_status = "crashed";
+      result.exit_reason = "tilt exceeded 80 deg";
+      ++tick;
+      break;
+    }
+    const bool touching = w->airframeTouchesGround();
+    if (!airborne && !touching && next.p_WB_m.z() > w->airframeBottom_m() + 0.05) airborne = true;
+    if (airborne && touching) {
+      result.exit_status = "crashed";
+      result.exit_reason = "hit the ground";
+      ++tick;
+      break;
+    }
+    if (options.progress && tick % progress_every == 0) {
+      options.progress(static_cast<double>(tick) / static_cast<double>(total_ticks));
+    }
+  }
+  if (options.progress) options.progress(1.0);
+
+  result.sim_time_s = static_cast<double>(tick) * dt_s;
+  result.attitude = stats.stats();
+  if (eso_samples > 0) result.eso_rms_error_radps2 = (eso_err_sq / static_cast<double>(eso_samples)).cwiseSqrt();
+  if (pos_samples > 0) result.rms_position_error_m = std::sqrt(pos_err_sq / static_cast<double>(pos_samples));
+  if (collective_samples > 0) result.hover_collective_N = collective_sum_N / static_cast<double>(collective_samples);
+  if (telemetry) telemetry->close();
+
+  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  result.real_time_factor = result.wall_time_s > 0.0 ? result.sim_time_s / result.wall_time_s : 0.0;
+  result.summary = buildSummary(sc, result);
+  result.checks_passed = result.summary["passed"].get<bool>();
+  if (!options.out_dir.empty()) writeFileAtomic(options.out_dir / "summary.json", result.summary.dump(2) + "\n");
+  return result;
+}
+
+}  // namespace skyprune::sim

@@ -1,0 +1,52 @@
+// Telemetry: one CSV row per sample, the columns of the output contract (design/architecture.md).
+// Numbers are printed with a fixed format, so equal runs give equal bytes.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+namespace skyprune::sim {
+
+struct TelemetryRow {
+  double t_s = 0.0;
+  std::string phase;
+  Eigen::Vector3d euler_rad = Eigen::Vector3d::Zero();      ///< truth
+  Eigen::Vector3d euler_ref_rad = Eigen::Vector3d::Zero();
+  Eigen::Vector3d w_B_radps = Eigen::Vector3d::Zero();      ///< truth, p q r
+  Eigen::Vector3d p_W_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_W_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector4d rotor_radps = Eigen::Vector4d::Zero();
+  double duct_left_N = 0.0, duct_right_N = 0.0;
+  Eigen::Vector3d torque_cmd_Nm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d eso_dist = Eigen::Vector3d::Zero();       ///< rad/s^2
+  Eigen::Vector3d dist_true = Eigen::Vector3d::Zero();      ///< rad/s^2
+  std::string allocation_mode = "free";
+  int saw_contact = 0;
+  double cut_depth_m = 0.0, cutting_force_N = 0.0, feed_force_N = 0.0, blade_speed_radps = 0.0;
+  std::string saw_state = "off";
+  double collective_N = 0.0;
+  double disturbance_torque_x_Nm = 0.0, disturbance_torque_y_Nm = 0.0, disturbance_torque_z_Nm = 0.0;
+  double gamma = 1.0;
+  int saturated = 0;
+};
+
+/// Writes telemetry to DIR/telemetry.csv.tmp and renames it on close(): a killed run leaves no
+/// file that looks whole.
+class TelemetryWriter {
+ public:
+  explicit TelemetryWriter(const std::filesystem::path& final_path);
+  ~TelemetryWriter();
+  TelemetryWriter(const TelemetryWriter&) = delete;
+  TelemetryWriter& operator=(const TelemetryWriter&) = delete;
+  void write(const TelemetryRow& r);
+  void close();  ///< flush and rename; throws on I/O failure
+
+ private:
+  std::filesystem::path final_path_, tmp_path_;
+  std::FILE* file_ = nullptr;
+};
+
+}  // namespace skyprune::sim

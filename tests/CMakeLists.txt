@@ -1,0 +1,24 @@
+include(GoogleTest)
+
+# Fast unit tests of the pure pieces and of the physics (label: unit).
+file(GLOB unit_srcs CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/control/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
+add_executable(skyprune_unit_tests ${unit_srcs})
+target_compile_options(skyprune_unit_tests PRIVATE ${SKYPRUNE_WARNINGS})
+target_compile_definitions(skyprune_unit_tests PRIVATE SKYPRUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(skyprune_unit_tests PRIVATE skyprune_sim GTest::gtest_main)
+gtest_discover_tests(skyprune_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# Whole-scenario checks (label: scenario): slower, each runs full closed-loop simulations.
+file(GLOB scenario_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.cpp)
+if(scenario_srcs)
+  add_executable(skyprune_scenario_tests ${scenario_srcs})
+  target_compile_options(skyprune_scenario_tests PRIVATE ${SKYPRUNE_WARNINGS})
+  target_compile_definitions(skyprune_scenario_tests PRIVATE
+    SKYPRUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SKYPRUNE_BINARY="$<TARGET_FILE:skyprune>")
+  target_link_libraries(skyprune_scenario_tests PRIVATE skyprune_sim GTest::gtest_main)
+  add_dependencies(skyprune_scenario_tests skyprune)
+  gtest_discover_tests(skyprune_scenario_tests PROPERTIES LABELS scenario TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+endif()
