@@ -47,6 +47,9 @@ class MpcAxis {
   Output update(const Input& in);
 
   int horizonSteps() const { return horizon_; }
+  const MpcConfig& config() const { return config_; }
+  double uMin() const { return u_min_; }
+  double uMax() const { return u_max_; }
   void reset() { u_prev_.setZero(); }
 
   // Exposed for tests and telemetry.

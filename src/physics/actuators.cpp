@@ -44,7 +44,8 @@ RotorWrench RotorBank::wrench(const Eigen::Vector3d& w_WB_B_radps) const {
   // its reaction-torque row (rotor 1 CCW pushes the airframe to -z) that sign would make h point
   // against the rotors' spin, so the physical one is used here.
   const Eigen::Vector3d h_B(0.0, 0.0, angularMomentum_z());
-  out.torque_B_Nm -= w_WB_B_radps.cross(h_B);
+  out.gyroscopic_B_Nm = -w_WB_B_radps.cross(h_B);
+  out.torque_B_Nm += out.gyroscopic_B_Nm;
   return out;
 }
 

@@ -30,6 +30,7 @@ constexpr std::array<double, 4> kRotorSpin{+1.0, -1.0, +1.0, -1.0};
 struct RotorWrench {
   Eigen::Vector3d force_B_N;    ///< total thrust
   Eigen::Vector3d torque_B_Nm;  ///< arm moments + reaction torques + rotor gyroscopic term
+  Eigen::Vector3d gyroscopic_B_Nm = Eigen::Vector3d::Zero();  ///< the gyroscopic part alone
 };
 
 class RotorBank {

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 
 namespace skyprune {
@@ -30,6 +31,14 @@ inline Eigen::Quaterniond quaternionFromEulerZyx(const Eigen::Vector3d& rpy_rad)
   return Eigen::Quaterniond(Eigen::AngleAxisd(rpy_rad[2], Eigen::Vector3d::UnitZ()) *
                             Eigen::AngleAxisd(rpy_rad[1], Eigen::Vector3d::UnitY()) *
                             Eigen::AngleAxisd(rpy_rad[0], Eigen::Vector3d::UnitX()));
+}
+
+/// ZYX Euler angle rates [roll, pitch, yaw] from the body rate w_WB_B (singular at pitch +-90 deg).
+inline Eigen::Vector3d eulerZyxRates(const Eigen::Vector3d& rpy_rad, const Eigen::Vector3d& w_WB_B_radps) {
+  const double sr = std::sin(rpy_rad[0]), cr = std::cos(rpy_rad[0]);
+  const double cp = std::cos(rpy_rad[1]), tp = std::tan(rpy_rad[1]);
+  const double p = w_WB_B_radps[0], q = w_WB_B_radps[1], r = w_WB_B_radps[2];
+  return {p + (sr * q + cr * r) * tp, cr * q - sr * r, (sr * q + cr * r) / cp};
 }
 
 }  // namespace skyprune

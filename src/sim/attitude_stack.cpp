@@ -17,15 +17,15 @@ control::EsoConfig toEsoConfig(const EsoSection& s) {
   return c;
 }
 
-control::NftsmConfig toNftsmConfig(const NftsmSection& s) {
+control::NftsmConfig toNftsmConfig(const NftsmSection& s, int axis) {
   control::NftsmConfig c;
-  c.k1 = s.k1;
-  c.g1 = s.g1;
-  c.k2 = s.k2;
-  c.g2 = s.g2;
-  c.epsilon = s.epsilon;
-  c.k = s.k;
-  c.phi = s.phi;
+  c.k1 = s.k1[axis];
+  c.g1 = s.g1[axis];
+  c.k2 = s.k2[axis];
+  c.g2 = s.g2[axis];
+  c.epsilon = s.epsilon[axis];
+  c.k = s.k[axis];
+  c.phi = s.phi[axis];
   return c;
 }
 
@@ -64,7 +64,7 @@ AttitudeStack::AttitudeStack(const ControllerConfig& c, const Eigen::Vector3d& i
   const double dt_s = 1.0 / c.rate_hz;
   switch (type_) {
     case Type::Nftsm:
-      nftsm_.emplace(toNftsmConfig(c.nftsm));
+      for (int i = 0; i < 3; ++i) nftsm_.emplace_back(toNftsmConfig(c.nftsm, i));
       break;
     case Type::Mpc:
       for (int i = 0; i < 3; ++i) {
@@ -79,7 +79,7 @@ AttitudeStack::AttitudeStack(const ControllerConfig& c, const Eigen::Vector3d& i
 }
 
 void AttitudeStack::reset(const AttitudeReadings& r) {
-  for (int i = 0; i < 3; ++i) eso_[static_cast<std::size_t>(i)].reset(r.euler_rad[i], r.gyro_B_radps[i], 0.0);
+  for (int i = 0; i < 3; ++i) eso_[static_cast<std::size_t>(i)].reset(r.euler_rad[i], r.euler_rate_radps[i], 0.0);
   for (control::MpcAxis& m : mpc_) m.reset();
   if (px4_rate_) px4_rate_->reset();
 }
@@ -104,13 +104,13 @@ AttitudeCommand AttitudeStack::update(const AttitudeReadings& r, const AttitudeT
       for (int i = 0; i < 3; ++i) {
         control::NftsmAxis::Input in{};
         in.angle_rad = r.euler_rad[i];
-        in.rate_radps = r.gyro_B_radps[i];
+        in.rate_radps = r.euler_rate_radps[i];
         in.angle_ref_rad = t.angle_rad[i];
         in.rate_ref_radps = t.rate_radps[i];
         in.accel_ref_radps2 = t.accel_radps2[i];
         in.disturbance_radps2 = cmd.eso_disturbance_radps2[i];
         in.b0 = b0_[i];
-        cmd.torque_B_Nm[i] = nftsm_->update(in).u;
+        cmd.torque_B_Nm[i] = nftsm_[static_cast<std::size_t>(i)].update(in).u;
       }
       break;
     case Type::Mpc:
@@ -118,7 +118,7 @@ AttitudeCommand AttitudeStack::update(const AttitudeReadings& r, const AttitudeT
         // The MPC works on the error, so a yaw reference across +-pi stays a small step.
         const double angle_ref = r.euler_rad[i] + control::wrapAngle(t.angle_rad[i] - r.euler_rad[i]);
         cmd.torque_B_Nm[i] =
-            mpc_[static_cast<std::size_t>(i)].update({r.euler_rad[i], r.gyro_B_radps[i], angle_ref, t.rate_radps[i]}).u;
+            mpc_[static_cast<std::size_t>(i)].update({r.euler_rad[i], r.euler_rate_radps[i], angle_ref, t.rate_radps[i]}).u;
       }
       break;
     case Type::Pid: {

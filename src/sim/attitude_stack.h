@@ -24,6 +24,7 @@ struct AttitudeReadings {
   Eigen::Quaterniond q_WB;        ///< attitude sensor
   Eigen::Vector3d euler_rad;      ///< the same as ZYX [roll, pitch, yaw]
   Eigen::Vector3d gyro_B_radps;   ///< gyro
+  Eigen::Vector3d euler_rate_radps;  ///< gyro turned into ZYX Euler rates at the measured attitude
 };
 
 struct AttitudeTargets {
@@ -60,14 +61,14 @@ class AttitudeStack {
   Eigen::Vector3d b0_;
   Eigen::Vector3d torque_limit_Nm_;
   std::array<control::Eso, 3> eso_;
-  std::optional<control::NftsmAxis> nftsm_;
+  std::vector<control::NftsmAxis> nftsm_;
   std::vector<control::MpcAxis> mpc_;
   std::optional<control::Px4AttitudeP> px4_att_;
   std::optional<control::Px4RatePid> px4_rate_;
 };
 
 control::EsoConfig toEsoConfig(const EsoSection& s);
-control::NftsmConfig toNftsmConfig(const NftsmSection& s);
+control::NftsmConfig toNftsmConfig(const NftsmSection& s, int axis);
 control::MpcConfig toMpcConfig(const MpcSection& s);
 control::Px4PidConfig toPx4Config(const PidSection& s);
 

@@ -120,8 +120,10 @@ struct EsoSection {
   double alpha1 = 0.5;
   double alpha2 = 0.25;
   double delta = 0.01;
+  bool actuator_lag_model = true;  ///< tell the ESO the torque after the nominal motor lag
   template <class V> void fields(V& v) {
     v.choice("type", type, {"nonlinear", "linear"});
+    v.field("actuator_lag_model", actuator_lag_model);
     v.field("bandwidth_radps", bandwidth_radps, Range::positive());
     v.field("alpha1", alpha1, {0.0, 1.0, true});
     v.field("alpha2", alpha2, {0.0, 1.0, true});
@@ -129,8 +131,16 @@ struct EsoSection {
   }
 };
 
+/// NFTSM gains per axis [roll, pitch, yaw] (model.md section 5). Yaw has a tenth of the torque
+/// authority of roll/pitch per unit inertia, so its terminal term is slower (larger k2).
 struct NftsmSection {
-  double k1 = 1.0, g1 = 2.0, k2 = 0.1, g2 = 5.0 / 3.0, epsilon = 10.0, k = 50.0, phi = 0.02;
+  Eigen::Vector3d k1{1.0, 1.0, 1.0};
+  Eigen::Vector3d g1{2.0, 2.0, 2.0};
+  Eigen::Vector3d k2{0.15, 0.15, 0.5};
+  Eigen::Vector3d g2{5.0 / 3.0, 5.0 / 3.0, 5.0 / 3.0};
+  Eigen::Vector3d epsilon{10.0, 10.0, 10.0};
+  Eigen::Vector3d k{50.0, 50.0, 50.0};
+  Eigen::Vector3d phi{0.02, 0.02, 0.02};
   template <class V> void fields(V& v) {
     v.field("k1", k1, Range::positive());
     v.field("g1", g1, Range::positive());
@@ -145,7 +155,7 @@ struct NftsmSection {
 struct MpcSection {
   double horizon_s = 0.12;
   double q_angle = 2000.0;
-  double q_rate = 10.0;
+  double q_rate = 100.0;  ///< model.md suggests 10; 100 damps the motor lag the model omits
   double r = 0.01;
   template <class V> void fields(V& v) {
     v.field("horizon_s", horizon_s, Range::positive());
@@ -155,12 +165,16 @@ struct MpcSection {
   }
 };
 
+/// PX4-style cascade (model.md section 6). The attitude gains are PX4's defaults. PX4's rate gains
+/// (0.15/0.2/0.003) act on torque normalised by the axis authority and are sized for small quads;
+/// on this airframe (authority/inertia ~ 40 rad/s^2 roll, 2 rad/s^2 yaw) they give a rate loop
+/// slower than the attitude loop, so the rate gains are rescaled to put the rate loop ~3x faster.
 struct PidSection {
   Eigen::Vector3d attitude_p{6.5, 6.5, 2.8};
   double yaw_weight = 0.4;
-  Eigen::Vector3d rate_p{0.15, 0.15, 0.2};
-  Eigen::Vector3d rate_i{0.2, 0.2, 0.1};
-  Eigen::Vector3d rate_d{0.003, 0.003, 0.0};
+  Eigen::Vector3d rate_p{0.45, 0.45, 2.0};
+  Eigen::Vector3d rate_i{0.3, 0.3, 0.5};
+  Eigen::Vector3d rate_d{0.01, 0.01, 0.0};
   Eigen::Vector3d integrator_limit{0.3, 0.3, 0.3};
   Eigen::Vector3d rate_max_radps{3.8, 3.8, 3.5};
   template <class V> void fields(V& v) {

@@ -358,7 +358,10 @@ void validateScenario(const Scenario& s, const std::string& label) {
                                           "discrete observer, got " +
                                               formatValue(s.controller.eso.bandwidth_radps / s.controller.rate_hz));
   }
-  if (s.controller.nftsm.g1 <= s.controller.nftsm.g2) bad("controller.nftsm.g1", "expected g1 > g2");
+  for (int i = 0; i < 3; ++i) {
+    if (s.controller.nftsm.g1[i] <= s.controller.nftsm.g2[i]) bad("controller.nftsm.g1", "expected g1 > g2 on every axis");
+    if (s.controller.nftsm.g2[i] >= 2.0) bad("controller.nftsm.g2", "expected 1 < g2 < 2 on every axis");
+  }
   if (s.mission.type == "cut") {
     bad("mission.type", "'cut' needs the cutting model, which this version does not have yet "
                         "(see README, \"Not finished\"); expected tracking, hover or path");

@@ -208,6 +208,10 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   double duct_left_cmd_N = 0.0, duct_right_cmd_N = 0.0;
   Eigen::Vector3d applied_torque_Nm = Eigen::Vector3d::Zero();
   Eigen::Vector3d unallocated_torque_Nm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d actuator_torque_Nm = Eigen::Vector3d::Zero();
+  const double lag_alpha = sc.controller.eso.actuator_lag_model
+                               ? 1.0 - std::exp(-control_dt_s / sc.robot.rotors.time_constant_s)
+                               : 1.0;
   Eigen::Vector3d w_prev_B_radps = w->airframeState().w_WB_B_radps;
   Eigen::Vector3d w_dot_B_radps2 = Eigen::Vector3d::Zero();
   StatsAccumulator stats;
@@ -234,7 +238,8 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     const physics::PositionSensor::Reading& pos_meas = position_sensor.sample(tick, truth);
 
     if (tick % control_div == 0) {
-      AttitudeReadings readings{q_meas, eulerZyxFromQuaternion(q_meas), gyro_B};
+      const Eigen::Vector3d euler_meas = eulerZyxFromQuaternion(q_meas);
+      AttitudeReadings readings{q_meas, euler_meas, gyro_B, eulerZyxRates(euler_meas, gyro_B)};
       if (!initialised) {
         attitude.reset(readings);
         initialised = true;
@@ -281,11 +286,14 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       duct_left_cmd_N = aout.duct_left_N;
       duct_right_cmd_N = aout.duct_right_N;
 
-      // The lumped disturbance as the ESO defines it: F = theta_dd - b0 u, with u the torque the
-      // observer is told about (last tick's achieved torque) and theta_dd the true angular
-      // acceleration over the last physics step (small-angle: Euler rates ~ body rates).
-      const Eigen::Vector3d dist_true = w_dot_B_radps2 - attitude.b0().cwiseProduct(applied_torque_Nm);
-      applied_torque_Nm = aout.achieved_torque_Nm;
+      // The true lumped disturbance in the ESO's units: F = theta_dd - b0 u, with theta_dd the true
+      // angular acceleration over the last physics step (small-angle: Euler rates ~ body rates) and
+      // u the control torque the actuators really produced in it (motor lag included). Everything
+      // else (external torques, inertia error, gyroscopic and drag torques) is in F.
+      const Eigen::Vector3d dist_true = w_dot_B_radps2 - attitude.b0().cwiseProduct(actuator_torque_Nm);
+      // What the controller believes it applies: the allocator's achieved torque passed through
+      // the nominal motor lag of the robot file (a model the controller owns, not the truth).
+      applied_torque_Nm += lag_alpha * (aout.achieved_torque_Nm - applied_torque_Nm);
       unallocated_torque_Nm = aout.unallocated_torque_Nm;
 
       // ---- bookkeeping on truth
@@ -347,6 +355,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     const Eigen::Vector3d F_B = rw.force_B_N + dw.force_B_N + physics::dragForce_B(drag, v_air_B);
     const Eigen::Vector3d tau_B = rw.torque_B_Nm + dw.torque_B_Nm + physics::dragTorque_B(drag, truth.w_WB_B_radps) +
                                   disturbanceTorque_B(sc.disturbance, t_s);
+    actuator_torque_Nm = rw.torque_B_Nm - rw.gyroscopic_B_Nm + dw.torque_B_Nm;
     w->applyAirframeWrench_B(F_B, tau_B);
     w->step();
 

@@ -44,7 +44,7 @@ double kktViolation(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Ei
 }
 
 TEST(BoxQp, UnconstrainedEqualsNewtonSolution) {
-  constexpr double kTol = 1e-9;  // brief: equals H^-1 (-g) to 1e-9
+  constexpr double kTol = 1e-9;  // the Newton step is exact: only round-off on O(1) data
   std::mt19937 rng(7);
   const double inf = std::numeric_limits<double>::infinity();
   for (Eigen::Index n : {1, 5, 30, 60}) {

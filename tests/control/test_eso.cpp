@@ -57,7 +57,7 @@ TEST_P(EsoConvergence, TracksConstantThenStepDisturbance) {
   constexpr double kB0 = 1.0 / 0.8;
   constexpr double kF1 = 6.0, kF2 = -9.0;  // rad/s^2, step at t = 0.5 s
   constexpr double kStepTime_s = 0.5;
-  // Brief: z3 within 10 % of F within 0.2 s of a change.
+  // Acceptance: z3 within 10 % of F within 0.2 s of a change (~7 observer time constants 3/w).
   constexpr double kDisturbanceRelTol = 0.10;
   constexpr double kSettle_s = 0.2;
   // z2 after settling: the rate changes by (b0 u + F) h ~ 0.02 rad/s per period, and the
