@@ -318,6 +318,7 @@ struct AxisReference {
   double amplitude_rad = 0.0;     ///< sine
   double frequency_hz = 0.0;      ///< sine
   double phase_rad = 0.0;         ///< sine
+  double fade_in_s = 0.0;         ///< sine: amplitude eased in over this time (smoothstep), 0 = none
   double offset_rad = 0.0;        ///< added to every type
   template <class V> void fields(V& v) {
     v.choice("type", type, {"constant", "step", "sine"});
@@ -326,6 +327,7 @@ struct AxisReference {
     v.field("amplitude_rad", amplitude_rad, Range::closed(-1.5, 1.5));
     v.field("frequency_hz", frequency_hz, Range::closed(0.0, 50.0));
     v.field("phase_rad", phase_rad);
+    v.field("fade_in_s", fade_in_s, Range::nonNegative());
     v.field("offset_rad", offset_rad, Range::closed(-3.2, 3.2));
   }
 };

@@ -13,9 +13,20 @@ AxisTarget evaluateReference(const AxisReference& r, double t_s) {
     if (t_s >= r.at_s) out.angle_rad += r.value_rad;
   } else if (r.type == "sine") {
     const double w = 2.0 * M_PI * r.frequency_hz;
-    out.angle_rad += r.amplitude_rad * std::sin(w * t_s + r.phase_rad);
-    out.rate_radps = r.amplitude_rad * w * std::cos(w * t_s + r.phase_rad);
-    out.accel_radps2 = -r.amplitude_rad * w * w * std::sin(w * t_s + r.phase_rad);
+    // Envelope h(t) = smoothstep(t / T) eases the amplitude in, so the reference starts at rest.
+    double h = 1.0, dh = 0.0, ddh = 0.0;
+    if (r.fade_in_s > 0.0 && t_s < r.fade_in_s) {
+      const double x = t_s / r.fade_in_s;
+      const double T = r.fade_in_s;
+      h = x * x * (3.0 - 2.0 * x);
+      dh = 6.0 * x * (1.0 - x) / T;
+      ddh = (6.0 - 12.0 * x) / (T * T);
+    }
+    const double sn = std::sin(w * t_s + r.phase_rad), cs = std::cos(w * t_s + r.phase_rad);
+    const double A = r.amplitude_rad;
+    out.angle_rad += A * h * sn;
+    out.rate_radps = A * (dh * sn + h * w * cs);
+    out.accel_radps2 = A * (ddh * sn + 2.0 * dh * w * cs - h * w * w * sn);
   }
   return out;
 }

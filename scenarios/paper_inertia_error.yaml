@@ -1,0 +1,32 @@
+# The disturbance case with a 30 % inertia error: the body is 1.3x heavier in rotation than
+# the robot file the controllers are designed on (the paper: "different tools change the inertia").
+name: paper_inertia_error
+description: The disturbance case flown with 30 % more inertia than the controllers assume.
+duration_s: 8.0
+seed: 1
+robot: ../assets/robots/pruner.yaml
+plant:
+  inertia_scale: 1.3
+physics:
+  rate_hz: 1000
+controller:
+  type: nftsm
+  rate_hz: 500
+mission:
+  type: tracking
+  hover_point_m: [0.0, 0.0, 20.0]
+initial:
+  position_m: [0.0, 0.0, 20.0]
+reference:
+  roll:  {type: sine, amplitude_rad: 0.15, frequency_hz: 0.5, fade_in_s: 1.0}
+  pitch: {type: sine, amplitude_rad: 0.15, frequency_hz: 0.4, fade_in_s: 1.0}
+  yaw:   {type: sine, amplitude_rad: 0.2, frequency_hz: 0.25, fade_in_s: 1.0}
+disturbance:
+  torque_steps:
+    - {start_s: 2.5, torque_Nm: [4.0, 0.0, 0.0]}
+    - {start_s: 3.5, torque_Nm: [0.0, -5.0, 0.0]}
+    - {start_s: 4.5, end_s: 6.5, torque_Nm: [0.0, 0.0, 0.8]}
+  torque_sines:
+    - {start_s: 5.0, amplitude_Nm: [3.0, 3.0, 0.0], frequency_hz: 1.0}
+checks:
+  exit_status: completed
