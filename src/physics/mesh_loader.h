@@ -45,4 +45,7 @@ struct CollisionShape {
 };
 CollisionShape makeConvexHullCompound(const std::vector<MeshPart>& parts);
 
+/// Collision margin of each hull (m): Bullet's contact skin, added outside the mesh surface.
+constexpr double kHullMargin_m = 0.002;
+
 }  // namespace skyprune::physics

@@ -42,7 +42,7 @@ void World::addAirframe(const AirframeBodyParams& p, const BodyState& initial) {
   assert(!airframe_body_ && "one airframe per world");
   airframe_params_ = p;
   const std::vector<MeshPart> parts = loadMeshFile(p.mesh_path);
-  bottom_m_ = -meshBounds(parts).first.z();
+  bottom_m_ = -meshBounds(parts).first.z() + kHullMargin_m;
   airframe_shape_ = makeConvexHullCompound(parts);
 
   btTransform start;

@@ -46,7 +46,8 @@ class World {
 
   /// Creates the airframe body at the given state. Throws AssetError for a bad mesh.
   void addAirframe(const AirframeBodyParams& p, const BodyState& initial);
-  /// Lowest point of the airframe mesh below the CoM (m, positive): rest height on the ground.
+  /// Lowest point of the airframe's collision surface below the CoM (m, positive; mesh plus the
+  /// hull margin): the height of the CoM when resting on the ground.
   double airframeBottom_m() const { return bottom_m_; }
 
   BodyState airframeState() const;

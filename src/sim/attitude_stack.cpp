@@ -7,10 +7,10 @@
 
 namespace skyprune::sim {
 
-control::EsoConfig toEsoConfig(const EsoSection& s) {
+control::EsoConfig toEsoConfig(const EsoSection& s, int axis) {
   control::EsoConfig c;
   c.type = s.type == "linear" ? control::EsoConfig::Type::Linear : control::EsoConfig::Type::Nonlinear;
-  c.bandwidth_radps = s.bandwidth_radps;
+  c.bandwidth_radps = s.bandwidth_radps[axis];
   c.alpha1 = s.alpha1;
   c.alpha2 = s.alpha2;
   c.delta = s.delta;
@@ -59,8 +59,8 @@ AttitudeStack::AttitudeStack(const ControllerConfig& c, const Eigen::Vector3d& i
     : type_(c.type == "mpc" ? Type::Mpc : c.type == "pid" ? Type::Pid : Type::Nftsm),
       b0_(inverse(inertia_nominal_kgm2)),
       torque_limit_Nm_(torque_limit_Nm),
-      eso_{control::Eso(toEsoConfig(c.eso), b0_[0]), control::Eso(toEsoConfig(c.eso), b0_[1]),
-           control::Eso(toEsoConfig(c.eso), b0_[2])} {
+      eso_{control::Eso(toEsoConfig(c.eso, 0), b0_[0]), control::Eso(toEsoConfig(c.eso, 1), b0_[1]),
+           control::Eso(toEsoConfig(c.eso, 2), b0_[2])} {
   const double dt_s = 1.0 / c.rate_hz;
   switch (type_) {
     case Type::Nftsm:

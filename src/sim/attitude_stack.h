@@ -67,7 +67,7 @@ class AttitudeStack {
   std::optional<control::Px4RatePid> px4_rate_;
 };
 
-control::EsoConfig toEsoConfig(const EsoSection& s);
+control::EsoConfig toEsoConfig(const EsoSection& s, int axis);
 control::NftsmConfig toNftsmConfig(const NftsmSection& s, int axis);
 control::MpcConfig toMpcConfig(const MpcSection& s);
 control::Px4PidConfig toPx4Config(const PidSection& s);

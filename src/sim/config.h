@@ -116,7 +116,9 @@ struct PlantConfig {
 
 struct EsoSection {
   std::string type = "nonlinear";  ///< nonlinear (fal) | linear
-  double bandwidth_radps = 100.0;  ///< omega_o; keep omega_o * h <= 0.3
+  /// omega_o per axis [roll, pitch, yaw]; keep omega_o * h <= 0.3. Yaw is lower: its z3 goes out
+  /// through 1/b0 = I_zz onto the smallest torque authority, so its noise costs most there.
+  Eigen::Vector3d bandwidth_radps{50.0, 50.0, 30.0};
   double alpha1 = 0.5;
   double alpha2 = 0.25;
   double delta = 0.01;
@@ -195,6 +197,7 @@ struct PositionSection {
   double max_speed_xy_mps = 2.0;
   double max_speed_z_mps = 1.5;
   double max_tilt_deg = 20.0;
+  double attitude_ref_cutoff_hz = 5.0;  ///< low-pass on the roll/pitch references it hands down; 0 = off
   template <class V> void fields(V& v) {
     v.field("pos_p", pos_p, Range::nonNegative());
     v.field("vel_p", vel_p, Range::nonNegative());
@@ -202,12 +205,14 @@ struct PositionSection {
     v.field("max_speed_xy_mps", max_speed_xy_mps, Range::positive());
     v.field("max_speed_z_mps", max_speed_z_mps, Range::positive());
     v.field("max_tilt_deg", max_tilt_deg, {0.0, 60.0, true});
+    v.field("attitude_ref_cutoff_hz", attitude_ref_cutoff_hz, Range::nonNegative());
   }
 };
 
 struct ControllerConfig {
   std::string type = "nftsm";  ///< nftsm | mpc | pid
   double rate_hz = 500.0;      ///< attitude loop; must divide physics.rate_hz
+  double gyro_cutoff_hz = 0.0;   ///< first-order low-pass on the gyro before the rate feedback; 0 = off
   EsoSection eso;
   NftsmSection nftsm;
   MpcSection mpc;
@@ -216,6 +221,7 @@ struct ControllerConfig {
   template <class V> void fields(V& v) {
     v.choice("type", type, {"nftsm", "mpc", "pid"});
     v.field("rate_hz", rate_hz, Range::closed(50.0, 20000.0));
+    v.field("gyro_cutoff_hz", gyro_cutoff_hz, Range::nonNegative());
     v.section("eso", eso);
     v.section("nftsm", nftsm);
     v.section("mpc", mpc);

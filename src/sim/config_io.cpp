@@ -353,10 +353,10 @@ void validateScenario(const Scenario& s, const std::string& label) {
     bad("robot.mass_kg", "the rotors cannot lift it: hover needs " + formatValue(hover_per_rotor_N) +
                              " N per rotor, F_max is " + formatValue(f_max_N) + " N");
   }
-  if (s.controller.eso.bandwidth_radps / s.controller.rate_hz > 0.6) {
-    bad("controller.eso.bandwidth_radps", "expected bandwidth_radps / controller.rate_hz <= 0.6 for a stable "
-                                          "discrete observer, got " +
-                                              formatValue(s.controller.eso.bandwidth_radps / s.controller.rate_hz));
+  if (s.controller.eso.bandwidth_radps.maxCoeff() / s.controller.rate_hz > 0.6) {
+    bad("controller.eso.bandwidth_radps",
+        "expected bandwidth_radps / controller.rate_hz <= 0.6 for a stable discrete observer, got " +
+            formatValue(s.controller.eso.bandwidth_radps.maxCoeff() / s.controller.rate_hz));
   }
   for (int i = 0; i < 3; ++i) {
     if (s.controller.nftsm.g1[i] <= s.controller.nftsm.g2[i]) bad("controller.nftsm.g1", "expected g1 > g2 on every axis");

@@ -154,7 +154,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   initial.q_WB = quaternionFromEulerZyx({0.0, 0.0, sc.initial.yaw_rad});
   if (sc.initial.on_ground) {
     // Rest on the skids: the lowest point of the mesh just above the ground plane.
-    initial.p_WB_m.z() = -physics::meshBounds(physics::loadMeshFile(sc.robot.mesh)).first.z() + 1e-3;
+    initial.p_WB_m.z() = -physics::meshBounds(physics::loadMeshFile(sc.robot.mesh)).first.z() + physics::kHullMargin_m;
   }
   physics::World world_storage({physics_rate_hz, sc.physics.gravity_mps2});
   physics::World* w = &world_storage;
@@ -212,6 +212,15 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   const double lag_alpha = sc.controller.eso.actuator_lag_model
                                ? 1.0 - std::exp(-control_dt_s / sc.robot.rotors.time_constant_s)
                                : 1.0;
+  const double gyro_alpha = sc.controller.gyro_cutoff_hz > 0.0
+                                ? 1.0 - std::exp(-2.0 * M_PI * sc.controller.gyro_cutoff_hz * control_dt_s)
+                                : 1.0;
+  Eigen::Vector3d gyro_filtered_B = Eigen::Vector3d::Zero();
+  const double tilt_alpha = sc.controller.position.attitude_ref_cutoff_hz > 0.0
+                                ? 1.0 - std::exp(-2.0 * M_PI * sc.controller.position.attitude_ref_cutoff_hz * control_dt_s)
+                                : 1.0;
+  Eigen::Vector2d tilt_ref_rad = Eigen::Vector2d::Zero();
+  bool tilt_ref_initialised = false;
   Eigen::Vector3d w_prev_B_radps = w->airframeState().w_WB_B_radps;
   Eigen::Vector3d w_dot_B_radps2 = Eigen::Vector3d::Zero();
   StatsAccumulator stats;
@@ -220,8 +229,10 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   double pos_err_sq = 0.0;
   long pos_samples = 0;
   double collective_sum_N = 0.0;
+  double thrust_sum_N = 0.0;
   long collective_samples = 0;
   bool airborne = !sc.initial.on_ground;
+  bool maybe_landed = sc.initial.on_ground;
   bool initialised = false;
   std::int64_t progress_every = std::max<std::int64_t>(1, total_ticks / 100);
   TelemetryRow row;
@@ -238,9 +249,15 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     const physics::PositionSensor::Reading& pos_meas = position_sensor.sample(tick, truth);
 
     if (tick % control_div == 0) {
+      // Gyro low-pass at the control rate (PX4 filters its gyro the same way before the rate loop).
+      gyro_filtered_B = initialised ? gyro_filtered_B + gyro_alpha * (gyro_B - gyro_filtered_B) : gyro_B;
       const Eigen::Vector3d euler_meas = eulerZyxFromQuaternion(q_meas);
-      AttitudeReadings readings{q_meas, euler_meas, gyro_B, eulerZyxRates(euler_meas, gyro_B)};
-      if (!initialised) {
+      AttitudeReadings readings{q_meas, euler_meas, gyro_filtered_B, eulerZyxRates(euler_meas, gyro_filtered_B)};
+      // Landed logic (as PX4's land detector): until the position reading shows the robot 10 cm
+      // off its start, ground contact torques are not a disturbance to learn, so the observers
+      // and integrators restart from the readings every tick.
+      if (maybe_landed && pos_meas.p_WB_m.z() > sc.initial.position_m.z() + 0.1) maybe_landed = false;
+      if (!initialised || maybe_landed) {
         attitude.reset(readings);
         initialised = true;
       }
@@ -268,7 +285,12 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
         targets.rate_radps = {r.rate_radps, p.rate_radps, yaw_ref.rate_radps};
         targets.accel_radps2 = {r.accel_radps2, p.accel_radps2, yaw_ref.accel_radps2};
       } else {
-        targets.angle_rad = {pout.roll_ref_rad, pout.pitch_ref_rad, pin.yaw_ref_rad};
+        // The position loop's tilt follows noisy position/velocity readings: smooth it before the
+        // high-gain attitude law sees it.
+        tilt_ref_rad = tilt_ref_initialised ? tilt_ref_rad + tilt_alpha * (Eigen::Vector2d(pout.roll_ref_rad, pout.pitch_ref_rad) - tilt_ref_rad)
+                                            : Eigen::Vector2d(pout.roll_ref_rad, pout.pitch_ref_rad);
+        tilt_ref_initialised = true;
+        targets.angle_rad = {tilt_ref_rad[0], tilt_ref_rad[1], pin.yaw_ref_rad};
         targets.rate_radps = {0.0, 0.0, yaw_ref.rate_radps};
         targets.accel_radps2 = {0.0, 0.0, yaw_ref.accel_radps2};
       }
@@ -309,6 +331,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       }
       if (t_s >= sc.duration_s - 1.0) {
         collective_sum_N += pout.collective_N;
+        thrust_sum_N += sc.robot.rotors.k_f * rotors.speeds_radps().squaredNorm();
         ++collective_samples;
       }
       result.final_position_error_m = (truth.p_WB_m - path.p_W_m).norm();
@@ -394,7 +417,10 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   result.attitude = stats.stats();
   if (eso_samples > 0) result.eso_rms_error_radps2 = (eso_err_sq / static_cast<double>(eso_samples)).cwiseSqrt();
   if (pos_samples > 0) result.rms_position_error_m = std::sqrt(pos_err_sq / static_cast<double>(pos_samples));
-  if (collective_samples > 0) result.hover_collective_N = collective_sum_N / static_cast<double>(collective_samples);
+  if (collective_samples > 0) {
+    result.hover_collective_N = collective_sum_N / static_cast<double>(collective_samples);
+    result.hover_thrust_N = thrust_sum_N / static_cast<double>(collective_samples);
+  }
   if (telemetry) telemetry->close();
 
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

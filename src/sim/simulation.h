@@ -39,7 +39,8 @@ struct RunResult {
   Eigen::Vector3d eso_rms_error_radps2 = Eigen::Vector3d::Zero();
   double rms_position_error_m = 0.0;
   double final_position_error_m = 0.0;
-  double hover_collective_N = 0.0;  ///< mean collective over the last second
+  double hover_collective_N = 0.0;  ///< mean commanded collective over the last second
+  double hover_thrust_N = 0.0;      ///< mean rotor thrust actually produced over the last second
   nlohmann::ordered_json summary;
   bool checks_passed = true;
 };

@@ -74,7 +74,8 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
               {"rms_error_yaw_radps2", tidy(r.eso_rms_error_radps2[2])}};
   s["position"] = {{"rms_error_m", tidy(r.rms_position_error_m)},
                    {"final_error_m", tidy(r.final_position_error_m)},
-                   {"mean_collective_last_1s_N", tidy(r.hover_collective_N)}};
+                   {"mean_collective_last_1s_N", tidy(r.hover_collective_N)},
+                   {"mean_thrust_last_1s_N", tidy(r.hover_thrust_N)}};
 
   nlohmann::ordered_json checks = nlohmann::ordered_json::array();
   const ChecksConfig& c = sc.checks;

@@ -1,0 +1,161 @@
+// Scenario files: parsing, validation errors (file, line, key, expectation), overrides, expansion.
+#include "sim/config_io.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+using skyprune::sim::ConfigError;
+using skyprune::sim::emitScenario;
+using skyprune::sim::loadScenario;
+using skyprune::sim::parseScenario;
+using skyprune::sim::Scenario;
+
+namespace {
+
+const std::filesystem::path kRoot = SKYPRUNE_SOURCE_DIR;
+const std::string kRobotLine = "robot: " + (kRoot / "assets/robots/pruner.yaml").string() + "\n";
+
+Scenario parse(const std::string& body, const std::vector<std::string>& sets = {}) {
+  return parseScenario(kRobotLine + body, "inline.yaml", kRoot / "scenarios", sets);
+}
+
+/// Returns the ConfigError message of parsing `body`, or "" when it parses.
+std::string errorOf(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    parseScenario(text, "inline.yaml", kRoot / "scenarios", sets);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(ScenarioConfigTest, DefaultsComeFromTheRobotFileAndModel) {
+  const Scenario s = parse("name: t\n");
+  EXPECT_EQ(s.name, "t");
+  EXPECT_DOUBLE_EQ(s.robot.mass_kg, 9.0);
+  EXPECT_DOUBLE_EQ(s.robot.inertia_kgm2.y(), 0.80);
+  EXPECT_DOUBLE_EQ(s.robot.rotors.k_f, 1.35e-4);
+  EXPECT_DOUBLE_EQ(s.physics.rate_hz, 1000.0);
+  EXPECT_EQ(s.controller.type, "nftsm");
+  EXPECT_TRUE(std::filesystem::exists(s.robot.mesh)) << s.robot.mesh;
+}
+
+TEST(ScenarioConfigTest, UnknownKeyNamesFileLineKeyAndTheKnownKeys) {
+  const std::string msg = errorOf(kRobotLine + "name: t\ncontroller:\n  type: nftsm\n  rate_hx: 500\n");
+  EXPECT_NE(msg.find("inline.yaml:4"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("controller.rate_hx"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("rate_hz"), std::string::npos) << msg;  // lists what was expected
+}
+
+TEST(ScenarioConfigTest, WrongTypeAndOutOfRangeSayWhatWasExpected) {
+  std::string msg = errorOf(kRobotLine + "duration_s: ten\n");
+  EXPECT_NE(msg.find("inline.yaml:2"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("duration_s"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("expected a number"), std::string::npos) << msg;
+
+  msg = errorOf(kRobotLine + "branch:\n  diameter_m: -0.02\n");
+  EXPECT_NE(msg.find("inline.yaml:3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("branch.diameter_m"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("(0.0, 0.3]"), std::string::npos) << msg;
+
+  msg = errorOf(kRobotLine + "controller:\n  type: lqr\n");
+  EXPECT_NE(msg.find("controller.type"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("nftsm mpc pid"), std::string::npos) << msg;
+
+  msg = errorOf(kRobotLine + "robot_mass: 3\n");
+  EXPECT_NE(msg.find("unknown key 'robot_mass'"), std::string::npos) << msg;
+}
+
+TEST(ScenarioConfigTest, VectorsNeedThreeNumbers) {
+  const std::string msg = errorOf(kRobotLine + "initial:\n  position_m: [0, 1]\n");
+  EXPECT_NE(msg.find("initial.position_m"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("3 numbers"), std::string::npos) << msg;
+}
+
+TEST(ScenarioConfigTest, ListItemsAreValidatedWithTheirIndex) {
+  const std::string msg =
+      errorOf(kRobotLine + "disturbance:\n  torque_steps:\n    - {start_s: 1.0, torque_Nm: [1, 0, 0]}\n"
+                           "    - {start_s: 2.0, torq_Nm: [1, 0, 0]}\n");
+  EXPECT_NE(msg.find("disturbance.torque_steps[1].torq_Nm"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("inline.yaml:5"), std::string::npos) << msg;
+}
+
+TEST(ScenarioConfigTest, MissingRobotAndMissingFilesAreErrors) {
+  EXPECT_NE(errorOf("name: t\n").find("key 'robot': required"), std::string::npos);
+  const std::string msg = errorOf("robot: no_such_robot.yaml\n");
+  EXPECT_NE(msg.find("no_such_robot.yaml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("not found"), std::string::npos) << msg;
+  EXPECT_THROW(loadScenario(kRoot / "scenarios/does_not_exist.yaml"), ConfigError);
+}
+
+TEST(ScenarioConfigTest, SyntaxErrorGivesTheLine) {
+  const std::string msg = errorOf(kRobotLine + "name: t\ncontroller: {type: nftsm\n");
+  EXPECT_NE(msg.find("inline.yaml:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("YAML syntax error"), std::string::npos) << msg;
+}
+
+TEST(ScenarioConfigTest, CrossFieldChecks) {
+  // The control rate must divide the physics rate.
+  std::string msg = errorOf(kRobotLine + "controller:\n  rate_hz: 300\n");
+  EXPECT_NE(msg.find("integer divisor"), std::string::npos) << msg;
+  // A robot too heavy for its rotors.
+  msg = errorOf(kRobotLine.substr(0, kRobotLine.size() - 1) + "\n" + "plant: {mass_scale: 2.5}\n");
+  EXPECT_EQ(msg, "");  // the plant may be heavier than the robot file; the file itself is fine
+  msg = errorOf("robot:\n  file: " + (kRoot / "assets/robots/pruner.yaml").string() + "\n  mass_kg: 30\n");
+  EXPECT_NE(msg.find("cannot lift"), std::string::npos) << msg;
+}
+
+TEST(ScenarioConfigTest, RobotOverridesInTheScenarioOverlayTheFile) {
+  const Scenario s = parseScenario("robot:\n  file: " + (kRoot / "assets/robots/pruner.yaml").string() +
+                                       "\n  mass_kg: 8.5\n  rotors: {time_constant_s: 0.03}\n",
+                                   "inline.yaml", kRoot, {});
+  EXPECT_DOUBLE_EQ(s.robot.mass_kg, 8.5);
+  EXPECT_DOUBLE_EQ(s.robot.rotors.time_constant_s, 0.03);
+  EXPECT_DOUBLE_EQ(s.robot.rotors.k_f, 1.35e-4);  // untouched keys keep the file's values
+}
+
+TEST(ScenarioConfigTest, SetOverridesUseTheSameValidation) {
+  Scenario s = parse("name: t\n", {"branch.diameter_m=0.03", "controller.type=mpc", "robot.mass_kg=8"});
+  EXPECT_DOUBLE_EQ(s.branch.diameter_m, 0.03);
+  EXPECT_EQ(s.controller.type, "mpc");
+  EXPECT_DOUBLE_EQ(s.robot.mass_kg, 8.0);
+
+  std::string msg = errorOf(kRobotLine, {"branch.diameter_m=abc"});
+  EXPECT_NE(msg.find("--set branch.diameter_m=abc"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("expected a number"), std::string::npos) << msg;
+  msg = errorOf(kRobotLine, {"controller.nope=1"});
+  EXPECT_NE(msg.find("unknown key 'controller.nope'"), std::string::npos) << msg;
+  msg = errorOf(kRobotLine, {"controller.type"});
+  EXPECT_NE(msg.find("expected KEY=VALUE"), std::string::npos) << msg;
+}
+
+TEST(ScenarioConfigTest, ExpandedScenarioReadsBackToTheSameScenario) {
+  const Scenario s = parse(
+      "name: roundtrip\nseed: 42\nduration_s: 1.25\ncontroller: {type: pid}\n"
+      "reference:\n  roll: {type: sine, amplitude_rad: 0.1, frequency_hz: 0.3}\n"
+      "disturbance:\n  torque_steps:\n    - {start_s: 0.5, torque_Nm: [0.1, 0.2, 0.3]}\n");
+  const std::string once = emitScenario(s);
+  const Scenario back = parseScenario(once, "expanded.yaml", kRoot, {});
+  EXPECT_EQ(emitScenario(back), once);  // a fixed point: every key written, nothing lost
+  EXPECT_EQ(back.seed, 42u);
+  EXPECT_EQ(back.controller.type, "pid");
+  ASSERT_EQ(back.disturbance.torque_steps.size(), 1u);
+  EXPECT_DOUBLE_EQ(back.disturbance.torque_steps[0].torque_Nm.z(), 0.3);
+  EXPECT_NE(once.find("rate_hz"), std::string::npos);  // defaults are written out
+}
+
+TEST(ScenarioConfigTest, EveryShippedScenarioLoads) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kRoot / "scenarios")) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_NO_THROW(loadScenario(entry.path()));
+    ++count;
+  }
+  EXPECT_GE(count, 4);
+}
