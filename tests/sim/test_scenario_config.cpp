@@ -47,7 +47,7 @@ TEST(ScenarioConfigTest, DefaultsComeFromTheRobotFileAndModel) {
 
 TEST(ScenarioConfigTest, UnknownKeyNamesFileLineKeyAndTheKnownKeys) {
   const std::string msg = errorOf(kRobotLine + "name: t\ncontroller:\n  type: nftsm\n  rate_hx: 500\n");
-  EXPECT_NE(msg.find("inline.yaml:4"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("inline.yaml:5:"), std::string::npos) << msg;
   EXPECT_NE(msg.find("controller.rate_hx"), std::string::npos) << msg;
   EXPECT_NE(msg.find("rate_hz"), std::string::npos) << msg;  // lists what was expected
 }
@@ -104,8 +104,8 @@ TEST(ScenarioConfigTest, CrossFieldChecks) {
   std::string msg = errorOf(kRobotLine + "controller:\n  rate_hz: 300\n");
   EXPECT_NE(msg.find("integer divisor"), std::string::npos) << msg;
   // A robot too heavy for its rotors.
-  msg = errorOf(kRobotLine.substr(0, kRobotLine.size() - 1) + "\n" + "plant: {mass_scale: 2.5}\n");
-  EXPECT_EQ(msg, "");  // the plant may be heavier than the robot file; the file itself is fine
+  msg = errorOf(kRobotLine + "plant: {mass_scale: 1.2}\n");
+  EXPECT_EQ(msg, "");  // the plant may be heavier than the robot file, within what the rotors lift
   msg = errorOf("robot:\n  file: " + (kRoot / "assets/robots/pruner.yaml").string() + "\n  mass_kg: 30\n");
   EXPECT_NE(msg.find("cannot lift"), std::string::npos) << msg;
 }
