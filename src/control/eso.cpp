@@ -24,7 +24,12 @@ EsoGains esoGains(const EsoConfig& config) {
           w * w * w * std::pow(config.delta, 1.0 - config.alpha2)};
 }
 
-Eso::Eso(const EsoConfig& config, double b0) : config_(config), gains_(esoGains(config)), b0_(b0) {
+Eso::Eso(const EsoConfig& config, double b0)
+    : config_(config),
+      gains_(esoGains(config)),
+      b0_(b0),
+      inner_slope1_(std::pow(config.delta, config.alpha1 - 1.0)),
+      inner_slope2_(std::pow(config.delta, config.alpha2 - 1.0)) {
   config_.validate();
   detail::require(b0 > 0.0 && std::isfinite(b0), "eso.b0", b0, "> 0 (1/J of the axis)");
 }
@@ -44,8 +49,8 @@ Eso::Output Eso::update(const Input& in, double dt_s) {
   double fe1 = e;
   double fe2 = e;
   if (config_.type == EsoConfig::Type::Nonlinear) {
-    fe1 = fal(e, config_.alpha1, config_.delta);
-    fe2 = fal(e, config_.alpha2, config_.delta);
+    fe1 = fal(e, config_.alpha1, config_.delta, inner_slope1_);
+    fe2 = fal(e, config_.alpha2, config_.delta, inner_slope2_);
   }
   // Explicit Euler: every right-hand side uses the state at the start of the step.
   const double z1_dot = z_.rate_radps - gains_.beta1 * e;

@@ -66,6 +66,7 @@ class Eso {
   EsoConfig config_;
   EsoGains gains_;
   double b0_;
+  double inner_slope1_, inner_slope2_;  // delta^(alpha - 1) of the two fal terms
   Output z_{0.0, 0.0, 0.0};
 };
 

@@ -30,7 +30,7 @@ NftsmAxis::Output NftsmAxis::update(const Input& in) const {
 
   // Equivalent control: cancels the drift of s along the trajectory. With g1 > g2 > 1 both
   // exponents g1 - 1 and 2 - g2 are positive, so the term is bounded near e = 0.
-  const double equivalent = (1.0 + c.k1 * c.g1 * std::pow(std::abs(e1), c.g1 - 1.0)) *
+  const double equivalent = (1.0 + c.k1 * c.g1 * powNonNegative(std::abs(e1), c.g1 - 1.0)) *
                             sig(e2, 2.0 - c.g2) / (c.k2 * c.g2);
   const double reaching = c.epsilon * sat(s / c.phi) + c.k * s;
   const double u =

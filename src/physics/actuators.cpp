@@ -19,8 +19,11 @@ void RotorBank::setSpeeds(const Eigen::Vector4d& omega_radps) {
 
 void RotorBank::step(const Eigen::Vector4d& omega_cmd_radps, double dt_s) {
   const Eigen::Vector4d target = omega_cmd_radps.cwiseMax(p_.omega_min_radps).cwiseMin(p_.omega_max_radps);
-  const double alpha = 1.0 - std::exp(-dt_s / p_.time_constant_s);
-  omega_radps_ += alpha * (target - omega_radps_);
+  if (dt_s != cached_dt_s_) {
+    cached_dt_s_ = dt_s;
+    cached_alpha_ = 1.0 - std::exp(-dt_s / p_.time_constant_s);
+  }
+  omega_radps_ += cached_alpha_ * (target - omega_radps_);
 }
 
 double RotorBank::angularMomentum_z() const {
@@ -52,7 +55,11 @@ RotorWrench RotorBank::wrench(const Eigen::Vector3d& w_WB_B_radps) const {
 DuctPair::DuctPair(const DuctParams& p) : p_(p) {}
 
 void DuctPair::step(double left_cmd_N, double right_cmd_N, double dt_s) {
-  const double alpha = 1.0 - std::exp(-dt_s / p_.time_constant_s);
+  if (dt_s != cached_dt_s_) {
+    cached_dt_s_ = dt_s;
+    cached_alpha_ = 1.0 - std::exp(-dt_s / p_.time_constant_s);
+  }
+  const double alpha = cached_alpha_;
   left_N_ += alpha * (std::clamp(left_cmd_N, 0.0, p_.max_thrust_N) - left_N_);
   right_N_ += alpha * (std::clamp(right_cmd_N, 0.0, p_.max_thrust_N) - right_N_);
 }

@@ -50,6 +50,7 @@ class RotorBank {
  private:
   RotorBankParams p_;
   std::array<Eigen::Vector3d, 4> pos_B_m_;
+  double cached_dt_s_ = -1.0, cached_alpha_ = 0.0;  ///< exp() once per step size, not per step
   Eigen::Vector4d omega_radps_ = Eigen::Vector4d::Zero();
 };
 
@@ -71,6 +72,7 @@ class DuctPair {
 
  private:
   DuctParams p_;
+  double cached_dt_s_ = -1.0, cached_alpha_ = 0.0;
   double left_N_ = 0.0;
   double right_N_ = 0.0;
 };

@@ -28,7 +28,7 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
       if (face.mNumIndices != 3) continue;  // points and lines carry no volume
       part.indices.insert(part.indices.end(), face.mIndices, face.mIndices + 3);
     }
-    if (!part.vertices_m.empty()) out.push_back(std::move(part));
+    if (!part.indices.empty()) out.push_back(std::move(part));
   }
   for (unsigned c = 0; c < node->mNumChildren; ++c) collect(scene, node->mChildren[c], T, out);
 }

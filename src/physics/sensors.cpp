@@ -21,11 +21,18 @@ Gyro::Gyro(const GyroParams& p, double physics_rate_hz, std::uint64_t seed)
   bias_ = Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_)) * p_.bias_std_radps;
 }
 
-const Eigen::Vector3d& Gyro::sample(std::int64_t tick, const Eigen::Vector3d& w_WB_B_radps) {
-  if (clock_.due(tick) || !has_reading_) {
+void Gyro::observe(std::int64_t tick, const Eigen::Vector3d& w_WB_B_radps) {
+  if (clock_.due(tick) || !has_sample_) {
+    truth_ = w_WB_B_radps;
+    has_sample_ = pending_ = true;
+  }
+}
+
+const Eigen::Vector3d& Gyro::read() {
+  if (pending_) {
     const Eigen::Vector3d n(normal_(rng_), normal_(rng_), normal_(rng_));
-    reading_ = w_WB_B_radps + bias_ + n * p_.noise_std_radps;
-    has_reading_ = true;
+    reading_ = truth_ + bias_ + n * p_.noise_std_radps;
+    pending_ = false;
   }
   return reading_;
 }
@@ -33,14 +40,21 @@ const Eigen::Vector3d& Gyro::sample(std::int64_t tick, const Eigen::Vector3d& w_
 AttitudeSensor::AttitudeSensor(const AttitudeSensorParams& p, double physics_rate_hz, std::uint64_t seed)
     : p_(p), clock_(p.rate_hz, physics_rate_hz), rng_(seed) {}
 
-const Eigen::Quaterniond& AttitudeSensor::sample(std::int64_t tick, const Eigen::Quaterniond& q_WB) {
-  if (clock_.due(tick) || !has_reading_) {
+void AttitudeSensor::observe(std::int64_t tick, const Eigen::Quaterniond& q_WB) {
+  if (clock_.due(tick) || !has_sample_) {
+    truth_ = q_WB;
+    has_sample_ = pending_ = true;
+  }
+}
+
+const Eigen::Quaterniond& AttitudeSensor::read() {
+  if (pending_) {
     const Eigen::Vector3d n = Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_)) * p_.noise_std_rad;
     const double angle = n.norm();
     const Eigen::Quaterniond dq =
         angle > 0.0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, n / angle)) : Eigen::Quaterniond::Identity();
-    reading_ = (q_WB * dq).normalized();
-    has_reading_ = true;
+    reading_ = (truth_ * dq).normalized();
+    pending_ = false;
   }
   return reading_;
 }
@@ -48,13 +62,21 @@ const Eigen::Quaterniond& AttitudeSensor::sample(std::int64_t tick, const Eigen:
 PositionSensor::PositionSensor(const PositionSensorParams& p, double physics_rate_hz, std::uint64_t seed)
     : p_(p), clock_(p.rate_hz, physics_rate_hz), rng_(seed) {}
 
-const PositionSensor::Reading& PositionSensor::sample(std::int64_t tick, const BodyState& truth) {
-  if (clock_.due(tick) || !has_reading_) {
+void PositionSensor::observe(std::int64_t tick, const BodyState& truth) {
+  if (clock_.due(tick) || !has_sample_) {
+    truth_.p_WB_m = truth.p_WB_m;
+    truth_.v_WB_W_mps = truth.v_WB_W_mps;
+    has_sample_ = pending_ = true;
+  }
+}
+
+const PositionSensor::Reading& PositionSensor::read() {
+  if (pending_) {
     const Eigen::Vector3d np(normal_(rng_), normal_(rng_), normal_(rng_));
     const Eigen::Vector3d nv(normal_(rng_), normal_(rng_), normal_(rng_));
-    reading_.p_WB_m = truth.p_WB_m + np * p_.noise_std_m;
-    reading_.v_WB_W_mps = truth.v_WB_W_mps + nv * p_.velocity_noise_std_mps;
-    has_reading_ = true;
+    reading_.p_WB_m = truth_.p_WB_m + np * p_.noise_std_m;
+    reading_.v_WB_W_mps = truth_.v_WB_W_mps + nv * p_.velocity_noise_std_mps;
+    pending_ = false;
   }
   return reading_;
 }

@@ -45,11 +45,19 @@ class SampleClock {
   double ratio_;
 };
 
+/// Sensors split sampling from reading: observe() runs every physics tick and keeps the truth at the
+/// latest sample instant; read() adds the noise of that sample, drawn when it is first read. A
+/// sample nobody reads costs a copy, not a random draw. Draws stay in sample order, so runs repeat.
 class Gyro {
  public:
   Gyro(const GyroParams& p, double physics_rate_hz, std::uint64_t seed);
-  /// Call every physics tick; returns the held reading.
-  const Eigen::Vector3d& sample(std::int64_t tick, const Eigen::Vector3d& w_WB_B_radps);
+  void observe(std::int64_t tick, const Eigen::Vector3d& w_WB_B_radps);
+  const Eigen::Vector3d& read();
+  /// observe() then read(): call every physics tick; returns the held reading.
+  const Eigen::Vector3d& sample(std::int64_t tick, const Eigen::Vector3d& w_WB_B_radps) {
+    observe(tick, w_WB_B_radps);
+    return read();
+  }
   const Eigen::Vector3d& bias() const { return bias_; }
 
  private:
@@ -58,23 +66,32 @@ class Gyro {
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   Eigen::Vector3d bias_;
+  Eigen::Vector3d truth_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d reading_ = Eigen::Vector3d::Zero();
-  bool has_reading_ = false;
+  bool has_sample_ = false;
+  bool pending_ = false;
 };
 
 /// An attitude estimate as a filter would give it: the truth turned by a small random rotation.
 class AttitudeSensor {
  public:
   AttitudeSensor(const AttitudeSensorParams& p, double physics_rate_hz, std::uint64_t seed);
-  const Eigen::Quaterniond& sample(std::int64_t tick, const Eigen::Quaterniond& q_WB);
+  void observe(std::int64_t tick, const Eigen::Quaterniond& q_WB);
+  const Eigen::Quaterniond& read();
+  const Eigen::Quaterniond& sample(std::int64_t tick, const Eigen::Quaterniond& q_WB) {
+    observe(tick, q_WB);
+    return read();
+  }
 
  private:
   AttitudeSensorParams p_;
   SampleClock clock_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
+  Eigen::Quaterniond truth_ = Eigen::Quaterniond::Identity();
   Eigen::Quaterniond reading_ = Eigen::Quaterniond::Identity();
-  bool has_reading_ = false;
+  bool has_sample_ = false;
+  bool pending_ = false;
 };
 
 class PositionSensor {
@@ -84,15 +101,22 @@ class PositionSensor {
     Eigen::Vector3d p_WB_m = Eigen::Vector3d::Zero();
     Eigen::Vector3d v_WB_W_mps = Eigen::Vector3d::Zero();
   };
-  const Reading& sample(std::int64_t tick, const BodyState& truth);
+  void observe(std::int64_t tick, const BodyState& truth);
+  const Reading& read();
+  const Reading& sample(std::int64_t tick, const BodyState& truth) {
+    observe(tick, truth);
+    return read();
+  }
 
  private:
   PositionSensorParams p_;
   SampleClock clock_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
+  Reading truth_;
   Reading reading_;
-  bool has_reading_ = false;
+  bool has_sample_ = false;
+  bool pending_ = false;
 };
 
 }  // namespace skyprune::physics

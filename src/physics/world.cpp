@@ -7,6 +7,7 @@
 namespace skyprune::physics {
 
 namespace {
+constexpr double kGroundHalfSize_m = 1000.0;
 btVector3 toBt(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 Eigen::Vector3d toEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 }  // namespace
@@ -22,10 +23,14 @@ World::World(const WorldParams& p) : dt_s_(1.0 / p.rate_hz) {
   // Randomised solver order would break repeatability.
   world_->getSolverInfo().m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
 
-  ground_shape_ = std::make_unique<btStaticPlaneShape>(btVector3(0.0, 0.0, 1.0), 0.0);
-  btTransform identity;
-  identity.setIdentity();
-  ground_motion_ = std::make_unique<btDefaultMotionState>(identity);
+  // The ground is a 2 km square slab with its top face at z = 0. A bounded box rather than an
+  // infinite plane: the broadphase then skips the narrowphase while the robot is in the air (an
+  // infinite plane's bounding box overlaps everything, so every hull would be tested every step).
+  ground_shape_ = std::make_unique<btBoxShape>(btVector3(kGroundHalfSize_m, kGroundHalfSize_m, 1.0));
+  btTransform ground_pose;
+  ground_pose.setIdentity();
+  ground_pose.setOrigin(btVector3(0.0, 0.0, -1.0));
+  ground_motion_ = std::make_unique<btDefaultMotionState>(ground_pose);
   btRigidBody::btRigidBodyConstructionInfo info(0.0, ground_motion_.get(), ground_shape_.get());
   info.m_friction = 0.8;
   info.m_restitution = 0.05;
@@ -79,9 +84,13 @@ BodyState World::airframeState() const {
 }
 
 void World::applyAirframeWrench_B(const Eigen::Vector3d& F_B_N, const Eigen::Vector3d& tau_B_Nm) {
-  const Eigen::Quaterniond q = airframeState().q_WB;
-  airframe_body_->applyCentralForce(toBt(q * F_B_N));
-  airframe_body_->applyTorque(toBt(q * tau_B_Nm));
+  applyAirframeWrench_B(F_B_N, tau_B_Nm, airframeState().q_WB);
+}
+
+void World::applyAirframeWrench_B(const Eigen::Vector3d& F_B_N, const Eigen::Vector3d& tau_B_Nm,
+                                  const Eigen::Quaterniond& q_WB) {
+  airframe_body_->applyCentralForce(toBt(q_WB * F_B_N));
+  airframe_body_->applyTorque(toBt(q_WB * tau_B_Nm));
 }
 
 void World::applyAirframeForce_W(const Eigen::Vector3d& F_W_N) { airframe_body_->applyCentralForce(toBt(F_W_N)); }

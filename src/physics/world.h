@@ -53,6 +53,9 @@ class World {
   BodyState airframeState() const;
   /// Wrench on the airframe for the next step: force through the CoM and torque, both in B.
   void applyAirframeWrench_B(const Eigen::Vector3d& F_B_N, const Eigen::Vector3d& tau_B_Nm);
+  /// The same with the attitude the caller already holds (saves reading it back from Bullet).
+  void applyAirframeWrench_B(const Eigen::Vector3d& F_B_N, const Eigen::Vector3d& tau_B_Nm,
+                             const Eigen::Quaterniond& q_WB);
   /// Force in W applied at the CoM (gravity is Bullet's own).
   void applyAirframeForce_W(const Eigen::Vector3d& F_W_N);
 

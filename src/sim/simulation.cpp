@@ -37,8 +37,8 @@ namespace {
 constexpr double kRadToDeg = 180.0 / M_PI;
 /// Body rate beyond which the state is treated as numerically gone (rad/s).
 constexpr double kDivergedRate_radps = 60.0;
-/// Tilt beyond which the airframe cannot recover (rad): the run ends as crashed.
-constexpr double kCrashTilt_rad = 80.0 * M_PI / 180.0;
+/// Tilt beyond which the airframe cannot recover (80 deg): the run ends as crashed.
+const double kCosCrashTilt = std::cos(80.0 * M_PI / 180.0);
 
 physics::RotorBankParams rotorParams(const RobotConfig& r) {
   physics::RotorBankParams p;
@@ -166,6 +166,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   physics::DragParams drag{sc.robot.drag.linear_Nspm, sc.robot.drag.quadratic_Ns2pm2, sc.robot.drag.angular_Nmspr};
   physics::WindField wind{sc.disturbance.wind.velocity_mps, sc.disturbance.wind.gust_amplitude_mps,
                           sc.disturbance.wind.gust_frequency_hz};
+  const bool has_wind = !sc.disturbance.wind.velocity_mps.isZero() || !sc.disturbance.wind.gust_amplitude_mps.isZero();
   const double omega_hover_radps = std::sqrt(mass_true_kg * sc.physics.gravity_mps2 / (4.0 * sc.robot.rotors.k_f));
   rotors.setSpeeds(Eigen::Vector4d::Constant(sc.initial.on_ground ? sc.robot.rotors.omega_min_radps : omega_hover_radps));
 
@@ -239,16 +240,20 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   std::int64_t tick = 0;
   std::int64_t control_tick = 0;
 
+  physics::BodyState truth = w->airframeState();
   for (; tick < total_ticks; ++tick) {
     const double t_s = static_cast<double>(tick) * dt_s;
-    const physics::BodyState truth = w->airframeState();
+    const Eigen::Vector3d tau_dist_B = disturbanceTorque_B(sc.disturbance, t_s);
 
     // ---- sensors (sampled on their own schedules; held between samples)
-    const Eigen::Vector3d& gyro_B = gyro.sample(tick, truth.w_WB_B_radps);
-    const Eigen::Quaterniond& q_meas = attitude_sensor.sample(tick, truth.q_WB);
-    const physics::PositionSensor::Reading& pos_meas = position_sensor.sample(tick, truth);
+    gyro.observe(tick, truth.w_WB_B_radps);
+    attitude_sensor.observe(tick, truth.q_WB);
+    position_sensor.observe(tick, truth);
 
     if (tick % control_div == 0) {
+      const Eigen::Vector3d& gyro_B = gyro.read();
+      const Eigen::Quaterniond& q_meas = attitude_sensor.read();
+      const physics::PositionSensor::Reading& pos_meas = position_sensor.read();
       // Gyro low-pass at the control rate (PX4 filters its gyro the same way before the rate loop).
       gyro_filtered_B = initialised ? gyro_filtered_B + gyro_alpha * (gyro_B - gyro_filtered_B) : gyro_B;
       const Eigen::Vector3d euler_meas = eulerZyxFromQuaternion(q_meas);
@@ -336,6 +341,8 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       }
       result.final_position_error_m = (truth.p_WB_m - path.p_W_m).norm();
 
+      const bool write_row = telemetry && control_tick % telemetry_div == 0;
+      if (write_row || options.on_sample) {
       row.t_s = t_s;
       if (tracking) {
         row.phase = "tracking";
@@ -358,14 +365,14 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       row.eso_dist = cmd.eso_disturbance_radps2;
       row.dist_true = dist_true;
       row.collective_N = pout.collective_N;
-      const Eigen::Vector3d tau_dist = disturbanceTorque_B(sc.disturbance, t_s);
-      row.disturbance_torque_x_Nm = tau_dist.x();
-      row.disturbance_torque_y_Nm = tau_dist.y();
-      row.disturbance_torque_z_Nm = tau_dist.z();
+      row.disturbance_torque_x_Nm = tau_dist_B.x();
+      row.disturbance_torque_y_Nm = tau_dist_B.y();
+      row.disturbance_torque_z_Nm = tau_dist_B.z();
       row.gamma = aout.gamma;
       row.saturated = aout.saturated ? 1 : 0;
       if (options.on_sample) options.on_sample(row);
-      if (telemetry && control_tick % telemetry_div == 0) telemetry->write(row);
+      if (write_row) telemetry->write(row);
+      }
       ++control_tick;
     }
 
@@ -374,12 +381,12 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     ducts.step(duct_left_cmd_N, duct_right_cmd_N, dt_s);
     const physics::RotorWrench rw = rotors.wrench(truth.w_WB_B_radps);
     const physics::RotorWrench dw = ducts.wrench();
-    const Eigen::Vector3d v_air_B = truth.q_WB.conjugate() * (truth.v_WB_W_mps - wind.at(t_s));
+    const Eigen::Vector3d v_air_B = truth.q_WB.conjugate() * (truth.v_WB_W_mps - (has_wind ? wind.at(t_s) : Eigen::Vector3d::Zero()));
     const Eigen::Vector3d F_B = rw.force_B_N + dw.force_B_N + physics::dragForce_B(drag, v_air_B);
-    const Eigen::Vector3d tau_B = rw.torque_B_Nm + dw.torque_B_Nm + physics::dragTorque_B(drag, truth.w_WB_B_radps) +
-                                  disturbanceTorque_B(sc.disturbance, t_s);
+    const Eigen::Vector3d tau_B =
+        rw.torque_B_Nm + dw.torque_B_Nm + physics::dragTorque_B(drag, truth.w_WB_B_radps) + tau_dist_B;
     actuator_torque_Nm = rw.torque_B_Nm - rw.gyroscopic_B_Nm + dw.torque_B_Nm;
-    w->applyAirframeWrench_B(F_B, tau_B);
+    w->applyAirframeWrench_B(F_B, tau_B, truth.q_WB);
     w->step();
 
     // ---- after the step: derivatives for the true disturbance, exit conditions
@@ -392,8 +399,8 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       ++tick;
       break;
     }
-    const double tilt_rad = std::acos(std::clamp((next.q_WB * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
-    if (tilt_rad > kCrashTilt_rad) {
+    // Tilt past the limit: the body z axis' vertical component below cos(limit).
+    if ((next.q_WB * Eigen::Vector3d::UnitZ()).z() < kCosCrashTilt) {
       result.exit_status = "crashed";
       result.exit_reason = "tilt exceeded 80 deg";
       ++tick;
@@ -407,6 +414,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       ++tick;
       break;
     }
+    truth = next;
     if (options.progress && tick % progress_every == 0) {
       options.progress(static_cast<double>(tick) / static_cast<double>(total_ticks));
     }
