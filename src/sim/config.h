@@ -295,8 +295,10 @@ struct MissionConfig {
   double path_speed_mps = 0.5;
   double path_start_s = 2.0;
   double approach_speed_mps = 0.03;
+  double duct_feed_N = 0.0;  ///< constant duct thrust in flight (ducts then share yaw via gamma)
   template <class V> void fields(V& v) {
     v.choice("type", type, {"tracking", "hover", "path", "cut"});
+    v.field("duct_feed_N", duct_feed_N, Range::closed(0.0, 30.0));
     v.field("hover_point_m", hover_point_m);
     v.field("path_end_m", path_end_m);
     v.field("path_speed_mps", path_speed_mps, Range::positive());

@@ -275,7 +275,9 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       pin.v_W_mps = pos_meas.v_WB_W_mps;
       pin.p_ref_W_m = path.p_W_m;
       pin.v_ref_W_mps = path.v_W_mps;
-      pin.a_ref_W_mps2 = Eigen::Vector3d::Zero();
+      // The ducts' feed thrust is a known force: cancel it by feed-forward rather than integrator.
+      pin.a_ref_W_mps2 = -(q_meas * Eigen::Vector3d(sc.mission.duct_feed_N, 0.0, 0.0)) / sc.robot.mass_kg;
+      pin.a_ref_W_mps2.z() = 0.0;
       pin.yaw_ref_rad = yaw_ref.angle_rad + sc.initial.yaw_rad;
       pin.roll_rad = readings.euler_rad[0];
       pin.pitch_rad = readings.euler_rad[1];
@@ -305,7 +307,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       control::AllocatorInput ain{};
       ain.collective_N = pout.collective_N;
       ain.torque_Nm = cmd.torque_B_Nm;
-      ain.feed_N = 0.0;
+      ain.feed_N = sc.mission.duct_feed_N;
       ain.contact_weight = 0.0;
       ain.x_T_m = sc.robot.contact_point_m.x();
       const control::AllocatorOutput aout = allocator.update(ain);

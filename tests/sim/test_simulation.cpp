@@ -133,3 +133,23 @@ TEST(SimulationTest, MissingMeshIsAnAssetErrorBeforeAnyOutput) {
   EXPECT_ANY_THROW(runScenario(s, {dir, {}, {}}));
   EXPECT_FALSE(std::filesystem::exists(dir / "summary.json"));
 }
+
+TEST(SimulationTest, DuctFeedSharesYawAndIsCancelledByFeedForward) {
+  // 6 N of duct feed (model.md section 10) while hovering: the yaw split hands part of the yaw to
+  // the ducts (gamma < 1) and the position loop holds the point against the push.
+  Scenario s = inlineScenario("name: ducts\nduration_s: 4.0\ninitial: {position_m: [0, 0, 5]}\n"
+                              "mission: {type: hover, hover_point_m: [0, 0, 5], duct_feed_N: 6.0}\n"
+                              "reference:\n  yaw: {type: step, value_rad: 0.1, at_s: 1.0}\n");
+  double gamma_min = 1.0, ducts_sum_N = 0.0;
+  RunOptions o;
+  o.on_sample = [&](const TelemetryRow& r) {
+    gamma_min = std::min(gamma_min, r.gamma);
+    ducts_sum_N = r.duct_left_N + r.duct_right_N;
+  };
+  const RunResult r = runScenario(s, o);
+  EXPECT_EQ(r.exit_status, "completed");
+  EXPECT_LT(gamma_min, 0.9);
+  EXPECT_NEAR(ducts_sum_N, 6.0, 0.3);  // the feed reaches the ducts (lag settled)
+  EXPECT_LT(r.final_position_error_m, 0.1);
+  EXPECT_LT(r.attitude.max_abs_yaw_error_deg, 6.0);
+}
