@@ -49,9 +49,14 @@ target_link_libraries(skyprune_control PUBLIC Eigen3::Eigen)
 skyprune_module(physics)
 target_link_libraries(skyprune_physics PUBLIC Eigen3::Eigen bullet_f64 PRIVATE assimp::assimp)
 
+# cutting: the pure cutting model (Eigen) and its Bullet glue (cut_engine.*).
+skyprune_module(cutting)
+target_link_libraries(skyprune_cutting PUBLIC Eigen3::Eigen skyprune_physics bullet_f64)
+
 # sim: scenario loading, the loop, recorder.
 skyprune_module(sim)
-target_link_libraries(skyprune_sim PUBLIC skyprune_control skyprune_physics yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(skyprune_sim PUBLIC skyprune_control skyprune_physics skyprune_cutting yaml-cpp
+                      nlohmann_json::nlohmann_json)
 
 add_executable(skyprune src/app/main.cpp)
 target_compile_options(skyprune PRIVATE ${SKYPRUNE_WARNINGS})

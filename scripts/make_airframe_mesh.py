@@ -5,7 +5,10 @@ B: origin at the CoM, x forward along the cutter arm, y left, z up, metres. Dime
 default robot (assets/robots/pruner.yaml): rotors on an X at 0.55 m, ducts at y = +-0.30 m, the saw
 contact point at (0.70, 0, -0.12). Each part is convex, so the physics takes one hull per part.
 
-Usage: scripts/make_airframe_mesh.py [OUT.obj]   (default: assets/meshes/airframe.obj)
+The saw blade is its own body (it spins on a hinge at the arm tip), so it goes to its own file,
+saw_blade.obj, in the blade frame: origin at the blade centre, z along the spin axis.
+
+Usage: scripts/make_airframe_mesh.py [OUT_DIR]   (default: assets/meshes)
 """
 import math
 import os
@@ -55,19 +58,22 @@ def parts():
     for side, y in (("left", 0.30), ("right", -0.30)):
         out.append((f"duct_{side}", cylinder(-0.02, y, 0.0, 0.07, 0.16, "x")))
     out.append(("cutter_arm", box(0.42, 0.0, -0.05, 0.44, 0.05, 0.04)))
-    out.append(("saw_motor", cylinder(0.625, 0.0, -0.08, 0.035, 0.06, "z")))
-    out.append(("saw_blade", cylinder(0.625, 0.0, -0.12, 0.075, 0.004, "z")))
+    out.append(("saw_motor", cylinder(0.625, 0.0, -0.085, 0.022, 0.05, "z")))
     for side, y in (("left", 0.20), ("right", -0.20)):
         out.append((f"leg_{side}", box(0.0, y, -0.17, 0.04, 0.03, 0.18)))
         out.append((f"skid_{side}", box(0.0, y, -0.27, 0.50, 0.04, 0.03)))
     return out
 
 
-def main(argv):
-    path = argv[1] if len(argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "assets", "meshes", "airframe.obj")
-    lines = ["# skyprune airframe, body frame B (x forward, y left, z up), metres", "# made by scripts/make_airframe_mesh.py"]
+def blade_parts():
+    """The 150 mm blade (plate 1.4 mm; the teeth set the 2 mm kerf), centred, axis z."""
+    return [("saw_blade", cylinder(0.0, 0.0, 0.0, 0.075, 0.002, "z"))]
+
+
+def write_obj(path, header, part_list):
+    lines = [f"# {header}", "# made by scripts/make_airframe_mesh.py"]
     base = 1
-    for name, (verts, faces) in parts():
+    for name, (verts, faces) in part_list:
         lines.append(f"o {name}")
         lines += [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in verts]
         lines += ["f " + " ".join(str(base + i) for i in face) for face in faces]
@@ -76,6 +82,12 @@ def main(argv):
     with open(tmp, "w") as fh:
         fh.write("\n".join(lines) + "\n")
     os.replace(tmp, path)
+
+
+def main(argv):
+    out_dir = argv[1] if len(argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "assets", "meshes")
+    write_obj(os.path.join(out_dir, "airframe.obj"), "skyprune airframe, body frame B (x forward, y left, z up), metres", parts())
+    write_obj(os.path.join(out_dir, "saw_blade.obj"), "skyprune saw blade, blade frame (origin at its centre, z = spin axis), metres", blade_parts())
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ include(GoogleTest)
 file(GLOB unit_srcs CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/control/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/cutting/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
 add_executable(skyprune_unit_tests ${unit_srcs})
 target_compile_options(skyprune_unit_tests PRIVATE ${SKYPRUNE_WARNINGS})

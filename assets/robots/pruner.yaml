@@ -22,3 +22,19 @@ drag:
   linear_Nspm: [0.25, 0.25, 0.4]
   quadratic_Ns2pm2: [0.15, 0.15, 0.3]
   angular_Nmspr: [0.02, 0.02, 0.02]
+saw:                                 # model.md sections 8 and 10
+  blade_mesh: ../meshes/saw_blade.obj
+  blade_centre_m: [0.625, 0.0, -0.12]  # spin axis z_B; the front rim is the contact point
+  blade_mass_kg: 0.25
+  blade_radius_m: 0.075              # 150 mm blade
+  teeth: 24
+  kerf_m: 2.0e-3
+  plate_m: 1.4e-3
+  supply_V: 22.2                     # 6S
+  kv_rpm_per_V: 400.0                # no-load ~8900 rpm, ~70 m/s at the rim
+  resistance_ohm: 0.04
+  current_limit_A: 30.0
+  inertia_kgm2: 6.5e-4               # blade + rotor
+  coulomb_Nm: 0.02
+  viscous_Nmspr: 1.0e-5
+  stall_fraction: 0.25

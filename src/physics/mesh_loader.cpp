@@ -66,7 +66,7 @@ CollisionShape::~CollisionShape() = default;
 CollisionShape::CollisionShape(CollisionShape&&) noexcept = default;
 CollisionShape& CollisionShape::operator=(CollisionShape&&) noexcept = default;
 
-CollisionShape makeConvexHullCompound(const std::vector<MeshPart>& parts) {
+CollisionShape makeConvexHullCompound(const std::vector<MeshPart>& parts, double margin_m) {
   CollisionShape shape;
   shape.compound = std::make_unique<btCompoundShape>();
   for (const MeshPart& part : parts) {
@@ -82,7 +82,7 @@ CollisionShape makeConvexHullCompound(const std::vector<MeshPart>& parts) {
     auto hull = std::make_unique<btConvexHullShape>();
     for (int i = 0; i < reducer.numVertices(); ++i) hull->addPoint(reducer.getVertexPointer()[i], false);
     hull->recalcLocalAabb();
-    hull->setMargin(kHullMargin_m);
+    hull->setMargin(margin_m);
     btTransform identity;
     identity.setIdentity();
     shape.compound->addChildShape(identity, hull.get());

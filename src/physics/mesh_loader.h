@@ -43,9 +43,9 @@ struct CollisionShape {
   CollisionShape(CollisionShape&&) noexcept;
   CollisionShape& operator=(CollisionShape&&) noexcept;
 };
-CollisionShape makeConvexHullCompound(const std::vector<MeshPart>& parts);
-
 /// Collision margin of each hull (m): Bullet's contact skin, added outside the mesh surface.
 constexpr double kHullMargin_m = 0.002;
+
+CollisionShape makeConvexHullCompound(const std::vector<MeshPart>& parts, double margin_m = kHullMargin_m);
 
 }  // namespace skyprune::physics

@@ -35,7 +35,7 @@ World::World(const WorldParams& p) : dt_s_(1.0 / p.rate_hz) {
   info.m_friction = 0.8;
   info.m_restitution = 0.05;
   ground_body_ = std::make_unique<btRigidBody>(info);
-  world_->addRigidBody(ground_body_.get());
+  world_->addRigidBody(ground_body_.get(), collision::kStatic, collision::kAll ^ collision::kStatic);
 }
 
 World::~World() {
@@ -68,7 +68,7 @@ void World::addAirframe(const AirframeBodyParams& p, const BodyState& initial) {
   airframe_body_->setFlags(BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY);
   airframe_body_->setLinearVelocity(toBt(initial.v_WB_W_mps));
   airframe_body_->setAngularVelocity(toBt(initial.q_WB * initial.w_WB_B_radps));
-  world_->addRigidBody(airframe_body_.get());
+  world_->addRigidBody(airframe_body_.get(), collision::kDefault, collision::kAll ^ collision::kBladeSensor);
 }
 
 BodyState World::airframeState() const {
@@ -97,15 +97,16 @@ void World::applyAirframeForce_W(const Eigen::Vector3d& F_W_N) { airframe_body_-
 
 void World::step() { world_->stepSimulation(dt_s_, 0, dt_s_); }
 
-bool World::airframeTouchesGround() const {
+bool World::airframeTouchesGround() const { return touching(airframe_body_.get(), ground_body_.get(), 0.005); }
+
+bool World::touching(const void* a, const void* b, double distance_m) const {
   const int n = dispatcher_->getNumManifolds();
   for (int i = 0; i < n; ++i) {
     const btPersistentManifold* m = dispatcher_->getManifoldByIndexInternal(i);
-    const bool pair = (m->getBody0() == airframe_body_.get() && m->getBody1() == ground_body_.get()) ||
-                      (m->getBody1() == airframe_body_.get() && m->getBody0() == ground_body_.get());
+    const bool pair = (m->getBody0() == a && m->getBody1() == b) || (m->getBody1() == a && m->getBody0() == b);
     if (!pair) continue;
     for (int c = 0; c < m->getNumContacts(); ++c) {
-      if (m->getContactPoint(c).getDistance() < 0.005) return true;
+      if (m->getContactPoint(c).getDistance() < distance_m) return true;
     }
   }
   return false;

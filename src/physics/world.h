@@ -37,6 +37,18 @@ struct AirframeBodyParams {
   std::string mesh_path;                           ///< collision mesh, B frame (origin at the CoM)
 };
 
+/// Collision groups (Bullet filter bits). The blade does not touch the branch as a solid: the
+/// cutting model decides what the wood does to it. A sensor copy of the blade (its own group)
+/// reports the blade-branch contact to the cutting glue.
+namespace collision {
+constexpr int kDefault = 1;         // Bullet's DefaultFilter: the airframe
+constexpr int kStatic = 2;          // Bullet's StaticFilter: ground, trunk, limb, branch stub
+constexpr int kBlade = 1 << 6;
+constexpr int kBranch = 1 << 7;
+constexpr int kBladeSensor = 1 << 8;
+constexpr int kAll = -1;
+}  // namespace collision
+
 class World {
  public:
   explicit World(const WorldParams& p);
@@ -65,6 +77,13 @@ class World {
   /// True when the airframe has a contact point with the ground after the last step.
   bool airframeTouchesGround() const;
   const AirframeBodyParams& airframeParams() const { return airframe_params_; }
+
+  /// The Bullet objects, for the glue that adds bodies and constraints (saw, tree, kerf).
+  btDiscreteDynamicsWorld& dynamics() { return *world_; }
+  btRigidBody& airframeBody() { return *airframe_body_; }
+  const btRigidBody& airframeBody() const { return *airframe_body_; }
+  /// Manifolds between two collision objects with at least one point closer than `distance_m`.
+  bool touching(const void* a, const void* b, double distance_m = 0.0) const;
 
  private:
   double dt_s_;

@@ -89,6 +89,19 @@ void AttitudeStack::setInertia(const Eigen::Vector3d& inertia_kgm2) {
   for (int i = 0; i < 3; ++i) eso_[static_cast<std::size_t>(i)].setB0(b0_[i]);
 }
 
+void AttitudeStack::switchModel(const Eigen::Vector3d& inertia_kgm2, const Eigen::Vector3d& offset_Nm) {
+  const Eigen::Vector3d b0_new = inverse(inertia_kgm2);
+  for (int i = 0; i < 3; ++i) {
+    control::Eso& eso = eso_[static_cast<std::size_t>(i)];
+    const control::Eso::Output z = eso.state();
+    const double u = last_torque_Nm_[i];
+    eso.reset(z.angle_rad, z.rate_radps, z.disturbance_radps2 + b0_[i] * u - b0_new[i] * (u + offset_Nm[i]));
+    eso.setB0(b0_new[i]);
+  }
+  b0_ = b0_new;
+  last_torque_Nm_ += offset_Nm;
+}
+
 AttitudeCommand AttitudeStack::update(const AttitudeReadings& r, const AttitudeTargets& t,
                                       const Eigen::Vector3d& applied_torque_B_Nm,
                                       const Eigen::Vector3d& unallocated_torque_B_Nm, double dt_s) {
@@ -128,7 +141,9 @@ AttitudeCommand AttitudeStack::update(const AttitudeReadings& r, const AttitudeT
       break;
     }
   }
-  cmd.torque_B_Nm = cmd.torque_B_Nm.cwiseMax(-torque_limit_Nm_).cwiseMin(torque_limit_Nm_);
+  cmd.torque_B_Nm =
+      cmd.torque_B_Nm.cwiseMax(torque_centre_Nm_ - torque_limit_Nm_).cwiseMin(torque_centre_Nm_ + torque_limit_Nm_);
+  last_torque_Nm_ = cmd.torque_B_Nm;
   return cmd;
 }
 

@@ -53,6 +53,16 @@ class AttitudeStack {
                          const Eigen::Vector3d& unallocated_torque_B_Nm, double dt_s);
   /// Input gains b0 = 1/J per axis (changes when the allocation moves to the contact point).
   void setInertia(const Eigen::Vector3d& inertia_kgm2);
+  /// Moves the law to another model without a bump (style: "switch without a bump"): per-axis
+  /// inertia J (b0 = 1/J), and the torque offset the new allocation frame needs for the same
+  /// actuator output (pitch: d(lambda) x_T f). The ESO's disturbance estimate is shifted so that the
+  /// law's next output moves by exactly that offset: z3' = z3 + b0 u - b0' (u + offset).
+  void switchModel(const Eigen::Vector3d& inertia_kgm2, const Eigen::Vector3d& offset_Nm);
+  /// Centre of the torque limits: the allocation frame's offset (pitch lambda x_T f about the
+  /// contact), so the clamp bounds what the rotors are asked beyond holding the pivot.
+  void setTorqueCentre(const Eigen::Vector3d& centre_Nm) { torque_centre_Nm_ = centre_Nm; }
+  /// Whether this stack is the ESO-NFTSM one (the allocation switch is designed for it).
+  bool usesObserver() const { return type_ == Type::Nftsm; }
   const Eigen::Vector3d& b0() const { return b0_; }
 
  private:
@@ -60,6 +70,8 @@ class AttitudeStack {
   Type type_;
   Eigen::Vector3d b0_;
   Eigen::Vector3d torque_limit_Nm_;
+  Eigen::Vector3d last_torque_Nm_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d torque_centre_Nm_ = Eigen::Vector3d::Zero();
   std::array<control::Eso, 3> eso_;
   std::vector<control::NftsmAxis> nftsm_;
   std::vector<control::MpcAxis> mpc_;

@@ -72,6 +72,41 @@ struct DragConfig {
   }
 };
 
+struct SawConfig {
+  std::string blade_mesh;                       ///< blade mesh (blade frame), relative to the robot file
+  Eigen::Vector3d blade_centre_m{0.625, 0.0, -0.12};  ///< in B; spin axis z_B; contact at centre + R x_B
+  double blade_mass_kg = 0.25;
+  double blade_radius_m = 0.075;
+  int teeth = 24;
+  double kerf_m = 2.0e-3;
+  double plate_m = 1.4e-3;
+  double supply_V = 22.2;          ///< 6S pack
+  double kv_rpm_per_V = 400.0;
+  double resistance_ohm = 0.04;
+  double current_limit_A = 30.0;
+  double inertia_kgm2 = 6.5e-4;    ///< blade + motor rotor about the spin axis
+  double coulomb_Nm = 0.02;
+  double viscous_Nmspr = 1e-5;
+  double stall_fraction = 0.25;    ///< below this fraction of no-load speed the saw has stalled
+  template <class V> void fields(V& v) {
+    v.path("blade_mesh", blade_mesh);
+    v.field("blade_centre_m", blade_centre_m);
+    v.field("blade_mass_kg", blade_mass_kg, Range::positive());
+    v.field("blade_radius_m", blade_radius_m, {0.01, 0.5, false});
+    v.field("teeth", teeth, 1, 200);
+    v.field("kerf_m", kerf_m, {0.0, 0.01, true});
+    v.field("plate_m", plate_m, {0.0, 0.01, true});
+    v.field("supply_V", supply_V, Range::positive());
+    v.field("kv_rpm_per_V", kv_rpm_per_V, Range::positive());
+    v.field("resistance_ohm", resistance_ohm, Range::positive());
+    v.field("current_limit_A", current_limit_A, Range::positive());
+    v.field("inertia_kgm2", inertia_kgm2, Range::positive());
+    v.field("coulomb_Nm", coulomb_Nm, Range::nonNegative());
+    v.field("viscous_Nmspr", viscous_Nmspr, Range::nonNegative());
+    v.field("stall_fraction", stall_fraction, {0.0, 1.0, true});
+  }
+};
+
 struct RobotConfig {
   std::string name = "pruner";
   double mass_kg = 9.0;
@@ -81,6 +116,7 @@ struct RobotConfig {
   RotorsConfig rotors;
   DuctsConfig ducts;
   DragConfig drag;
+  SawConfig saw;
   template <class V> void fields(V& v) {
     v.field("name", name);
     v.field("mass_kg", mass_kg, Range::positive());
@@ -90,6 +126,7 @@ struct RobotConfig {
     v.section("rotors", rotors);
     v.section("ducts", ducts);
     v.section("drag", drag);
+    v.section("saw", saw);
   }
 };
 
@@ -277,14 +314,49 @@ struct ContactDetectionConfig {
   template <class V> void fields(V& v) { v.field("lag_s", lag_s, Range::closed(0.0, 2.0)); }
 };
 
+/// The branch to cut and where it grows (model.md section 9). Unset sizes follow the allometry.
 struct BranchConfig {
   double diameter_m = 0.045;
-  std::string species = "eucalyptus";
-  std::optional<double> length_m;  ///< default: allometry of model.md section 9
+  std::string species = "eucalyptus";        ///< a name in the species table
+  std::optional<double> length_m;            ///< default: allometry, 1.02 D[cm]^0.78 m
+  std::optional<double> mass_kg;             ///< default: allometry, 0.043 D[cm]^2.79 kg
+  std::optional<double> tip_diameter_m;      ///< default: D / 3
+  double lean_deg = 10.0;                    ///< from vertical, about +y; positive leans away from the robot
+  double cut_height_m = 0.5;                 ///< cut this far up the branch from its base
+  Eigen::Vector3d base_m{1.5, 0.0, 2.0};     ///< where the branch leaves the limb, W
+  std::string mesh;                          ///< optional branch mesh (base at origin, axis +z)
   template <class V> void fields(V& v) {
     v.field("diameter_m", diameter_m, {0.0, 0.3, true});
-    v.choice("species", species, {"pine", "poplar", "willow", "camphor", "eucalyptus"});
+    v.field("species", species);
     v.field("length_m", length_m, Range::positive());
+    v.field("mass_kg", mass_kg, Range::positive());
+    v.field("tip_diameter_m", tip_diameter_m, Range::positive());
+    v.field("lean_deg", lean_deg, Range::closed(-45.0, 45.0));
+    v.field("cut_height_m", cut_height_m, Range::positive());
+    v.field("base_m", base_m);
+    v.path("mesh", mesh);
+  }
+};
+
+/// The cutting model's options (model.md section 8).
+struct CuttingConfig {
+  std::string species_file;                 ///< wood species table (YAML); required for a cut
+  std::string specific_energy = "size_effect";  ///< size_effect (Ettelt K(h)) | constant
+  double constant_K_Jpmm3 = 0.2;            ///< the constant-K option, J/mm^3 (= 1e9 J/m^3)
+  double c_green = 0.85;
+  double feed_force_ratio = 0.6;            ///< Fy / Fx
+  double snap_kn = 0.8;                     ///< ligament breaks at k_n MOR
+  double max_feed_per_tooth_m = 0.2e-3;     ///< gullet overload above this
+  double binding_stiffness_Npm = 1.5e5;     ///< plate-wall contact stiffness when the blade tilts in the kerf
+  template <class V> void fields(V& v) {
+    v.path("species_file", species_file);
+    v.choice("specific_energy", specific_energy, {"size_effect", "constant"});
+    v.field("constant_K_Jpmm3", constant_K_Jpmm3, {0.0, 1.0, true});
+    v.field("c_green", c_green, Range::positive());
+    v.field("feed_force_ratio", feed_force_ratio, Range::closed(0.0, 2.0));
+    v.field("snap_kn", snap_kn, {0.0, 2.0, true});
+    v.field("max_feed_per_tooth_m", max_feed_per_tooth_m, Range::positive());
+    v.field("binding_stiffness_Npm", binding_stiffness_Npm, Range::positive());
   }
 };
 
@@ -296,6 +368,13 @@ struct MissionConfig {
   double path_start_s = 2.0;
   double approach_speed_mps = 0.03;
   double duct_feed_N = 0.0;  ///< constant duct thrust in flight (ducts then share yaw via gamma)
+  // cut missions: hover at a stand-off, spin up, advance, cut, back off, hover
+  double standoff_m = 0.25;          ///< blade rim to branch surface while hovering before the cut
+  double feed_thrust_N = 6.0;        ///< duct thrust feed-forward while advancing and cutting
+  double settle_s = 1.0;             ///< hover this long at the stand-off
+  double spin_up_s = 2.0;            ///< at most this long for the saw to reach speed
+  double back_off_distance_m = 0.6;
+  double back_off_speed_mps = 0.2;
   template <class V> void fields(V& v) {
     v.choice("type", type, {"tracking", "hover", "path", "cut"});
     v.field("duct_feed_N", duct_feed_N, Range::closed(0.0, 30.0));
@@ -304,6 +383,12 @@ struct MissionConfig {
     v.field("path_speed_mps", path_speed_mps, Range::positive());
     v.field("path_start_s", path_start_s, Range::nonNegative());
     v.field("approach_speed_mps", approach_speed_mps, {0.0, 2.0, true});
+    v.field("standoff_m", standoff_m, {0.0, 5.0, true});
+    v.field("feed_thrust_N", feed_thrust_N, Range::closed(0.0, 30.0));
+    v.field("settle_s", settle_s, Range::nonNegative());
+    v.field("spin_up_s", spin_up_s, Range::positive());
+    v.field("back_off_distance_m", back_off_distance_m, Range::positive());
+    v.field("back_off_speed_mps", back_off_speed_mps, Range::positive());
   }
 };
 
@@ -438,6 +523,7 @@ struct Scenario {
   std::string allocation_switching = "step";  ///< step | blend | off
   double allocation_blend_s = 0.3;            ///< ramp time of the blended switch
   BranchConfig branch;
+  CuttingConfig cutting;
   MissionConfig mission;
   InitialConfig initial;
   ReferenceConfig reference;
@@ -458,6 +544,7 @@ struct Scenario {
     v.choice("allocation_switching", allocation_switching, {"step", "blend", "off"});
     v.field("allocation_blend_s", allocation_blend_s, Range::closed(0.0, 5.0));
     v.section("branch", branch);
+    v.section("cutting", cutting);
     v.section("mission", mission);
     v.section("initial", initial);
     v.section("reference", reference);

@@ -1,5 +1,7 @@
 #include "sim/config_io.h"
 
+#include "sim/species_table.h"
+
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -197,6 +199,18 @@ void FieldReader::field(const char* key, std::uint64_t& value) {
   value = v;
 }
 
+void FieldReader::field(const char* key, int& value, int lo, int hi) {
+  known_.insert(key);
+  const YAML::Node n = lookup(key);
+  if (!n) return;
+  const std::string expected = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  const std::string& s = n.IsScalar() ? n.Scalar() : std::string();
+  int v = 0;
+  auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec != std::errc() || end != s.data() + s.size() || v < lo || v > hi) fail(key, n, expected);
+  value = v;
+}
+
 void FieldReader::choice(const char* key, std::string& value, std::initializer_list<const char*> choices) {
   known_.insert(key);
   const YAML::Node n = lookup(key);
@@ -221,6 +235,10 @@ void FieldReader::path(const char* key, std::string& value) {
     return;
   }
   if (!n.IsScalar()) fail(key, n, "a file path");
+  if (n.Scalar().empty()) {  // "": none given
+    value.clear();
+    return;
+  }
   std::filesystem::path p = n.Scalar();
   if (p.is_relative()) p = origin_.base_dir / p;
   p = p.lexically_normal();
@@ -268,6 +286,9 @@ void FieldWriter::field(const char* key, const std::optional<std::string>& value
   if (value) out_ << YAML::DoubleQuoted << *value; else out_ << YAML::Null;
 }
 void FieldWriter::field(const char* key, const std::uint64_t& value) {
+  out_ << YAML::Key << key << YAML::Value << std::to_string(value);
+}
+void FieldWriter::field(const char* key, const int& value, int, int) {
   out_ << YAML::Key << key << YAML::Value << std::to_string(value);
 }
 void FieldWriter::choice(const char* key, const std::string& value, std::initializer_list<const char*>) {
@@ -363,8 +384,21 @@ void validateScenario(const Scenario& s, const std::string& label) {
     if (s.controller.nftsm.g2[i] >= 2.0) bad("controller.nftsm.g2", "expected 1 < g2 < 2 on every axis");
   }
   if (s.mission.type == "cut") {
-    bad("mission.type", "'cut' needs the cutting model, which this version does not have yet "
-                        "(see README, \"Not finished\"); expected tracking, hover or path");
+    if (s.cutting.species_file.empty()) {
+      bad("cutting.species_file", "required for a cut mission (e.g. ../assets/wood_species.yaml)");
+    }
+    const auto table = loadSpeciesTable(s.cutting.species_file);
+    if (!table.count(s.branch.species)) {
+      std::string names;
+      for (const auto& [name, sp] : table) names += " " + name;
+      bad("branch.species", "expected one of" + names + " (from " + s.cutting.species_file + "), got '" +
+                                s.branch.species + "'");
+    }
+    if (s.robot.saw.blade_mesh.empty()) bad("robot.saw.blade_mesh", "required for a cut mission");
+    if (s.robot.saw.plate_m >= s.robot.saw.kerf_m) bad("robot.saw.plate_m", "expected less than robot.saw.kerf_m");
+    if (s.branch.cut_height_m >= s.branch.length_m.value_or(1e9)) {
+      bad("branch.cut_height_m", "expected less than branch.length_m");
+    }
   }
   for (std::size_t i = 0; i < s.disturbance.torque_steps.size(); ++i) {
     if (s.disturbance.torque_steps[i].end_s < s.disturbance.torque_steps[i].start_s) {

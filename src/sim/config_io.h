@@ -49,6 +49,7 @@ class FieldReader {
   void field(const char* key, std::string& value);
   void field(const char* key, std::optional<std::string>& value);
   void field(const char* key, std::uint64_t& value);
+  void field(const char* key, int& value, int lo, int hi);
   void choice(const char* key, std::string& value, std::initializer_list<const char*> choices);
   /// A file path: resolved against the source's folder and checked to exist.
   void path(const char* key, std::string& value);
@@ -144,6 +145,7 @@ class FieldWriter {
   void field(const char* key, const std::string& value);
   void field(const char* key, const std::optional<std::string>& value);
   void field(const char* key, const std::uint64_t& value);
+  void field(const char* key, const int& value, int, int);
   void choice(const char* key, const std::string& value, std::initializer_list<const char*>);
   void path(const char* key, const std::string& value) { field(key, value); }
   template <class S>

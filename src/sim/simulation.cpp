@@ -10,10 +10,15 @@
 #include "physics/world.h"
 #include "sim/attitude_stack.h"
 #include "sim/config_io.h"
+#include "sim/cut_mission.h"
+#include "sim/cut_scene.h"
 #include "sim/reference.h"
 #include "sim/summary.h"
 
+#include <atomic>
 #include <chrono>
+#include <optional>
+#include <unistd.h>
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
@@ -156,9 +161,27 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     // Rest on the skids: the lowest point of the mesh just above the ground plane.
     initial.p_WB_m.z() = -physics::meshBounds(physics::loadMeshFile(sc.robot.mesh)).first.z() + physics::kHullMargin_m;
   }
+  const bool cut_mission = sc.mission.type == "cut";
+  if (cut_mission) initial.p_WB_m = cutGeometry(sc).standoff_p_W_m;  // the mission starts at the stand-off
   physics::World world_storage({physics_rate_hz, sc.physics.gravity_mps2});
   physics::World* w = &world_storage;
   w->addAirframe({mass_true_kg, inertia_true_kgm2, sc.robot.mesh}, initial);
+
+  // ---- the cut scene: tree, branch, saw and the cutting engine
+  std::filesystem::path temp_mesh_dir;
+  std::optional<CutScene> scene;
+  std::optional<CutMission> cut_plan;
+  if (cut_mission) {
+    std::filesystem::path mesh_dir = options.out_dir / "meshes";
+    if (options.out_dir.empty()) {
+      static std::atomic<unsigned> counter{0};
+      temp_mesh_dir = std::filesystem::temp_directory_path() /
+                      ("skyprune-meshes-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+      mesh_dir = temp_mesh_dir;
+    }
+    scene.emplace(buildCutScene(*w, sc, mesh_dir));
+    cut_plan.emplace(sc, scene->geometry, scene->engine->params().motor.noLoadSpeed_radps());
+  }
 
   physics::RotorBank rotors(rotorParams(sc.robot));
   physics::DuctPair ducts({sc.robot.ducts.half_spacing_m, sc.robot.ducts.max_thrust_N, sc.robot.ducts.time_constant_s,
@@ -225,6 +248,18 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   Eigen::Vector3d w_prev_B_radps = w->airframeState().w_WB_B_radps;
   Eigen::Vector3d w_dot_B_radps2 = Eigen::Vector3d::Zero();
   StatsAccumulator stats;
+  StatsAccumulator cutting_stats;  // over the cut phase
+  // The contact sensor: the true contact, delayed by lag_s (a ring of one flag per physics tick).
+  const auto lag_ticks = static_cast<std::size_t>(std::llround(sc.contact_detection.lag_s * physics_rate_hz));
+  std::vector<char> contact_ring(lag_ticks + 1, 0);
+  bool contact_sensed = false;
+  // Allocation switching to moments about the contact (model.md section 7), for the ESO-NFTSM stack.
+  const Eigen::Vector3d inertia_nominal = sc.robot.inertia_kgm2;
+  const Eigen::Vector3d inertia_pivot =
+      control::inertiaAboutPoint(inertia_nominal.asDiagonal(), sc.robot.mass_kg, -sc.robot.contact_point_m).diagonal();
+  const bool switching = cut_mission && sc.allocation_switching != "off" && attitude.usesObserver();
+  double contact_weight = 0.0;
+  std::string phase_name;
   Eigen::Vector3d eso_err_sq = Eigen::Vector3d::Zero();
   long eso_samples = 0;
   double pos_err_sq = 0.0;
@@ -267,7 +302,19 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
         initialised = true;
       }
       // ---- mission: what to fly
-      const PathTarget path = pathTarget(sc.mission, t_s);
+      PathTarget path = pathTarget(sc.mission, t_s);
+      std::optional<CutMission::Output> plan;
+      if (cut_plan) {
+        const cutting::CutStatus& cs = scene->engine->status();
+        plan = cut_plan->update({t_s, pos_meas.p_WB_m, pos_meas.v_WB_W_mps, cs.blade_speed_radps, contact_sensed,
+                                 !cs.separation.empty(), cs.failure != cutting::CutFailure::None},
+                                control_dt_s);
+        path.p_W_m = plan->p_ref_W_m;
+        path.v_W_mps = plan->v_ref_W_mps;
+        path.moving = plan->hold_pitch_level;
+        scene->engine->setMotorEnabled(plan->saw_on);
+        if (plan->missed) scene->engine->markMissed(t_s);
+      }
       const bool tracking = sc.mission.type == "tracking";
       const AxisTarget yaw_ref = evaluateReference(sc.reference.yaw, t_s);
       control::PositionLoop::Input pin{};
@@ -275,8 +322,9 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       pin.v_W_mps = pos_meas.v_WB_W_mps;
       pin.p_ref_W_m = path.p_W_m;
       pin.v_ref_W_mps = path.v_W_mps;
-      // The ducts' feed thrust is a known force: cancel it by feed-forward rather than integrator.
-      pin.a_ref_W_mps2 = -(q_meas * Eigen::Vector3d(sc.mission.duct_feed_N, 0.0, 0.0)) / sc.robot.mass_kg;
+      // The ducts' feed thrust is a known force: cancel it by feed-forward rather than integrator
+      // (in a cut the feed is the point: it pushes the blade through the wood).
+      pin.a_ref_W_mps2 = -(q_meas * Eigen::Vector3d(cut_mission ? 0.0 : sc.mission.duct_feed_N, 0.0, 0.0)) / sc.robot.mass_kg;
       pin.a_ref_W_mps2.z() = 0.0;
       pin.yaw_ref_rad = yaw_ref.angle_rad + sc.initial.yaw_rad;
       pin.roll_rad = readings.euler_rad[0];
@@ -297,9 +345,29 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
         tilt_ref_rad = tilt_ref_initialised ? tilt_ref_rad + tilt_alpha * (Eigen::Vector2d(pout.roll_ref_rad, pout.pitch_ref_rad) - tilt_ref_rad)
                                             : Eigen::Vector2d(pout.roll_ref_rad, pout.pitch_ref_rad);
         tilt_ref_initialised = true;
+        if (plan && plan->hold_pitch_level) tilt_ref_rad[1] = 0.0;  // the ducts push; the blade stays level
         targets.angle_rad = {tilt_ref_rad[0], tilt_ref_rad[1], pin.yaw_ref_rad};
         targets.rate_radps = {0.0, 0.0, yaw_ref.rate_radps};
         targets.accel_radps2 = {0.0, 0.0, yaw_ref.accel_radps2};
+      }
+
+      // ---- allocation frame: CoM, or the contact point once the sensor reports contact
+      if (switching) {
+        const double target = contact_sensed ? 1.0 : 0.0;
+        double next = target;
+        if (sc.allocation_switching == "blend" && sc.allocation_blend_s > 0.0) {
+          const double step = control_dt_s / sc.allocation_blend_s;
+          next = std::clamp(target, contact_weight - step, contact_weight + step);
+        }
+        if (next != contact_weight) {
+          const Eigen::Vector3d inertia = (1.0 - next) * inertia_nominal + next * inertia_pivot;
+          // Same rotor output in the new frame: U_theta about the blended point = U_theta,CoM + lambda x_T f.
+          const Eigen::Vector3d offset(0.0, (next - contact_weight) * sc.robot.contact_point_m.x() * pout.collective_N, 0.0);
+          attitude.switchModel(inertia, offset);
+          applied_torque_Nm += offset;
+          contact_weight = next;
+        }
+        attitude.setTorqueCentre(Eigen::Vector3d(0.0, contact_weight * sc.robot.contact_point_m.x() * pout.collective_N, 0.0));
       }
 
       // ---- attitude control and allocation
@@ -307,8 +375,8 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       control::AllocatorInput ain{};
       ain.collective_N = pout.collective_N;
       ain.torque_Nm = cmd.torque_B_Nm;
-      ain.feed_N = sc.mission.duct_feed_N;
-      ain.contact_weight = 0.0;
+      ain.feed_N = plan ? plan->duct_feed_N : sc.mission.duct_feed_N;
+      ain.contact_weight = contact_weight;
       ain.x_T_m = sc.robot.contact_point_m.x();
       const control::AllocatorOutput aout = allocator.update(ain);
       rotor_cmd_radps = aout.rotor_omega_radps;
@@ -328,6 +396,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       // ---- bookkeeping on truth
       const Eigen::Vector3d euler_true = eulerZyxFromQuaternion(truth.q_WB);
       stats.add(euler_true, targets.angle_rad);
+      if (plan && plan->phase == CutMission::Phase::Cut) cutting_stats.add(euler_true, targets.angle_rad);
       if (control_tick > 0) {
         eso_err_sq += (cmd.eso_disturbance_radps2 - dist_true).cwiseAbs2();
         ++eso_samples;
@@ -346,7 +415,9 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       const bool write_row = telemetry && control_tick % telemetry_div == 0;
       if (write_row || options.on_sample) {
       row.t_s = t_s;
-      if (tracking) {
+      if (plan) {
+        row.phase = CutMission::name(plan->phase);
+      } else if (tracking) {
         row.phase = "tracking";
       } else if (!airborne) {
         row.phase = "takeoff";
@@ -371,6 +442,19 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       row.disturbance_torque_y_Nm = tau_dist_B.y();
       row.disturbance_torque_z_Nm = tau_dist_B.z();
       row.gamma = aout.gamma;
+      row.allocation_mode = contact_weight <= 0.0 ? "free" : contact_weight >= 1.0 ? "contact" : "blend";
+      if (scene) {
+        const cutting::CutStatus& cs = scene->engine->status();
+        row.saw_contact = cs.contact ? 1 : 0;
+        row.cut_depth_m = cs.depth_m;
+        row.cutting_force_N = cs.main_force_N;
+        row.feed_force_N = cs.feed_force_N;
+        row.blade_speed_radps = cs.blade_speed_radps;
+        row.saw_state = cs.saw_state;
+        row.contact_sensed = contact_sensed ? 1 : 0;
+        row.blade_tilt_rad = cs.tilt_rad;
+        row.motor_current_A = cs.motor_current_A;
+      }
       row.saturated = aout.saturated ? 1 : 0;
       if (options.on_sample) options.on_sample(row);
       if (write_row) telemetry->write(row);
@@ -389,7 +473,14 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
         rw.torque_B_Nm + dw.torque_B_Nm + physics::dragTorque_B(drag, truth.w_WB_B_radps) + tau_dist_B;
     actuator_torque_Nm = rw.torque_B_Nm - rw.gyroscopic_B_Nm + dw.torque_B_Nm;
     w->applyAirframeWrench_B(F_B, tau_B, truth.q_WB);
+    if (scene) scene->engine->beforeStep(t_s, dt_s);
     w->step();
+    if (scene) {
+      scene->engine->afterStep(t_s + dt_s);
+      contact_ring[static_cast<std::size_t>(tick) % contact_ring.size()] = scene->engine->status().contact ? 1 : 0;
+      // The oldest entry in the ring is the contact lag_s ago.
+      contact_sensed = contact_ring[static_cast<std::size_t>(tick + 1) % contact_ring.size()] != 0;
+    }
 
     // ---- after the step: derivatives for the true disturbance, exit conditions
     const physics::BodyState next = w->airframeState();
@@ -425,6 +516,12 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
 
   result.sim_time_s = static_cast<double>(tick) * dt_s;
   result.attitude = stats.stats();
+  if (scene) {
+    result.cut = scene->engine->status();
+    result.cutting_attitude = cutting_stats.stats();
+  }
+  scene.reset();
+  if (!temp_mesh_dir.empty()) std::filesystem::remove_all(temp_mesh_dir);
   if (eso_samples > 0) result.eso_rms_error_radps2 = (eso_err_sq / static_cast<double>(eso_samples)).cwiseSqrt();
   if (pos_samples > 0) result.rms_position_error_m = std::sqrt(pos_err_sq / static_cast<double>(pos_samples));
   if (collective_samples > 0) {

@@ -5,6 +5,7 @@
 // achieved/unallocated torque (the ESO's input and the PID's anti-windup).
 #pragma once
 
+#include "cutting/cut_engine.h"
 #include "sim/config.h"
 #include "sim/telemetry.h"
 
@@ -12,6 +13,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 
 namespace skyprune::sim {
@@ -41,6 +43,8 @@ struct RunResult {
   double final_position_error_m = 0.0;
   double hover_collective_N = 0.0;  ///< mean commanded collective over the last second
   double hover_thrust_N = 0.0;      ///< mean rotor thrust actually produced over the last second
+  std::optional<cutting::CutStatus> cut;       ///< cut missions only
+  std::optional<AttitudeStats> cutting_attitude;  ///< over the cut phase
   nlohmann::ordered_json summary;
   bool checks_passed = true;
 };

@@ -47,26 +47,42 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
   s["physics_rate_hz"] = sc.physics.rate_hz;
   s["controller_rate_hz"] = sc.controller.rate_hz;
 
-  // No cut in a flight-only mission: the block is present with nothing attempted.
+  // The cut block: filled by a cut mission, present with nothing attempted otherwise.
   nlohmann::ordered_json cut;
-  cut["attempted"] = false;
-  cut["success"] = false;
-  cut["contact_time_s"] = nullptr;
-  cut["separation_time_s"] = nullptr;
-  cut["cut_duration_s"] = nullptr;
-  cut["separation"] = nullptr;
-  cut["failure"] = nullptr;
-  cut["peak_cutting_force_N"] = 0.0;
-  cut["min_blade_speed_radps"] = nullptr;
+  auto opt = [](const std::optional<double>& v) {
+    return v ? nlohmann::ordered_json(tidy(*v)) : nlohmann::ordered_json(nullptr);
+  };
+  const bool attempted = r.cut.has_value();
+  const bool success = attempted && !r.cut->separation.empty();
+  std::optional<double> duration;
+  if (success && r.cut->first_contact_s) duration = *r.cut->separation_s - *r.cut->first_contact_s;
+  cut["attempted"] = attempted;
+  cut["success"] = success;
+  cut["contact_time_s"] = attempted ? opt(r.cut->first_contact_s) : nullptr;
+  cut["separation_time_s"] = attempted ? opt(r.cut->separation_s) : nullptr;
+  cut["cut_duration_s"] = opt(duration);
+  cut["separation"] = success ? nlohmann::ordered_json(r.cut->separation) : nlohmann::ordered_json(nullptr);
+  cut["failure"] = attempted && r.cut->failure != cutting::CutFailure::None
+                       ? nlohmann::ordered_json(cutting::toString(r.cut->failure))
+                       : nlohmann::ordered_json(nullptr);
+  cut["failure_time_s"] = attempted ? opt(r.cut->failure_s) : nullptr;
+  cut["peak_cutting_force_N"] = attempted ? tidy(r.cut->peak_main_force_N) : 0.0;
+  cut["min_blade_speed_radps"] = attempted ? opt(r.cut->min_blade_speed_radps) : nullptr;
+  cut["diameter_m"] = sc.branch.diameter_m;
+  cut["approach_speed_mps"] = sc.mission.approach_speed_mps;
   s["cut"] = cut;
 
   nlohmann::ordered_json att = attitudeJson(r.attitude);
-  nlohmann::ordered_json cutting;
-  for (const char* k : {"max_abs_roll_deg", "max_abs_pitch_deg", "max_abs_yaw_error_deg", "rms_roll_error_deg",
-                        "rms_pitch_error_deg", "rms_yaw_error_deg"}) {
-    cutting[k] = nullptr;  // no cutting phase in this run
+  if (r.cutting_attitude && r.cutting_attitude->samples > 0) {
+    att["cutting"] = attitudeJson(*r.cutting_attitude);
+  } else {
+    nlohmann::ordered_json cutting;
+    for (const char* k : {"max_abs_roll_deg", "max_abs_pitch_deg", "max_abs_yaw_error_deg", "rms_roll_error_deg",
+                          "rms_pitch_error_deg", "rms_yaw_error_deg"}) {
+      cutting[k] = nullptr;  // no cutting phase in this run
+    }
+    att["cutting"] = cutting;
   }
-  att["cutting"] = cutting;
   s["attitude"] = att;
 
   s["eso"] = {{"rms_error_roll_radps2", tidy(r.eso_rms_error_radps2[0])},
@@ -84,8 +100,8 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
                       {"value", r.exit_status}, {"limit", *c.exit_status}});
   }
   if (c.cut_success) {
-    checks.push_back({{"name", "cut_success"}, {"passed", *c.cut_success == false},
-                      {"value", false}, {"limit", *c.cut_success}});
+    checks.push_back({{"name", "cut_success"}, {"passed", *c.cut_success == success},
+                      {"value", success}, {"limit", *c.cut_success}});
   }
   addLimitCheck(checks, "max_abs_roll_deg", c.max_abs_roll_deg, r.attitude.max_abs_roll_deg);
   addLimitCheck(checks, "max_abs_pitch_deg", c.max_abs_pitch_deg, r.attitude.max_abs_pitch_deg);
@@ -94,8 +110,9 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
   addLimitCheck(checks, "max_rms_pitch_error_deg", c.max_rms_pitch_error_deg, r.attitude.rms_pitch_error_deg);
   addLimitCheck(checks, "max_rms_yaw_error_deg", c.max_rms_yaw_error_deg, r.attitude.rms_yaw_error_deg);
   if (c.max_cut_duration_s) {
-    // No cut happened: a bound on its duration cannot be met.
-    checks.push_back({{"name", "max_cut_duration_s"}, {"passed", false}, {"value", nullptr}, {"limit", *c.max_cut_duration_s}});
+    // No completed cut: a bound on its duration is not met.
+    checks.push_back({{"name", "max_cut_duration_s"}, {"passed", duration && *duration <= *c.max_cut_duration_s},
+                      {"value", opt(duration)}, {"limit", *c.max_cut_duration_s}});
   }
   bool passed = r.exit_status == "completed" || (c.exit_status && *c.exit_status == r.exit_status);
   for (const auto& chk : checks) passed = passed && chk["passed"].get<bool>();

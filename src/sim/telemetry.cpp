@@ -11,7 +11,8 @@ constexpr const char* kHeader =
     "duct_left_N,duct_right_N,torque_cmd_x_Nm,torque_cmd_y_Nm,torque_cmd_z_Nm,"
     "eso_dist_roll,eso_dist_pitch,eso_dist_yaw,dist_true_roll,dist_true_pitch,dist_true_yaw,"
     "allocation_mode,saw_contact,cut_depth_m,cutting_force_N,feed_force_N,blade_speed_radps,saw_state,"
-    "collective_N,dist_torque_x_Nm,dist_torque_y_Nm,dist_torque_z_Nm,yaw_split_gamma,saturated\n";
+    "collective_N,dist_torque_x_Nm,dist_torque_y_Nm,dist_torque_z_Nm,yaw_split_gamma,saturated,"
+    "saw_contact_sensed,blade_tilt_rad,saw_current_A\n";
 }  // namespace
 
 TelemetryWriter::TelemetryWriter(const std::filesystem::path& final_path)
@@ -43,8 +44,9 @@ void TelemetryWriter::write(const TelemetryRow& r) {
   v3(r.dist_true);
   std::fprintf(file_, ",%s,%d,%.6g,%.6g,%.6g,%.6g,%s", r.allocation_mode.c_str(), r.saw_contact, r.cut_depth_m,
                r.cutting_force_N, r.feed_force_N, r.blade_speed_radps, r.saw_state.c_str());
-  std::fprintf(file_, ",%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", r.collective_N, r.disturbance_torque_x_Nm,
-               r.disturbance_torque_y_Nm, r.disturbance_torque_z_Nm, r.gamma, r.saturated);
+  std::fprintf(file_, ",%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%.6g,%.6g\n", r.collective_N, r.disturbance_torque_x_Nm,
+               r.disturbance_torque_y_Nm, r.disturbance_torque_z_Nm, r.gamma, r.saturated, r.contact_sensed,
+               r.blade_tilt_rad, r.motor_current_A);
 }
 
 void TelemetryWriter::close() {

@@ -31,6 +31,9 @@ struct TelemetryRow {
   double disturbance_torque_x_Nm = 0.0, disturbance_torque_y_Nm = 0.0, disturbance_torque_z_Nm = 0.0;
   double gamma = 1.0;
   int saturated = 0;
+  int contact_sensed = 0;
+  double blade_tilt_rad = 0.0;
+  double motor_current_A = 0.0;
 };
 
 /// Writes telemetry to DIR/telemetry.csv.tmp and renames it on close(): a killed run leaves no

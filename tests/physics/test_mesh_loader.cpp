@@ -59,11 +59,12 @@ TEST(MeshTest, AirframeHasNamedParts) {
   const std::vector<MeshPart> parts = loadMeshFile(airframeMesh());
   const auto bounds = boundsByPart(parts);
   for (const char* name : {"hull", "arm1", "arm2", "arm3", "arm4", "rotor1", "rotor2", "rotor3", "rotor4", "duct_left",
-                           "duct_right", "cutter_arm", "saw_motor", "saw_blade", "leg_left", "leg_right", "skid_left",
+                           "duct_right", "cutter_arm", "saw_motor", "leg_left", "leg_right", "skid_left",
                            "skid_right"}) {
     EXPECT_EQ(bounds.count(name), 1u) << "missing part " << name;
   }
-  EXPECT_EQ(parts.size(), 18u);
+  EXPECT_EQ(parts.size(), 17u);
+  EXPECT_EQ(bounds.count("saw_blade"), 0u) << "the blade is its own body (saw_blade.obj)";
   for (const MeshPart& p : parts) {
     SCOPED_TRACE(p.name);
     EXPECT_FALSE(p.indices.empty());
@@ -81,10 +82,10 @@ TEST(MeshTest, BoundsMatchGeneratorDimensions) {
   EXPECT_NEAR(lo.z(), -0.285, kVertexTol_m);
   // Rotor discs (0.015 thick at z = 0.08) are the top.
   EXPECT_NEAR(hi.z(), 0.0875, kVertexTol_m);
-  // Sideways the rotor discs reach a + r; aft too. Forward the saw blade's rim (0.625 + 0.075) is
-  // 0.70, just beyond the front discs' 0.689.
+  // Sideways, aft and forward the rotor discs reach a + r (the blade, forward to 0.70, is its own
+  // file).
   EXPECT_NEAR(lo.x(), -(a + kRotorRadius_m), kVertexTol_m);
-  EXPECT_NEAR(hi.x(), 0.70, kVertexTol_m);
+  EXPECT_NEAR(hi.x(), a + kRotorRadius_m, kVertexTol_m);
   EXPECT_NEAR(lo.y(), -(a + kRotorRadius_m), kVertexTol_m);
   EXPECT_NEAR(hi.y(), a + kRotorRadius_m, kVertexTol_m);
 
@@ -105,11 +106,14 @@ TEST(MeshTest, BoundsMatchGeneratorDimensions) {
   EXPECT_NEAR(0.5 * (b.at("duct_left").first.y() + b.at("duct_left").second.y()), 0.30, kVertexTol_m);
   EXPECT_NEAR(0.5 * (b.at("duct_right").first.y() + b.at("duct_right").second.y()), -0.30, kVertexTol_m);
   EXPECT_NEAR(b.at("duct_left").second.z() - b.at("duct_left").first.z(), 0.14, kVertexTol_m);
-  // The blade's front rim is the saw contact point r_T = (0.70, 0, -0.12) of pruner.yaml.
-  const auto& [slo, shi] = b.at("saw_blade");
-  EXPECT_NEAR(shi.x(), 0.70, kVertexTol_m);
-  EXPECT_NEAR(0.5 * (slo.z() + shi.z()), -0.12, kVertexTol_m);
-  EXPECT_NEAR(0.5 * (slo.y() + shi.y()), 0.0, kVertexTol_m);
+  // The blade file: a 150 mm disc centred on its own origin, axis z. Mounted at (0.625, 0, -0.12)
+  // its front rim is the saw contact point r_T = (0.70, 0, -0.12) of pruner.yaml.
+  const std::vector<MeshPart> blade = loadMeshFile(std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/saw_blade.obj");
+  const auto [blo, bhi] = meshBounds(blade);
+  EXPECT_NEAR(bhi.x(), 0.075, kVertexTol_m);
+  EXPECT_NEAR(blo.y(), -0.075, kVertexTol_m);
+  EXPECT_NEAR(bhi.z() - blo.z(), 0.002, kVertexTol_m);
+  EXPECT_NEAR(0.625 + bhi.x(), 0.70, kVertexTol_m);
   // Skids and the whole-mesh bottom agree.
   EXPECT_NEAR(b.at("skid_left").first.z(), -0.285, kVertexTol_m);
   EXPECT_NEAR(b.at("skid_right").first.z(), -0.285, kVertexTol_m);

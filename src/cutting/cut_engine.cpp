@@ -1,0 +1,218 @@
+#include "cutting/cut_engine.h"
+
+#include "cutting/branch_section.h"
+#include "cutting/kerf_geometry.h"
+
+#include <btBulletDynamicsCommon.h>
+#include <BulletDynamics/ConstraintSolver/btGeneric6DofSpring2Constraint.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace skyprune::cutting {
+
+namespace {
+btVector3 toBt(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d toEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+/// Depth as a fraction of D at which the remaining sliver counts as cut through.
+constexpr double kThroughFraction = 0.995;
+/// Blade speed below which friction holds a blade that no torque drives (rad/s).
+constexpr double kAtRest_radps = 0.5;
+}  // namespace
+
+CutEngine::CutEngine(physics::World& world, physics::SawBody& saw, physics::Tree& tree, const CutEngineParams& p)
+    : world_(world), saw_(saw), tree_(tree), p_(p), motor_model_(p.motor) {}
+
+CutEngine::~CutEngine() { release(); }
+
+CutEngine::Geometry CutEngine::measure() const {
+  Geometry g;
+  if (tree_.separated()) return g;
+  const Eigen::Vector3d c = saw_.centre_W();
+  const Eigen::Vector3d a = saw_.axis_W();
+  const Eigen::Vector3d o = tree_.axisOrigin_W();
+  const Eigen::Vector3d d = tree_.axisDirection_W();
+  const double denom = d.dot(a);
+  if (std::abs(denom) < 1e-6) return g;  // branch in the blade plane: no cross-cut geometry
+  g.along_m = (c - o).dot(a) / denom;
+  if (g.along_m < 0.0 || g.along_m > tree_.params().branch_length_m) return g;
+  const Eigen::Vector3d q = o + g.along_m * d;
+  Eigen::Vector3d r = q - c;
+  r -= r.dot(a) * a;  // in the blade plane
+  const double dist = r.norm();
+  if (dist < 1e-9) return g;
+  g.valid = true;
+  g.diameter_m = tree_.diameterAt_m(g.along_m);
+  g.depth_m = p_.saw.blade_radius_m + g.diameter_m / 2.0 - dist;
+  g.feed_W = r / dist;
+  g.contact_W = c + p_.saw.blade_radius_m * g.feed_W;
+  g.cut_centre_W = q;
+  return g;
+}
+
+void CutEngine::engage(const Geometry& g, double t_s) {
+  btRigidBody& frame = world_.airframeBody();
+  btRigidBody* branch = tree_.branch();
+  if (branch == nullptr) return;
+  const Eigen::Vector3d a = saw_.axis_W();
+  const Eigen::Vector3d x = g.feed_W;
+  const Eigen::Vector3d y = a.cross(x);
+  btMatrix3x3 basis(x.x(), y.x(), a.x(), x.y(), y.y(), a.y(), x.z(), y.z(), a.z());
+  btTransform joint_W(basis, toBt(g.contact_W));
+  const btTransform in_frame = frame.getCenterOfMassTransform().inverse() * joint_W;
+  const btTransform in_branch = branch->getCenterOfMassTransform().inverse() * joint_W;
+  kerf_ = std::make_unique<btGeneric6DofSpring2Constraint>(frame, *branch, in_frame, in_branch);
+  kerf_->setLinearLowerLimit(btVector3(1.0, 0.0, 0.0));  // x (feed) free: lower > upper
+  kerf_->setLinearUpperLimit(btVector3(-1.0, 0.0, 0.0));
+  kerf_->setAngularLowerLimit(btVector3(1.0, 1.0, 1.0));  // every rotation free: a pivot
+  kerf_->setAngularUpperLimit(btVector3(-1.0, -1.0, -1.0));
+  world_.dynamics().addConstraint(kerf_.get(), true);
+  axis_at_engagement_W_ = a;
+  status_.engaged = true;
+  if (!status_.first_contact_s) status_.first_contact_s = t_s;
+}
+
+void CutEngine::release() {
+  if (kerf_) {
+    world_.dynamics().removeConstraint(kerf_.get());
+    kerf_.reset();
+  }
+  status_.engaged = false;
+}
+
+void CutEngine::fail(CutFailure f, double t_s) {
+  if (status_.failure != CutFailure::None) return;
+  status_.failure = f;
+  status_.failure_s = t_s;
+  motor_on_ = false;
+}
+
+void CutEngine::beforeStep(double /*t_s*/, double /*dt_s*/) {
+  const double omega = saw_.speed_radps();
+  status_.blade_speed_radps = omega;
+  const Geometry g = measure();
+  status_.diameter_m = g.diameter_m;
+  status_.depth_m = g.valid ? std::clamp(g.depth_m, 0.0, g.diameter_m) : 0.0;
+
+  // ---- cutting forces while the blade is in the wood
+  CuttingForces cf{};
+  double brake_Nm = 0.0;
+  if (status_.engaged && g.valid && status_.depth_m > 0.0) {
+    btRigidBody& frame = world_.airframeBody();
+    btRigidBody* branch = tree_.branch();
+    const btVector3 p = toBt(g.contact_W);
+    const Eigen::Vector3d v_blade =
+        toEigen(frame.getVelocityInLocalPoint(p - frame.getCenterOfMassPosition()));
+    const Eigen::Vector3d v_branch = toEigen(branch->getVelocityInLocalPoint(p - branch->getCenterOfMassPosition()));
+    const double u = (v_blade - v_branch).dot(g.feed_W);
+    status_.feed_speed_mps = u;
+    cf = cuttingForces(p_.saw, p_.energy, {status_.depth_m, g.diameter_m, std::max(u, 0.0), std::max(omega, 0.0)},
+                       p_.feed_force_ratio);
+    const Eigen::Vector3d a = saw_.axis_W();
+    const Eigen::Vector3d rim_dir = (omega >= 0.0 ? 1.0 : -1.0) * a.cross(g.feed_W);
+    const Eigen::Vector3d on_blade = -cf.main_force_N * rim_dir - cf.feed_force_N * g.feed_W;
+    saw_.applyForceAt_W(on_blade, g.contact_W);
+    tree_.applyForceAt_W(-on_blade, g.contact_W);
+
+    // Jams: tilt of the blade plane against the kerf, closure of the kerf under the branch's weight.
+    status_.tilt_rad = std::acos(std::clamp(std::abs(a.dot(axis_at_engagement_W_)), 0.0, 1.0));
+    status_.tilt_limit_rad = bindingTiltThreshold_rad(p_.saw, cf.width_m);
+    brake_Nm += bindingFrictionTorque_Nm(p_.saw, p_.binding, status_.tilt_rad, cf.width_m, p_.species.friction_kinetic);
+    const auto [free_mass_kg, free_com_m] = tree_.partBeyond(g.along_m);
+    const Eigen::Vector3d com_W = tree_.axisOrigin_W() + free_com_m * tree_.axisDirection_W();
+    Eigen::Vector3d lever = com_W - g.cut_centre_W;
+    lever.z() = 0.0;  // weight acts down: the horizontal offset is the lever
+    const double moment_Nm = free_mass_kg * p_.gravity_mps2 * lever.norm();
+    // The free part's weight on the blade's side of the section closes the kerf, beyond it opens it.
+    const Eigen::Vector3d feed_h(g.feed_W.x(), g.feed_W.y(), 0.0);
+    const double closing_Nm = -free_mass_kg * p_.gravity_mps2 * lever.dot(feed_h.normalized());
+    status_.kerf_closure_m = kerfClosure_m(g.diameter_m, status_.depth_m, closing_Nm, p_.species.moe_Pa);
+    const LigamentSection sec = ligamentSection(g.diameter_m, status_.depth_m);
+    status_.ligament_stress_Pa = sec.section_modulus_m3 > 0.0 ? moment_Nm / sec.section_modulus_m3 : 1e300;
+    if (status_.kerf_closure_m >= p_.saw.kerf_m - p_.saw.plate_m) {
+      // Gripped by both faces: the clamping force times friction at the rim.
+      brake_Nm += 2.0 * p_.species.friction_kinetic * p_.binding.lateral_stiffness_Npm *
+                  (status_.kerf_closure_m - (p_.saw.kerf_m - p_.saw.plate_m)) * p_.saw.blade_radius_m;
+    }
+  } else {
+    status_.feed_speed_mps = 0.0;
+    status_.tilt_rad = 0.0;
+    status_.tilt_limit_rad = 0.0;
+    status_.kerf_closure_m = 0.0;
+    status_.ligament_stress_Pa = 0.0;
+  }
+  status_.width_m = cf.width_m;
+  status_.main_force_N = cf.main_force_N;
+  status_.feed_force_N = cf.feed_force_N;
+  status_.power_W = cf.power_W;
+  status_.brake_Nm = brake_Nm;
+  status_.peak_main_force_N = std::max(status_.peak_main_force_N, cf.main_force_N);
+
+  // ---- the motor: current-limited drive, bearing friction and any jam brake oppose the spin
+  const double drive_Nm = motor_on_ ? motor_model_.driveTorque_Nm(std::max(omega, 0.0)) : 0.0;
+  status_.motor_torque_Nm = drive_Nm;
+  status_.motor_current_A = drive_Nm / p_.motor.torqueConstant_NmpA();
+  const double resist_Nm = p_.motor.coulomb_Nm + p_.motor.viscous_Nmspr * std::abs(omega) + brake_Nm;
+  double spin_torque_Nm = drive_Nm;
+  if (std::abs(omega) > kAtRest_radps) {
+    spin_torque_Nm -= std::copysign(resist_Nm, omega);
+  } else if (std::abs(drive_Nm) <= resist_Nm) {
+    spin_torque_Nm = 0.0;  // friction holds a blade at rest
+  } else {
+    spin_torque_Nm -= std::copysign(resist_Nm, drive_Nm);
+  }
+  saw_.applySpinTorque(spin_torque_Nm);
+}
+
+void CutEngine::afterStep(double t_s) {
+  saw_.syncSensor();
+  const double omega = saw_.speed_radps();
+  status_.blade_speed_radps = omega;
+  btRigidBody* branch = tree_.branch();
+  status_.contact = branch != nullptr && world_.touching(&saw_.sensor(), branch, 0.0);
+  const Geometry g = measure();
+
+  if (!status_.engaged && status_.contact && g.valid && g.depth_m > 0.0 && status_.failure == CutFailure::None &&
+      status_.separation.empty()) {
+    engage(g, t_s);
+  }
+  if (status_.engaged) {
+    if (!status_.min_blade_speed_radps || omega < *status_.min_blade_speed_radps) status_.min_blade_speed_radps = omega;
+    if (!g.valid || g.depth_m <= 0.0) {
+      release();  // backed out of the kerf
+    } else if (status_.separation.empty()) {
+      const double depth = std::clamp(g.depth_m, 0.0, g.diameter_m);
+      const bool through = depth >= kThroughFraction * g.diameter_m;
+      const bool snapped = !through && status_.ligament_stress_Pa >= p_.snap_kn * p_.species.mor_Pa;
+      if ((through || snapped) && status_.failure == CutFailure::None) {
+        status_.separation = through ? "cut_through" : "snapped";
+        status_.separation_s = t_s;
+        release();
+        tree_.separate(g.cut_centre_W, saw_.axis_W());
+      } else if (status_.failure == CutFailure::None) {
+        const double noload = p_.motor.noLoadSpeed_radps();
+        JamState js{status_.tilt_rad, status_.width_m, 0.0, status_.kerf_closure_m,
+                    motor_on_ && omega < p_.motor.stall_fraction * noload};
+        js.feed_per_tooth_m = status_.feed_speed_mps > 0.0 && omega > 0.0
+                                  ? status_.feed_speed_mps / (p_.saw.teeth * omega / (2.0 * M_PI))
+                                  : 0.0;
+        const CutFailure f = assess(p_.saw, p_.limits, js);
+        if (f != CutFailure::None) fail(f, t_s);
+      }
+    }
+  }
+
+  // ---- saw state for telemetry
+  const double noload = p_.motor.noLoadSpeed_radps();
+  if (status_.failure != CutFailure::None) {
+    status_.saw_state = status_.engaged ? "jammed" : "stalled";
+  } else if (!motor_on_) {
+    status_.saw_state = omega > kAtRest_radps ? "coasting" : "off";
+  } else if (status_.engaged) {
+    status_.saw_state = "cutting";
+  } else {
+    status_.saw_state = omega < 0.9 * noload ? "spin_up" : "running";
+  }
+}
+
+}  // namespace skyprune::cutting

@@ -1,0 +1,112 @@
+// The Bullet glue of the cutting model: finds the blade-branch contact from Bullet's manifolds,
+// measures the cut from the bodies' poses, holds the blade in the kerf, applies the forces of the
+// pure model (cutting_force.h) at the contact to blade and branch, drives the blade with the motor
+// model (saw_motor.h), and decides separation (cut through or snapped) and jams (jam.h).
+//
+// Geometry each step: the branch axis meets the blade plane at q; the in-plane distance from the
+// blade centre c to q gives the depth s = R + D/2 - |q - c| and the feed direction f = (q - c)/|q - c|.
+// While engaged, a kerf joint at the contact point locks the blade's motion normal to its plane and
+// sideways in it (the kerf walls and the uncut wood), leaving the feed and every rotation free: the
+// robot pivots about the contact, as the source paper assumes. It is released at separation.
+#pragma once
+
+#include "cutting/cutting_force.h"
+#include "cutting/jam.h"
+#include "cutting/saw_motor.h"
+#include "cutting/species.h"
+#include "cutting/specific_energy.h"
+#include "physics/saw_body.h"
+#include "physics/tree.h"
+#include "physics/world.h"
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <optional>
+#include <string>
+
+class btGeneric6DofSpring2Constraint;
+
+namespace skyprune::cutting {
+
+struct CutEngineParams {
+  SawGeometry saw;
+  SpecificEnergyConfig energy;
+  SawMotorConfig motor;
+  BindingConfig binding;
+  JamLimits limits;
+  WoodSpecies species;
+  double feed_force_ratio = 0.6;
+  double snap_kn = 0.8;
+  double gravity_mps2 = 9.81;
+};
+
+/// What the cut is doing after the last step.
+struct CutStatus {
+  bool contact = false;          ///< Bullet reports blade-branch contact
+  bool engaged = false;          ///< the kerf joint holds the blade
+  double depth_m = 0.0;
+  double diameter_m = 0.0;
+  double width_m = 0.0;
+  double feed_speed_mps = 0.0;
+  double main_force_N = 0.0;     ///< Fx
+  double feed_force_N = 0.0;     ///< Fy
+  double power_W = 0.0;
+  double blade_speed_radps = 0.0;
+  double motor_current_A = 0.0;
+  double motor_torque_Nm = 0.0;
+  double tilt_rad = 0.0;         ///< blade plane against the kerf
+  double tilt_limit_rad = 0.0;   ///< binding threshold at the current engaged length
+  double brake_Nm = 0.0;         ///< binding / pinch friction on the blade
+  double kerf_closure_m = 0.0;
+  double ligament_stress_Pa = 0.0;
+  std::string saw_state = "off"; ///< off | spin_up | running | cutting | stalled | jammed | coasting
+  CutFailure failure = CutFailure::None;
+  std::optional<double> first_contact_s, separation_s, failure_s;
+  std::string separation;        ///< "" | cut_through | snapped
+  double peak_main_force_N = 0.0;
+  std::optional<double> min_blade_speed_radps;  ///< while engaged
+};
+
+class CutEngine {
+ public:
+  CutEngine(physics::World& world, physics::SawBody& saw, physics::Tree& tree, const CutEngineParams& p);
+  ~CutEngine();
+  CutEngine(const CutEngine&) = delete;
+  CutEngine& operator=(const CutEngine&) = delete;
+
+  void setMotorEnabled(bool on) { motor_on_ = on && status_.failure == CutFailure::None; }
+  /// The mission advanced past the branch without touching it.
+  void markMissed(double t_s) { fail(CutFailure::Missed, t_s); }
+  /// Forces and torques for the coming step (call before World::step).
+  void beforeStep(double t_s, double dt_s);
+  /// Contact, engagement, separation, failure after the step (call after World::step).
+  void afterStep(double t_s);
+  const CutStatus& status() const { return status_; }
+  const CutEngineParams& params() const { return p_; }
+
+ private:
+  struct Geometry {
+    bool valid = false;
+    double depth_m = 0.0, diameter_m = 0.0, along_m = 0.0;
+    Eigen::Vector3d feed_W = Eigen::Vector3d::UnitX();
+    Eigen::Vector3d contact_W = Eigen::Vector3d::Zero();
+    Eigen::Vector3d cut_centre_W = Eigen::Vector3d::Zero();
+  };
+  Geometry measure() const;
+  void engage(const Geometry& g, double t_s);
+  void release();
+  void fail(CutFailure f, double t_s);
+
+  physics::World& world_;
+  physics::SawBody& saw_;
+  physics::Tree& tree_;
+  CutEngineParams p_;
+  SawMotor motor_model_;
+  bool motor_on_ = false;
+  std::unique_ptr<btGeneric6DofSpring2Constraint> kerf_;
+  Eigen::Vector3d axis_at_engagement_W_ = Eigen::Vector3d::UnitZ();
+  CutStatus status_;
+};
+
+}  // namespace skyprune::cutting

@@ -1,0 +1,63 @@
+// Cutting force of a circular saw in a round branch (model.md §8).
+//
+//   w = common chord of blade and branch at depth s      (kerf_geometry.h)
+//   h = f_z = u / (z n)                                  chip thickness = feed per tooth
+//   Pc = K(h) b w u,   Fx = Pc / v,   v = omega R        main (tangential) force
+//   Fy = ratio Fx                                        feed reaction, resists the feed
+//   motor load = Fx R                                    about the blade axis
+//
+// Low rim speed. Fx = Pc / v grows without bound as the blade slows (with K(h) ~ 1/sqrt(h) and
+// h ~ 1/v, Fx ~ 1/sqrt(v)). Physically a tooth cannot take a chip thicker than its gullet carries:
+// when the feed outruns the blade the teeth are pressed into the wood and the feed is held up, not
+// turned into a thicker chip. So the chip used for the force is capped at the gullet capacity h_g
+// (SawGeometry::gullet_chip_m, 0.2 mm, the onset of gullet overload), and the force is written
+//   Fx = K(h_c) b h_c * (z w / (2 pi R)),   h_c = min(h, h_g),
+// i.e. the force on one tooth times the number of teeth in the cut, which equals Pc / v for h <= h_g
+// and never divides by v. Below the equivalent floor rim speed v_floor = 2 pi R u / (z h_g)
+// (2.9 m/s, 375 rpm, for the default blade at 3 cm/s) Fx stays at its maximum, for the default
+// blade and hardwood about 57 N (4.3 N m on the motor, six times its 30 A torque) with a 4.5 cm
+// chord: a stopped blade under feed stays stopped, with finite force. The feed the blade cannot
+// absorb is for the kerf contact of the simulator to resist.
+#pragma once
+
+#include "cutting/specific_energy.h"
+
+namespace skyprune::cutting {
+
+struct SawGeometry {
+  double blade_radius_m = 0.075;  // R: 150 mm blade, m, > 0
+  int teeth = 24;                 // z, >= 1
+  double kerf_m = 2.0e-3;         // b: width cut by the set teeth, m, > plate_m
+  double plate_m = 1.4e-3;        // t: body thickness, m, > 0
+  double gullet_chip_m = 0.2e-3;  // h_g: thickest chip a tooth's gullet carries, m, > 0
+  void validate() const;          // throws std::invalid_argument naming the key ("saw.*")
+};
+
+// Instantaneous state of the cut. depth in [0, D] (outside it nothing is engaged), feed speed of the
+// blade relative to the branch along the feed (m/s; <= 0 cuts nothing), blade speed >= 0.
+struct CutState {
+  double depth_m;
+  double diameter_m;
+  double feed_speed_mps;
+  double blade_speed_radps;
+};
+
+struct CuttingForces {
+  double width_m;               // engaged width w (exact common chord), m
+  double removal_rate_m3ps;     // volume the teeth remove: b w u, or less when the chip is capped
+  double specific_energy_Jpm3;  // K at the chip the teeth actually take
+  double chip_thickness_m;      // kinematic h = u / (z n), uncapped (+inf for a stopped blade)
+  double feed_per_tooth_m;      // f_z, the same number (kept apart for the gullet criterion)
+  double power_W;               // power the cut takes from the blade, Fx v
+  double main_force_N;          // Fx, tangential at the contact, opposing the rim's motion
+  double feed_force_N;          // Fy = ratio Fx, along the feed, resisting it
+  double motor_load_Nm;         // Fx R, opposing the blade's spin
+  bool chip_capped;             // true when h > gullet_chip_m: the feed outruns the blade
+};
+
+// Forces of the cut (model.md §8). Preconditions: geometry and config valid, diameter > 0,
+// 0 <= feed_force_ratio (0.6 per the paper). Pure; no state.
+CuttingForces cuttingForces(const SawGeometry& geometry, const SpecificEnergyConfig& energy,
+                            const CutState& state, double feed_force_ratio = 0.6);
+
+}  // namespace skyprune::cutting

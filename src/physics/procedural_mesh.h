@@ -1,0 +1,33 @@
+// Meshes made in code for the scene a scenario describes (trunk, limb, branch), written as OBJ
+// files so that they load through the same assimp path as shipped assets, and the plane split that
+// turns a cut branch into the two pieces that remain and fall.
+#pragma once
+
+#include "physics/mesh_loader.h"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace skyprune::physics {
+
+/// Closed frustum (tapered cylinder) from p0 (radius r0) to p1 (radius r1), `segments` sides.
+MeshPart frustumMesh(const std::string& name, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double r0_m,
+                     double r1_m, int segments = 16);
+
+/// Writes parts as a Wavefront OBJ (one object per part), via a temporary file and a rename.
+void writeObj(const std::string& path, const std::vector<MeshPart>& parts, const std::string& header);
+
+/// The two sides of a mesh cut by the plane through `point` with unit `normal`: triangles wholly on
+/// one side go to it, triangles that straddle the plane are split along it. Each side is then capped
+/// with the cut face, so both pieces are closed. `below` is the side opposite the normal.
+struct SplitMesh {
+  MeshPart below, above;
+};
+SplitMesh splitByPlane(const MeshPart& mesh, const Eigen::Vector3d& point, const Eigen::Vector3d& normal);
+
+/// Volume (m^3) and centroid of a closed, consistently wound triangle mesh.
+std::pair<double, Eigen::Vector3d> volumeAndCentroid(const MeshPart& mesh);
+
+}  // namespace skyprune::physics

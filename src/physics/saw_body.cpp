@@ -1,0 +1,83 @@
+#include "physics/saw_body.h"
+
+#include <btBulletDynamicsCommon.h>
+
+namespace skyprune::physics {
+
+namespace {
+btVector3 toBt(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d toEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+/// The blade is 2 mm thick: Bullet's usual 2 mm skin would triple it.
+constexpr double kBladeMargin_m = 0.0005;
+}  // namespace
+
+SawBody::SawBody(World& world, const SawBodyParams& p) : world_(world), p_(p) {
+  shape_ = makeConvexHullCompound(loadMeshFile(p.mesh_path), kBladeMargin_m);
+  btRigidBody& frame = world.airframeBody();
+  const btTransform T_WB = frame.getCenterOfMassTransform();
+  btTransform T_BS;  // blade frame in B: at the centre, axes aligned with B
+  T_BS.setIdentity();
+  T_BS.setOrigin(toBt(p.centre_B_m));
+  const btTransform T_WS = T_WB * T_BS;
+  motion_ = std::make_unique<btDefaultMotionState>(T_WS);
+  // A disc: spin inertia J about z, J/2 about the diameters.
+  const btVector3 inertia(p.spin_inertia_kgm2 / 2.0, p.spin_inertia_kgm2 / 2.0, p.spin_inertia_kgm2);
+  btRigidBody::btRigidBodyConstructionInfo info(p.mass_kg, motion_.get(), shape_.compound.get(), inertia);
+  info.m_friction = 0.3;
+  body_ = std::make_unique<btRigidBody>(info);
+  body_->setActivationState(DISABLE_DEACTIVATION);
+  body_->setFlags(BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY);
+  body_->setLinearVelocity(frame.getVelocityInLocalPoint(T_WS.getOrigin() - T_WB.getOrigin()));
+  body_->setAngularVelocity(frame.getAngularVelocity());
+  world.dynamics().addRigidBody(body_.get(), collision::kBlade,
+                                collision::kAll ^ (collision::kBranch | collision::kBladeSensor));
+  hinge_ = std::make_unique<btHingeConstraint>(frame, *body_, toBt(p.centre_B_m), btVector3(0, 0, 0),
+                                               btVector3(0, 0, 1), btVector3(0, 0, 1), false);
+  world.dynamics().addConstraint(hinge_.get(), true);  // no collisions between blade and airframe
+
+  // The contact sensor: the blade's shape, no contact response, seeing branches only.
+  sensor_ = std::make_unique<btCollisionObject>();
+  sensor_->setCollisionShape(shape_.compound.get());
+  sensor_->setCollisionFlags(sensor_->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
+  sensor_->setWorldTransform(T_WS);
+  world.dynamics().addCollisionObject(sensor_.get(), collision::kBladeSensor, collision::kBranch);
+}
+
+SawBody::~SawBody() {
+  world_.dynamics().removeCollisionObject(sensor_.get());
+  world_.dynamics().removeConstraint(hinge_.get());
+  world_.dynamics().removeRigidBody(body_.get());
+}
+
+double SawBody::speed_radps() const {
+  const btVector3 axis = body_->getWorldTransform().getBasis().getColumn(2);
+  return (body_->getAngularVelocity() - world_.airframeBody().getAngularVelocity()).dot(axis);
+}
+
+double SawBody::angle_rad() const {
+  const btMatrix3x3 R_BS = world_.airframeBody().getWorldTransform().getBasis().transpose() *
+                           body_->getWorldTransform().getBasis();
+  return std::atan2(R_BS[1][0], R_BS[0][0]);
+}
+
+Eigen::Vector3d SawBody::axis_W() const { return toEigen(body_->getWorldTransform().getBasis().getColumn(2)); }
+Eigen::Vector3d SawBody::centre_W() const { return toEigen(body_->getCenterOfMassPosition()); }
+
+void SawBody::applySpinTorque(double torque_Nm) {
+  const btVector3 tau = body_->getWorldTransform().getBasis().getColumn(2) * torque_Nm;
+  body_->applyTorque(tau);
+  world_.airframeBody().applyTorque(-tau);
+}
+
+void SawBody::applyForceAt_W(const Eigen::Vector3d& force_W_N, const Eigen::Vector3d& point_W_m) {
+  body_->applyForce(toBt(force_W_N), toBt(point_W_m) - body_->getCenterOfMassPosition());
+}
+
+void SawBody::setSpeed(double speed_radps) {
+  const btVector3 axis = body_->getWorldTransform().getBasis().getColumn(2);
+  body_->setAngularVelocity(world_.airframeBody().getAngularVelocity() + axis * speed_radps);
+}
+
+void SawBody::syncSensor() { sensor_->setWorldTransform(body_->getWorldTransform()); }
+
+}  // namespace skyprune::physics

@@ -1,0 +1,67 @@
+// The saw blade as its own Bullet body on a hinge at the cutter-arm tip (design/model.md sections
+// 1, 2, 8). Bullet integrates its spin; the motor and every load are torques and forces applied to
+// it each step, with their reactions on the airframe, so the blade's angular momentum (~0.6 N m s at
+// speed) acts on the airframe through the hinge as a real gyroscope.
+#pragma once
+
+#include "physics/mesh_loader.h"
+#include "physics/world.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <memory>
+#include <string>
+
+class btRigidBody;
+class btHingeConstraint;
+class btCollisionObject;
+class btDefaultMotionState;
+
+namespace skyprune::physics {
+
+struct SawBodyParams {
+  Eigen::Vector3d centre_B_m{0.625, 0.0, -0.12};  ///< blade centre in B; the spin axis is z_B
+  double mass_kg = 0.25;                          ///< blade with its hub
+  double spin_inertia_kgm2 = 6.5e-4;              ///< blade plus motor rotor, about the spin axis
+  std::string mesh_path;                          ///< blade mesh in the blade frame (centre, z = axis)
+};
+
+class SawBody {
+ public:
+  /// Adds the blade, its hinge and its contact sensor to the world (the airframe must exist).
+  SawBody(World& world, const SawBodyParams& p);
+  ~SawBody();
+  SawBody(const SawBody&) = delete;
+  SawBody& operator=(const SawBody&) = delete;
+
+  /// Blade speed relative to the airframe about the spin axis, rad/s (positive: CCW from above).
+  double speed_radps() const;
+  /// Spin axis and blade centre in W.
+  Eigen::Vector3d axis_W() const;
+  Eigen::Vector3d centre_W() const;
+  /// Blade rotation angle about its axis relative to the airframe (rendering), rad.
+  double angle_rad() const;
+  /// Torque about the spin axis on the blade (+) with its reaction on the airframe (-).
+  void applySpinTorque(double torque_Nm);
+  /// A force on the blade at a point in W (the reaction is the caller's business).
+  void applyForceAt_W(const Eigen::Vector3d& force_W_N, const Eigen::Vector3d& point_W_m);
+  /// Sets the blade spin (relative to the airframe), e.g. to start a run at speed.
+  void setSpeed(double speed_radps);
+  /// Call after each world step: moves the contact sensor onto the blade.
+  void syncSensor();
+  const btCollisionObject& sensor() const { return *sensor_; }
+  btRigidBody& body() { return *body_; }
+  const SawBodyParams& params() const { return p_; }
+
+ private:
+  World& world_;
+  SawBodyParams p_;
+  CollisionShape shape_;
+  std::unique_ptr<btDefaultMotionState> motion_;
+  std::unique_ptr<btRigidBody> body_;
+  std::unique_ptr<btHingeConstraint> hinge_;
+  std::unique_ptr<btCollisionObject> sensor_;
+};
+
+}  // namespace skyprune::physics

@@ -1,0 +1,85 @@
+#include "sim/cut_scene.h"
+
+#include "cutting/branch_section.h"
+#include "sim/config_io.h"
+#include "sim/species_table.h"
+
+#include <cmath>
+
+namespace skyprune::sim {
+
+CutGeometry cutGeometry(const Scenario& s) {
+  CutGeometry g;
+  const double lean_rad = s.branch.lean_deg * M_PI / 180.0;
+  const Eigen::Vector3d axis(std::sin(lean_rad), 0.0, std::cos(lean_rad));
+  g.branch_length_m = s.branch.length_m.value_or(cutting::allometricLength_m(s.branch.diameter_m));
+  g.branch_mass_kg = s.branch.mass_kg.value_or(cutting::allometricMass_kg(s.branch.diameter_m));
+  g.tip_diameter_m = s.branch.tip_diameter_m.value_or(s.branch.diameter_m / 3.0);
+  g.cut_point_W_m = s.branch.base_m + s.branch.cut_height_m * axis;
+  // Hover so the blade plane passes through the cut point and the rim stands off the bark.
+  const Eigen::Vector3d& c = s.robot.saw.blade_centre_m;
+  const double diameter_at_cut =
+      s.branch.diameter_m + (g.tip_diameter_m - s.branch.diameter_m) * s.branch.cut_height_m / g.branch_length_m;
+  g.standoff_p_W_m = Eigen::Vector3d(
+      g.cut_point_W_m.x() - diameter_at_cut / 2.0 - s.mission.standoff_m - s.robot.saw.blade_radius_m - c.x(),
+      g.cut_point_W_m.y() - c.y(), g.cut_point_W_m.z() - c.z());
+  return g;
+}
+
+cutting::CutEngineParams cutEngineParams(const Scenario& s) {
+  cutting::CutEngineParams p;
+  const SawConfig& saw = s.robot.saw;
+  p.saw.blade_radius_m = saw.blade_radius_m;
+  p.saw.teeth = saw.teeth;
+  p.saw.kerf_m = saw.kerf_m;
+  p.saw.plate_m = saw.plate_m;
+  p.motor.supply_V = saw.supply_V;
+  p.motor.kv_rpm_per_V = saw.kv_rpm_per_V;
+  p.motor.resistance_ohm = saw.resistance_ohm;
+  p.motor.current_limit_A = saw.current_limit_A;
+  p.motor.inertia_kgm2 = saw.inertia_kgm2;
+  p.motor.coulomb_Nm = saw.coulomb_Nm;
+  p.motor.viscous_Nmspr = saw.viscous_Nmspr;
+  p.motor.stall_fraction = saw.stall_fraction;
+  const auto table = loadSpeciesTable(s.cutting.species_file);
+  p.species = table.at(s.branch.species);
+  p.energy.model = s.cutting.specific_energy == "constant" ? cutting::SpecificEnergyConfig::Model::Constant
+                                                           : cutting::SpecificEnergyConfig::Model::SizeEffect;
+  p.energy.constant_Jpm3 = s.cutting.constant_K_Jpmm3 * 1e9;
+  p.energy.k_E_Nmm15 = p.species.k_E_Nmm15;
+  p.energy.c_green = s.cutting.c_green;
+  p.binding.lateral_stiffness_Npm = s.cutting.binding_stiffness_Npm;
+  p.limits.max_feed_per_tooth_m = s.cutting.max_feed_per_tooth_m;
+  p.feed_force_ratio = s.cutting.feed_force_ratio;
+  p.snap_kn = s.cutting.snap_kn;
+  p.gravity_mps2 = s.physics.gravity_mps2;
+  return p;
+}
+
+CutScene buildCutScene(physics::World& world, const Scenario& s, const std::filesystem::path& mesh_dir) {
+  CutScene scene;
+  scene.geometry = cutGeometry(s);
+  physics::SawBodyParams sp;
+  sp.centre_B_m = s.robot.saw.blade_centre_m;
+  sp.mass_kg = s.robot.saw.blade_mass_kg;
+  sp.spin_inertia_kgm2 = s.robot.saw.inertia_kgm2;
+  sp.mesh_path = s.robot.saw.blade_mesh;
+  scene.saw = std::make_unique<physics::SawBody>(world, sp);
+
+  physics::TreeParams tp;
+  tp.base_W_m = s.branch.base_m;
+  tp.branch_diameter_m = s.branch.diameter_m;
+  tp.branch_tip_diameter_m = scene.geometry.tip_diameter_m;
+  tp.branch_length_m = scene.geometry.branch_length_m;
+  tp.branch_mass_kg = scene.geometry.branch_mass_kg;
+  tp.lean_rad = s.branch.lean_deg * M_PI / 180.0;
+  tp.mesh_dir = mesh_dir.string();
+  tp.branch_mesh_path = s.branch.mesh;
+  const cutting::CutEngineParams ep = cutEngineParams(s);
+  tp.friction = ep.species.friction_static;
+  scene.tree = std::make_unique<physics::Tree>(world, tp);
+  scene.engine = std::make_unique<cutting::CutEngine>(world, *scene.saw, *scene.tree, ep);
+  return scene;
+}
+
+}  // namespace skyprune::sim
