@@ -110,7 +110,9 @@ void CutEngine::beforeStep(double /*t_s*/, double /*dt_s*/) {
                        p_.feed_force_ratio);
     const Eigen::Vector3d a = saw_.axis_W();
     const Eigen::Vector3d rim_dir = (omega >= 0.0 ? 1.0 : -1.0) * a.cross(g.feed_W);
-    const Eigen::Vector3d on_blade = -cf.main_force_N * rim_dir - cf.feed_force_N * g.feed_W;
+    // A blade at rest cuts nothing and is not spun backwards: the wood then only resists the feed.
+    const double main_N = std::abs(omega) > kAtRest_radps ? cf.main_force_N : 0.0;
+    const Eigen::Vector3d on_blade = -main_N * rim_dir - cf.feed_force_N * g.feed_W;
     saw_.applyForceAt_W(on_blade, g.contact_W);
     tree_.applyForceAt_W(-on_blade, g.contact_W);
 

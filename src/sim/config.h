@@ -341,8 +341,11 @@ struct BranchConfig {
 /// The cutting model's options (model.md section 8).
 struct CuttingConfig {
   std::string species_file;                 ///< wood species table (YAML); required for a cut
-  std::string specific_energy = "size_effect";  ///< size_effect (Ettelt K(h)) | constant
-  double constant_K_Jpmm3 = 0.2;            ///< the constant-K option, J/mm^3 (= 1e9 J/m^3)
+  /// constant (the paper's Pc = K V0) | size_effect (Ettelt's K(h), with the species' k_E)
+  std::string specific_energy = "constant";
+  /// The constant K, J/mm^3 (= 1e9 J/m^3): the size-effect law for hardwood (k_E 33, C_green 0.85)
+  /// at the default saw's chip at full speed and 3 cm/s (h = 8.4 um), model.md section 8.
+  double constant_K_Jpmm3 = 0.30;
   double c_green = 0.85;
   double feed_force_ratio = 0.6;            ///< Fy / Fx
   double snap_kn = 0.8;                     ///< ligament breaks at k_n MOR

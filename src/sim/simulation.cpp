@@ -355,9 +355,11 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       if (switching) {
         const double target = contact_sensed ? 1.0 : 0.0;
         double next = target;
-        if (sc.allocation_switching == "blend" && sc.allocation_blend_s > 0.0) {
-          const double step = control_dt_s / sc.allocation_blend_s;
-          next = std::clamp(target, contact_weight - step, contact_weight + step);
+        // The blended switch ramps in over allocation_blend_s as the kerf forms; it drops out at
+        // once, since a separation frees the airframe in one step and keeping the pivot's model
+        // (pitch gain x6.7) on a free airframe is what shakes it.
+        if (sc.allocation_switching == "blend" && sc.allocation_blend_s > 0.0 && target > contact_weight) {
+          next = std::min(target, contact_weight + control_dt_s / sc.allocation_blend_s);
         }
         if (next != contact_weight) {
           const Eigen::Vector3d inertia = (1.0 - next) * inertia_nominal + next * inertia_pivot;
