@@ -87,7 +87,7 @@ void CutEngine::fail(CutFailure f, double t_s) {
   motor_on_ = false;
 }
 
-void CutEngine::beforeStep(double /*t_s*/, double /*dt_s*/) {
+void CutEngine::beforeStep(double /*t_s*/, double dt_s) {
   const double omega = saw_.speed_radps();
   status_.blade_speed_radps = omega;
   const Geometry g = measure();
@@ -111,7 +111,9 @@ void CutEngine::beforeStep(double /*t_s*/, double /*dt_s*/) {
     const Eigen::Vector3d a = saw_.axis_W();
     const Eigen::Vector3d rim_dir = (omega >= 0.0 ? 1.0 : -1.0) * a.cross(g.feed_W);
     // A blade at rest cuts nothing and is not spun backwards: the wood then only resists the feed.
-    const double main_N = std::abs(omega) > kAtRest_radps ? cf.main_force_N : 0.0;
+    // Nor can the wood reverse it within a step: the force is at most what stops it in dt.
+    const double stop_N = p_.motor.inertia_kgm2 * std::abs(omega) / (p_.saw.blade_radius_m * dt_s);
+    const double main_N = std::abs(omega) > kAtRest_radps ? std::min(cf.main_force_N, stop_N) : 0.0;
     const Eigen::Vector3d on_blade = -main_N * rim_dir - cf.feed_force_N * g.feed_W;
     saw_.applyForceAt_W(on_blade, g.contact_W);
     tree_.applyForceAt_W(-on_blade, g.contact_W);
@@ -154,7 +156,9 @@ void CutEngine::beforeStep(double /*t_s*/, double /*dt_s*/) {
   const double drive_Nm = motor_on_ ? motor_model_.driveTorque_Nm(std::max(omega, 0.0)) : 0.0;
   status_.motor_torque_Nm = drive_Nm;
   status_.motor_current_A = drive_Nm / p_.motor.torqueConstant_NmpA();
-  const double resist_Nm = p_.motor.coulomb_Nm + p_.motor.viscous_Nmspr * std::abs(omega) + brake_Nm;
+  // Friction brakes, it never drives: within one step it can at most stop the blade.
+  const double resist_Nm = std::min(p_.motor.coulomb_Nm + p_.motor.viscous_Nmspr * std::abs(omega) + brake_Nm,
+                                    std::abs(drive_Nm) + p_.motor.inertia_kgm2 * std::abs(omega) / dt_s);
   double spin_torque_Nm = drive_Nm;
   if (std::abs(omega) > kAtRest_radps) {
     spin_torque_Nm -= std::copysign(resist_Nm, omega);
@@ -185,7 +189,10 @@ void CutEngine::afterStep(double t_s) {
     } else if (status_.separation.empty()) {
       const double depth = std::clamp(g.depth_m, 0.0, g.diameter_m);
       const bool through = depth >= kThroughFraction * g.diameter_m;
-      const bool snapped = !through && status_.ligament_stress_Pa >= p_.snap_kn * p_.species.mor_Pa;
+      // A moment that opens the kerf breaks the ligament in bending; one that closes it presses the
+      // cut faces together (they carry the compression), and what it threatens is a pinch.
+      const bool opening = status_.kerf_closure_m <= 0.0;
+      const bool snapped = !through && opening && status_.ligament_stress_Pa >= p_.snap_kn * p_.species.mor_Pa;
       if ((through || snapped) && status_.failure == CutFailure::None) {
         status_.separation = through ? "cut_through" : "snapped";
         status_.separation_s = t_s;

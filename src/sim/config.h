@@ -378,6 +378,8 @@ struct MissionConfig {
   double spin_up_s = 2.0;            ///< at most this long for the saw to reach speed
   double back_off_distance_m = 0.6;
   double back_off_speed_mps = 0.2;
+  /// Error of the branch position the mission flies to (perception), W: the truth is branch.base_m.
+  Eigen::Vector3d branch_position_error_m{0.0, 0.0, 0.0};
   template <class V> void fields(V& v) {
     v.choice("type", type, {"tracking", "hover", "path", "cut"});
     v.field("duct_feed_N", duct_feed_N, Range::closed(0.0, 30.0));
@@ -392,6 +394,7 @@ struct MissionConfig {
     v.field("spin_up_s", spin_up_s, Range::positive());
     v.field("back_off_distance_m", back_off_distance_m, Range::positive());
     v.field("back_off_speed_mps", back_off_speed_mps, Range::positive());
+    v.field("branch_position_error_m", branch_position_error_m, Range::closed(-2.0, 2.0));
   }
 };
 

@@ -30,8 +30,9 @@ CutMission::CutMission(const Scenario& s, const CutGeometry& g, double no_load_s
       mass_kg_(s.robot.mass_kg),
       no_load_speed_radps_(no_load_speed_radps),
       max_feed_N_(2.0 * s.robot.ducts.max_thrust_N),
-      advance_limit_m_(s.mission.standoff_m + s.branch.diameter_m + 0.15),
-      hold_W_m_(g.standoff_p_W_m) {
+      advance_limit_m_(s.mission.standoff_m + s.branch.diameter_m + 0.05),
+      advance_timeout_s_(advance_limit_m_ / s.mission.approach_speed_mps + 3.0),
+      hold_W_m_(g.standoff_p_W_m + s.mission.branch_position_error_m) {
   x_start_m_ = hold_W_m_.x();
 }
 
@@ -63,13 +64,18 @@ CutMission::Output CutMission::update(const Input& in, double dt_s) {
     case Phase::Advance:
       if (in.contact_sensed) {
         enter(Phase::Cut, in.t_s, in.p_W_m);
-      } else if (in.p_W_m.x() - x_start_m_ > advance_limit_m_ || in.failed) {
+      } else if (in.p_W_m.x() - x_start_m_ > advance_limit_m_ || in_phase_s > advance_timeout_s_ || in.failed) {
         missed_ = !in.failed;
         enter(Phase::BackOff, in.t_s, in.p_W_m);
       }
       break;
     case Phase::Cut:
-      if (in.separated || in.failed) enter(Phase::BackOff, in.t_s, in.p_W_m);
+      if (in.separated || in.failed) {
+        enter(Phase::BackOff, in.t_s, in.p_W_m);
+      } else if (in.p_W_m.x() - x_start_m_ > advance_limit_m_) {
+        missed_ = true;  // grazed the bark, never cut in: past the branch
+        enter(Phase::BackOff, in.t_s, in.p_W_m);
+      }
       break;
     case Phase::BackOff:
       if (x_start_m_ - in.p_W_m.x() >= m_.back_off_distance_m - 0.02) enter(Phase::Hover, in.t_s, in.p_W_m);

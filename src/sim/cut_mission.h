@@ -48,6 +48,7 @@ class CutMission {
   double no_load_speed_radps_;
   double max_feed_N_;
   double advance_limit_m_;   ///< along-track distance after which the advance has missed
+  double advance_timeout_s_; ///< or time (blocked by the tree, say)
   Eigen::Vector3d hold_W_m_;
   Phase phase_ = Phase::Settle;
   double phase_start_s_ = 0.0;
