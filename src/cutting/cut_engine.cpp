@@ -91,7 +91,7 @@ void CutEngine::beforeStep(double /*t_s*/, double dt_s) {
   const double omega = saw_.speed_radps();
   status_.blade_speed_radps = omega;
   const Geometry g = measure();
-  status_.diameter_m = g.diameter_m;
+  if (g.valid) status_.diameter_m = g.diameter_m;  // kept after separation: the cut's diameter
   status_.depth_m = g.valid ? std::clamp(g.depth_m, 0.0, g.diameter_m) : 0.0;
 
   // ---- cutting forces while the blade is in the wood

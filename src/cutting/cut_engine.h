@@ -46,7 +46,7 @@ struct CutStatus {
   bool contact = false;          ///< Bullet reports blade-branch contact
   bool engaged = false;          ///< the kerf joint holds the blade
   double depth_m = 0.0;
-  double diameter_m = 0.0;
+  double diameter_m = 0.0;       ///< branch diameter in the blade plane (the last one measured)
   double width_m = 0.0;
   double feed_speed_mps = 0.0;
   double main_force_N = 0.0;     ///< Fx

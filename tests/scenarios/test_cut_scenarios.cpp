@@ -1,0 +1,137 @@
+// Cutting on the shipped scenarios (label: scenario): the paper's cut, the envelope, the failure
+// modes, and what allocation switching and the controllers do to the cutting attitude.
+#include "sim/config_io.h"
+#include "sim/simulation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+using namespace skyprune::sim;
+namespace cutting = skyprune::cutting;
+
+namespace {
+
+const std::filesystem::path kRoot = SKYPRUNE_SOURCE_DIR;
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+struct Flown {
+  RunResult result;
+  std::vector<TelemetryRow> rows;
+};
+
+Flown fly(const std::string& scenario, const std::vector<std::string>& sets = {}) {
+  const Scenario s = loadScenario(kRoot / "scenarios" / scenario, sets);
+  Flown f;
+  RunOptions o;
+  o.on_sample = [&f](const TelemetryRow& r) { f.rows.push_back(r); };
+  f.result = runScenario(s, o);
+  return f;
+}
+
+/// Peak |attitude error| (deg) on an axis over [t0, t1).
+double peakError_deg(const Flown& f, int axis, double t0, double t1) {
+  double peak = 0.0;
+  for (const TelemetryRow& r : f.rows) {
+    if (r.t_s >= t0 && r.t_s < t1) peak = std::max(peak, std::abs(r.euler_rad[axis] - r.euler_ref_rad[axis]));
+  }
+  return peak * kRadToDeg;
+}
+
+const cutting::CutStatus& cut(const Flown& f) { return *f.result.cut; }
+
+}  // namespace
+
+TEST(CutScenarioTest, PaperCutSucceedsWithinTheFeedTimeAndHoldsAttitude) {
+  const Flown f = fly("paper_cut_45mm.yaml");
+  ASSERT_EQ(f.result.exit_status, "completed");
+  ASSERT_TRUE(f.result.cut);
+  const cutting::CutStatus& c = cut(f);
+  ASSERT_FALSE(c.separation.empty()) << "failure " << cutting::toString(c.failure);
+  ASSERT_TRUE(c.first_contact_s && c.separation_s);
+  const double duration_s = *c.separation_s - *c.first_contact_s;
+  // D/u at the cut (the branch tapers: D there is 4.07 cm) bounds the cut; a snap ends it sooner.
+  const double D_cut = c.diameter_m, u = 0.03;
+  EXPECT_LE(duration_s, 1.1 * D_cut / u);
+  if (c.separation == "snapped") {
+    EXPECT_LT(duration_s, D_cut / u);
+  } else {
+    EXPECT_NEAR(duration_s, D_cut / u, 0.1 * D_cut / u);
+  }
+  // Through the steady cut (after the entry transient) roll and pitch stay within 2 deg.
+  const double steady_from = *c.first_contact_s + 0.5, steady_to = *c.separation_s;
+  EXPECT_LT(peakError_deg(f, 0, steady_from, steady_to), 2.0);
+  EXPECT_LT(peakError_deg(f, 1, steady_from, steady_to), 2.0);
+  EXPECT_TRUE(f.result.checks_passed);
+  // The saw did real work: the blade slowed under load and the force is that of a cut.
+  EXPECT_LT(*c.min_blade_speed_radps, 0.95 * 928.0);
+  EXPECT_GT(c.peak_main_force_N, 3.0);
+}
+
+TEST(CutScenarioTest, EveryDiameterFromOneToFourAndAHalfCentimetresCutsAtThreeCentimetresPerSecond) {
+  for (const char* d : {"0.01", "0.02", "0.03", "0.045"}) {
+    SCOPED_TRACE(d);
+    const Flown f = fly("paper_cut_45mm.yaml", {std::string("branch.diameter_m=") + d});
+    ASSERT_TRUE(f.result.cut);
+    EXPECT_FALSE(cut(f).separation.empty()) << "failure " << cutting::toString(cut(f).failure);
+  }
+}
+
+TEST(CutScenarioTest, EachFailureModeHasItsScenarioAndItsName) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"cut_7cm_stall.yaml", "stall"},        {"cut_fast_stall.yaml", "stall"},
+      {"cut_bind_gust.yaml", "bind"},         {"cut_pinch.yaml", "pinch"},
+      {"cut_gullet_overload.yaml", "gullet_overload"}, {"cut_missed.yaml", "missed"}};
+  for (const auto& [scenario, failure] : cases) {
+    SCOPED_TRACE(scenario);
+    const Flown f = fly(scenario);
+    ASSERT_TRUE(f.result.cut);
+    EXPECT_TRUE(cut(f).separation.empty());
+    EXPECT_STREQ(cutting::toString(cut(f).failure), failure.c_str());
+    EXPECT_TRUE(cut(f).failure_s.has_value());
+    EXPECT_EQ(f.result.exit_status, "completed");  // the mission backs off and hovers
+    EXPECT_EQ(f.rows.back().phase, "hover");
+  }
+}
+
+TEST(CutScenarioTest, SwitchingOffOrTheBaselinesHoldTheCutWorse) {
+  // Pitch through the cut, entry to separation: the quantity the kerf punishes (binding).
+  auto cutPitchRms_deg = [](const Flown& f) {
+    const double t0 = *f.result.cut->first_contact_s, t1 = *f.result.cut->separation_s;
+    double sum = 0.0;
+    int n = 0;
+    for (const TelemetryRow& r : f.rows) {
+      if (r.t_s >= t0 && r.t_s < t1) {
+        sum += std::pow((r.euler_rad[1] - r.euler_ref_rad[1]) * kRadToDeg, 2);
+        ++n;
+      }
+    }
+    return std::sqrt(sum / n);
+  };
+  const Flown nftsm = fly("paper_cut_45mm.yaml");
+  const Flown off = fly("paper_cut_45mm.yaml", {"allocation_switching=off"});
+  const Flown mpc = fly("paper_cut_45mm.yaml", {"controller.type=mpc"});
+  const Flown pid = fly("paper_cut_45mm.yaml", {"controller.type=pid"});
+  for (const Flown* f : {&nftsm, &off, &mpc, &pid}) ASSERT_FALSE(f->result.cut->separation.empty());
+  const double base = cutPitchRms_deg(nftsm);
+  EXPECT_GT(cutPitchRms_deg(off), 1.2 * base);
+  EXPECT_GT(cutPitchRms_deg(mpc), 5.0 * base);
+  EXPECT_GT(cutPitchRms_deg(pid), 5.0 * base);
+}
+
+TEST(CutScenarioTest, TheDetectionLagShakesTheRobotAtSeparation) {
+  // After separation the controller keeps the pivot's model (pitch gain x6.7) for the sensor's
+  // lag on a free airframe: the exit transient grows with the lag.
+  auto exitPeak = [](const Flown& f) {
+    const double t1 = *f.result.cut->separation_s;
+    return peakError_deg(f, 1, t1, t1 + 0.8);
+  };
+  const Flown lag0 = fly("paper_cut_45mm.yaml", {"contact_detection.lag_s=0"});
+  const Flown lag = fly("paper_cut_45mm.yaml");
+  const Flown lag2 = fly("paper_cut_45mm.yaml", {"contact_detection.lag_s=0.2"});
+  for (const Flown* f : {&lag0, &lag, &lag2}) ASSERT_FALSE(f->result.cut->separation.empty());
+  EXPECT_LT(exitPeak(lag0), exitPeak(lag));
+  EXPECT_LT(exitPeak(lag), exitPeak(lag2));
+}
