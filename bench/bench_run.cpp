@@ -20,6 +20,7 @@
 #include "physics/world.h"
 #include "sim/config.h"
 #include "sim/config_io.h"
+#include "sim/cut_scene.h"
 #include "sim/simulation.h"
 
 #include <sys/resource.h>
@@ -33,6 +34,7 @@
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <limits>
 #include <string>
@@ -81,17 +83,28 @@ double bareBulletLoop_s(const sim::Scenario& sc, std::int64_t ticks) {
   if (sc.initial.on_ground) {  // placed as runScenario places it: on the skids
     initial.p_WB_m.z() = -physics::meshBounds(physics::loadMeshFile(sc.robot.mesh)).first.z() + physics::kHullMargin_m;
   }
+  if (sc.mission.type == "cut") initial.p_WB_m = sim::cutGeometry(sc).standoff_p_W_m;
   physics::World world({sc.physics.rate_hz, sc.physics.gravity_mps2});
   world.addAirframe({mass_kg, inertia_kgm2, sc.robot.mesh}, initial);
+  // A cut mission's world also holds the saw blade on its hinge, the tree and the branch.
+  std::optional<sim::CutScene> scene;
+  const auto mesh_dir = std::filesystem::temp_directory_path() / ("skyprune_bench_meshes_" + std::to_string(getpid()));
+  if (sc.mission.type == "cut") scene.emplace(sim::buildCutScene(world, sc, mesh_dir));
   // Level and at rest, so a body-frame force along +z_B stays vertical: the body floats.
-  const Eigen::Vector3d hover_B_N(0.0, 0.0, mass_kg * sc.physics.gravity_mps2);
-  const Eigen::Vector3d no_torque_B_Nm = Eigen::Vector3d::Zero();
+  // With a saw, its blade hangs on the arm: carry its weight and its moment too, so the bodies
+  // float still as they do under control (a falling airframe would bench the contact solver).
+  const double blade_kg = scene ? sc.robot.saw.blade_mass_kg : 0.0;
+  const Eigen::Vector3d hover_B_N(0.0, 0.0, (mass_kg + blade_kg) * sc.physics.gravity_mps2);
+  const Eigen::Vector3d no_torque_B_Nm =
+      sc.robot.saw.blade_centre_m.cross(Eigen::Vector3d(0.0, 0.0, blade_kg * sc.physics.gravity_mps2));
   for (std::int64_t k = 0; k < ticks; ++k) {
     world.applyAirframeWrench_B(hover_B_N, no_torque_B_Nm);
     world.step();
   }
   // Read the end state so the loop has an observable result.
   const physics::BodyState end = world.airframeState();
+  scene.reset();
+  std::filesystem::remove_all(mesh_dir);
   const double elapsed_s = secondsSince(start);
   if (!end.p_WB_m.allFinite()) std::fprintf(stderr, "bench_run: bare loop state is not finite\n");
   return elapsed_s;
