@@ -235,7 +235,9 @@ struct PositionSection {
   double max_speed_z_mps = 1.5;
   double max_tilt_deg = 20.0;
   double attitude_ref_cutoff_hz = 5.0;  ///< low-pass on the roll/pitch references it hands down; 0 = off
+  double rate_hz = 100.0;  ///< the outer loop's rate (position readings come at 50 Hz); divides controller.rate_hz
   template <class V> void fields(V& v) {
+    v.field("rate_hz", rate_hz, Range::closed(1.0, 20000.0));
     v.field("pos_p", pos_p, Range::nonNegative());
     v.field("vel_p", vel_p, Range::nonNegative());
     v.field("vel_i", vel_i, Range::nonNegative());

@@ -362,6 +362,12 @@ void validateScenario(const Scenario& s, const std::string& label) {
     bad("controller.rate_hz", "expected an integer divisor of physics.rate_hz (" + formatValue(s.physics.rate_hz) +
                                   "), got " + formatValue(s.controller.rate_hz));
   }
+  const double outer = s.controller.rate_hz / s.controller.position.rate_hz;
+  if (std::abs(outer - std::round(outer)) > 1e-9 || outer < 1.0) {
+    bad("controller.position.rate_hz", "expected an integer divisor of controller.rate_hz (" +
+                                           formatValue(s.controller.rate_hz) + "), got " +
+                                           formatValue(s.controller.position.rate_hz));
+  }
   if (std::abs(s.physics.rate_hz - std::round(s.physics.rate_hz)) > 1e-9) {
     bad("physics.rate_hz", "expected a whole number of hertz, got " + formatValue(s.physics.rate_hz));
   }

@@ -145,6 +145,9 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   const double dt_s = 1.0 / physics_rate_hz;
   const auto control_div = static_cast<std::int64_t>(std::llround(physics_rate_hz / sc.controller.rate_hz));
   const double control_dt_s = dt_s * static_cast<double>(control_div);
+  const auto outer_div =
+      std::max<std::int64_t>(1, std::llround(sc.controller.rate_hz / sc.controller.position.rate_hz));
+  const double outer_dt_s = control_dt_s * static_cast<double>(outer_div);
   const std::int64_t telemetry_div =
       sc.output.telemetry_rate_hz <= 0.0
           ? 1
@@ -260,6 +263,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   const bool switching = cut_mission && sc.allocation_switching != "off" && attitude.usesObserver();
   double contact_weight = 0.0;
   std::string phase_name;
+  control::PositionLoop::Output pout{};
   Eigen::Vector3d eso_err_sq = Eigen::Vector3d::Zero();
   long eso_samples = 0;
   double pos_err_sq = 0.0;
@@ -330,7 +334,8 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       pin.roll_rad = readings.euler_rad[0];
       pin.pitch_rad = readings.euler_rad[1];
       pin.hold_xy = !tracking;
-      const control::PositionLoop::Output pout = position_loop.update(pin, control_dt_s);
+      // The outer loop runs at its own (slower) rate; its output is held in between.
+      if (control_tick % outer_div == 0) pout = position_loop.update(pin, outer_dt_s);
 
       AttitudeTargets targets;
       if (tracking) {
