@@ -135,3 +135,14 @@ TEST(CutScenarioTest, TheDetectionLagShakesTheRobotAtSeparation) {
   EXPECT_LT(exitPeak(lag0), exitPeak(lag));
   EXPECT_LT(exitPeak(lag), exitPeak(lag2));
 }
+
+TEST(CutScenarioTest, AnUprightBranchIsCutThroughInDOverU) {
+  // No lean, no bending moment: nothing snaps, the saw goes all the way, T = D/u (model.md
+  // section 8), within 10 % (the feed settles and the rim meets the bark a little early).
+  const Flown f = fly("paper_cut_45mm.yaml", {"branch.lean_deg=0"});
+  ASSERT_TRUE(f.result.cut);
+  const cutting::CutStatus& c = cut(f);
+  ASSERT_EQ(c.separation, "cut_through") << "failure " << cutting::toString(c.failure);
+  const double expected_s = c.diameter_m / 0.03;
+  EXPECT_NEAR(*c.separation_s - *c.first_contact_s, expected_s, 0.1 * expected_s);
+}
