@@ -18,6 +18,13 @@ inline double powNonNegative(double x, double a) {
   if (a == 2.0) return x * x;
   if (a == 0.5) return std::sqrt(x);
   if (a == 0.25) return std::sqrt(std::sqrt(x));
+  // g2 = 5/3 (model.md section 5) puts 5/3 and 2 - 5/3 = 1/3 in every tick: cube roots, to within
+  // the rounding of the exponent itself.
+  if (std::abs(a - 1.0 / 3.0) < 1e-12) return std::cbrt(x);
+  if (std::abs(a - 5.0 / 3.0) < 1e-12) {
+    const double c = std::cbrt(x);
+    return x * c * c;
+  }
   return std::pow(x, a);
 }
 

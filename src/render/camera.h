@@ -1,0 +1,42 @@
+// Camera math (pure, OpenGL conventions) and the named cameras a run can ask for.
+#pragma once
+
+#include "render/snapshot.h"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace skyprune::render {
+
+/// View matrix W -> eye (right-handed, the camera looks down its -z), as gluLookAt builds it.
+/// Precondition: eye != target. If `up` is parallel to the view direction another up is chosen.
+Eigen::Matrix4d lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up);
+
+/// Projection eye -> clip as gluPerspective: fov_y_rad in (0, pi), aspect = width / height,
+/// 0 < near_m < far_m. Depth maps to NDC [-1, 1].
+Eigen::Matrix4d perspective(double fov_y_rad, double aspect, double near_m, double far_m);
+
+/// Pixel coordinates of the world point p_W: (0, 0) is the top-left corner of the top-left pixel, x to
+/// the right, y down (the frame as Renderer::render returns it); the image centre is (w/2, h/2).
+/// A point behind the camera gives NaN in both coordinates.
+Eigen::Vector2d projectToPixel(const Eigen::Matrix4d& view, const Eigen::Matrix4d& proj, const Eigen::Vector3d& p_W,
+                               int width, int height);
+
+struct CameraPose {
+  Eigen::Vector3d eye = Eigen::Vector3d(-3, 0, 1.5);  ///< W, m
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();   ///< W, m
+  double fov_y_rad = 0.87;                             ///< vertical field of view
+};
+
+/// Names cameraFor accepts, in the order a help text would list them.
+const std::vector<std::string>& cameraNames();
+
+/// chase: behind and above the robot along its yaw, looking at its CoM;
+/// side:  from the robot's side, looking along +y of W at the cut point;
+/// saw:   close-up of the blade region around the cut point.
+/// Throws std::invalid_argument for another name (the message lists the names).
+CameraPose cameraFor(const std::string& name, const Snapshot& snapshot);
+
+}  // namespace skyprune::render

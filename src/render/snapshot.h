@@ -1,0 +1,29 @@
+// What the renderer sees of one frame: plain data copied out of the simulation (no Bullet here).
+// Frames follow physics/frames.h: W is the world frame, z up, metres.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <string>
+#include <vector>
+
+namespace skyprune::render {
+
+/// One mesh (or one named part of a mesh file) placed in the world.
+struct MeshInstance {
+  std::string mesh_path;  ///< any file physics::loadMeshFile reads
+  std::string part;       ///< part name inside the file; "" draws every part of the file
+  Eigen::Isometry3d pose_W = Eigen::Isometry3d::Identity();  ///< file frame -> W
+  Eigen::Vector3f rgb = Eigen::Vector3f(0.7f, 0.7f, 0.7f);   ///< linear colour, each in [0, 1]
+};
+
+struct Snapshot {
+  double t_s = 0;
+  std::vector<MeshInstance> objects;
+  Eigen::Vector3d focus_W_m = Eigen::Vector3d::Zero();  ///< robot CoM, for the cameras
+  double robot_yaw_rad = 0;                             ///< robot heading about W z
+  Eigen::Vector3d cut_point_W_m = Eigen::Vector3d::Zero();
+};
+
+}  // namespace skyprune::render
