@@ -1,6 +1,7 @@
 #include "render/camera.h"
 
 #include <cmath>
+#include <numbers>
 #include <limits>
 #include <stdexcept>
 
@@ -36,6 +37,17 @@ Eigen::Matrix4d perspective(double fov_y_rad, double aspect, double near_m, doub
   return P;
 }
 
+Eigen::Matrix4d orthographic(double left, double right, double bottom, double top, double near_m, double far_m) {
+  Eigen::Matrix4d P = Eigen::Matrix4d::Identity();
+  P(0, 0) = 2.0 / (right - left);
+  P(1, 1) = 2.0 / (top - bottom);
+  P(2, 2) = -2.0 / (far_m - near_m);
+  P(0, 3) = -(right + left) / (right - left);
+  P(1, 3) = -(top + bottom) / (top - bottom);
+  P(2, 3) = -(far_m + near_m) / (far_m - near_m);
+  return P;
+}
+
 Eigen::Vector2d projectToPixel(const Eigen::Matrix4d& view, const Eigen::Matrix4d& proj, const Eigen::Vector3d& p_W,
                                int width, int height) {
   const Eigen::Vector4d clip = proj * view * p_W.homogeneous();
@@ -63,17 +75,17 @@ CameraPose cameraFor(const std::string& name, const Snapshot& snapshot) {
     // 2.6 m behind, 1.1 m above: the whole airframe (1.4 m across) and the branch ahead fit in 50 deg.
     pose.target = snapshot.focus_W_m;
     pose.eye = snapshot.focus_W_m - 2.6 * forward_W + Eigen::Vector3d(0, 0, 1.1);
-    pose.fov_y_rad = 50.0 * M_PI / 180.0;
+    pose.fov_y_rad = 50.0 * std::numbers::pi / 180.0;
   } else if (name == "side") {
     // From -y of W looking along +y, framing the midpoint of robot and cut so both stay in view.
     pose.target = 0.5 * (snapshot.focus_W_m + snapshot.cut_point_W_m);
     pose.eye = pose.target + Eigen::Vector3d(0, -3.2, 0.35);
-    pose.fov_y_rad = 45.0 * M_PI / 180.0;
+    pose.fov_y_rad = 45.0 * std::numbers::pi / 180.0;
   } else if (name == "saw") {
     // Half a metre off the cut, from the robot's right and slightly above and behind the blade.
     pose.target = snapshot.cut_point_W_m;
     pose.eye = snapshot.cut_point_W_m - 0.25 * forward_W - 0.45 * left_W + Eigen::Vector3d(0, 0, 0.2);
-    pose.fov_y_rad = 40.0 * M_PI / 180.0;
+    pose.fov_y_rad = 40.0 * std::numbers::pi / 180.0;
   } else {
     std::string list;
     for (const std::string& n : cameraNames()) list += (list.empty() ? "" : ", ") + n;

@@ -18,6 +18,9 @@ Eigen::Matrix4d lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target
 /// 0 < near_m < far_m. Depth maps to NDC [-1, 1].
 Eigen::Matrix4d perspective(double fov_y_rad, double aspect, double near_m, double far_m);
 
+/// Orthographic projection eye -> clip as glOrtho (the sun's shadow map uses it).
+Eigen::Matrix4d orthographic(double left, double right, double bottom, double top, double near_m, double far_m);
+
 /// Pixel coordinates of the world point p_W: (0, 0) is the top-left corner of the top-left pixel, x to
 /// the right, y down (the frame as Renderer::render returns it); the image centre is (w/2, h/2).
 /// A point behind the camera gives NaN in both coordinates.

@@ -1,0 +1,67 @@
+// Off-screen OpenGL 3.3 core renderer of a Snapshot: sky gradient, a ground plane with a grid,
+// the snapshot's meshes lit by a sun (Blinn-Phong) with a shadow map, multisampled, read back into
+// an OpenCV BGR image. Owns its own headless EGL context (see egl_context.h).
+//
+// GL entry points: the core functions are called directly (GL_GLEXT_PROTOTYPES) and resolved at link
+// time against glvnd's libOpenGL, which exports every core entry point up to GL 4.5; no loader needed.
+#pragma once
+
+#include "render/camera.h"
+#include "render/egl_context.h"
+#include "render/render_error.h"
+#include "render/snapshot.h"
+
+#include <opencv2/core.hpp>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace skyprune::render {
+
+class Renderer {
+ public:
+  /// width, height in pixels (>= 1); msaa_samples <= 1 disables multisampling and larger values are
+  /// clamped to what the GL offers; shadow_map_px is the side of the square sun depth map, 0 = no shadows.
+  /// Throws RenderError (no EGL/GL, bad sizes).
+  Renderer(int width, int height, int msaa_samples = 4, int shadow_map_px = 2048);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// Draws the snapshot from the camera. Returns width x height, CV_8UC3 BGR, top row first.
+  /// Meshes are loaded on first use and cached by path. Throws physics::AssetError for a mesh that
+  /// cannot be read, RenderError for an unknown part name or a GL failure.
+  /// Deterministic: the same snapshot and camera give the same pixels.
+  cv::Mat render(const Snapshot& snapshot, const CameraPose& camera);
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  int msaaSamples() const { return samples_; }
+  /// Chosen EGL device and GL renderer, for logs.
+  const std::string& description() const { return context_->description(); }
+
+  /// Sun direction in W (unit, pointing towards the sun).
+  static Eigen::Vector3d sunDirection_W();
+
+ private:
+  struct GpuPart {
+    std::string name;
+    unsigned vao = 0, vbo = 0;
+    int vertex_count = 0;
+  };
+  const std::vector<GpuPart>& mesh(const std::string& path);
+  void drawObjects(const Snapshot& snapshot, bool shadow_pass);
+
+  std::unique_ptr<EglContext> context_;
+  int width_, height_, samples_ = 0, shadow_px_;
+  unsigned msaa_fbo_ = 0, msaa_color_ = 0, msaa_depth_ = 0;
+  unsigned resolve_fbo_ = 0, resolve_color_ = 0;
+  unsigned shadow_fbo_ = 0, shadow_tex_ = 0;
+  unsigned scene_prog_ = 0, depth_prog_ = 0, sky_prog_ = 0;
+  unsigned empty_vao_ = 0, ground_vao_ = 0, ground_vbo_ = 0;
+  std::map<std::string, std::vector<GpuPart>> meshes_;
+};
+
+}  // namespace skyprune::render
