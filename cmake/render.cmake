@@ -1,0 +1,53 @@
+# Off-screen renderer: headless EGL + OpenGL 3.3 core, OpenCV for annotation and H.264 video.
+# Include from the top-level CMakeLists after the other modules (it links skyprune_physics for the
+# mesh loader and uses SKYPRUNE_WARNINGS).
+#
+# GL entry points are called directly (GL_GLEXT_PROTOTYPES) and resolved against glvnd's libOpenGL,
+# which exports all core functions; no extension loader is needed.
+#
+# Debian packages: libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
+#   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev ffmpeg
+#   (not libopencv-dev: it pulls in highgui and Qt).
+
+set(SKYPRUNE_RENDER_ROOT ${CMAKE_CURRENT_LIST_DIR}/..)
+
+# OpenCV: Debian ships OpenCVConfig.cmake only in libopencv-dev, which also pulls highgui and Qt. Use
+# the config when it is there; otherwise find the four modules' headers and libraries directly.
+set(skyprune_opencv_modules core imgproc imgcodecs videoio)
+find_package(OpenCV QUIET COMPONENTS ${skyprune_opencv_modules})
+if(OpenCV_FOUND)
+  set(SKYPRUNE_OPENCV_LIBS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
+else()
+  find_path(SKYPRUNE_OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4)
+  if(NOT SKYPRUNE_OPENCV_INCLUDE_DIR)
+    message(FATAL_ERROR "OpenCV headers not found: install libopencv-core-dev libopencv-imgproc-dev "
+                        "libopencv-imgcodecs-dev libopencv-videoio-dev")
+  endif()
+  set(SKYPRUNE_OPENCV_LIBS)
+  foreach(m IN LISTS skyprune_opencv_modules)
+    find_library(SKYPRUNE_OPENCV_${m}_LIBRARY opencv_${m})
+    if(NOT SKYPRUNE_OPENCV_${m}_LIBRARY)
+      message(FATAL_ERROR "libopencv_${m} not found: install libopencv-${m}-dev")
+    endif()
+    if(NOT TARGET skyprune::opencv_${m})
+      add_library(skyprune::opencv_${m} UNKNOWN IMPORTED)
+      set_target_properties(skyprune::opencv_${m} PROPERTIES
+        IMPORTED_LOCATION ${SKYPRUNE_OPENCV_${m}_LIBRARY}
+        INTERFACE_INCLUDE_DIRECTORIES ${SKYPRUNE_OPENCV_INCLUDE_DIR})
+    endif()
+    list(APPEND SKYPRUNE_OPENCV_LIBS skyprune::opencv_${m})
+  endforeach()
+  set(OpenCV_INCLUDE_DIRS ${SKYPRUNE_OPENCV_INCLUDE_DIR})
+endif()
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+
+file(GLOB skyprune_render_srcs CONFIGURE_DEPENDS ${SKYPRUNE_RENDER_ROOT}/src/render/*.cpp)
+add_library(skyprune_render STATIC ${skyprune_render_srcs})
+target_include_directories(skyprune_render PUBLIC ${SKYPRUNE_RENDER_ROOT}/src)
+# Third-party headers as system headers so -Werror applies to our code only.
+target_include_directories(skyprune_render SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_compile_options(skyprune_render PRIVATE ${SKYPRUNE_WARNINGS})
+target_link_libraries(skyprune_render
+  PUBLIC skyprune_physics Eigen3::Eigen ${SKYPRUNE_OPENCV_LIBS}
+  PRIVATE OpenGL::OpenGL OpenGL::EGL)

@@ -1,0 +1,181 @@
+#include "render/annotate.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+namespace skyprune::render {
+
+namespace {
+
+constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+const cv::Scalar kText(240, 240, 240);
+const cv::Scalar kDim(170, 170, 170);
+const cv::Scalar kEstimate(0, 165, 255);  // orange (BGR)
+const cv::Scalar kTruth(255, 220, 120);   // light blue
+
+// Everything scales with the frame height; 720 rows is the design size. Below 360 rows the Hershey
+// strokes blur, so the scale does not drop further than that (the panels then cover more of the frame).
+struct Metrics {
+  double s;
+  double font;
+  int thick, line, pad;
+};
+
+Metrics metrics(int height) {
+  const double s = std::max(height, 360) / 720.0;
+  Metrics m{};
+  m.s = s;
+  m.font = 0.55 * s * (height < 500 ? 1.25 : 1.0);
+  m.thick = std::max(1, static_cast<int>(std::lround(1.4 * s)));
+  m.line = static_cast<int>(std::lround(26.0 * m.font / 0.55));
+  m.pad = std::max(4, static_cast<int>(std::lround(10 * s)));
+  return m;
+}
+
+constexpr int kInfoLines = 6;
+
+std::string fmt(const char* f, double a) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, f, a);
+  return buf;
+}
+
+std::string fmt3(const char* f, double a, double b, double c) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+
+void darken(cv::Mat& frame, const cv::Rect& r) {
+  const cv::Rect clipped = r & cv::Rect(0, 0, frame.cols, frame.rows);
+  if (clipped.empty()) return;
+  cv::Mat roi = frame(clipped);
+  // Translucent: 40 % of the scene shows through a near-black panel.
+  cv::addWeighted(roi, 0.4, cv::Mat(roi.size(), roi.type(), cv::Scalar(20, 20, 24)), 0.6, 0.0, roi);
+}
+
+void text(cv::Mat& frame, const std::string& s, cv::Point org, const Metrics& m, const cv::Scalar& color,
+          double scale = 1.0) {
+  cv::putText(frame, s, org, kFont, m.font * scale, color, m.thick, cv::LINE_AA);
+}
+
+}  // namespace
+
+OverlayLayout overlayLayout(int width, int height, const Overlay& overlay) {
+  const Metrics m = metrics(height);
+  OverlayLayout L;
+  const int info_w = std::min(width - 2 * m.pad, static_cast<int>(std::lround(430 * m.font / 0.55)));
+  const int info_h = std::min(height - 2 * m.pad, m.pad * 3 + m.line * kInfoLines + m.line);  // + bar
+  L.info_panel = cv::Rect(m.pad, m.pad, std::max(info_w, 0), std::max(info_h, 0));
+  const int chart_w = std::min(width / 2, static_cast<int>(std::lround(380 * m.s)));
+  const int chart_h = std::min(height / 3, static_cast<int>(std::lround(170 * m.s)));
+  L.chart_panel = cv::Rect(width - chart_w - m.pad, height - chart_h - m.pad, chart_w, chart_h);
+  if (!overlay.checks_status.empty()) {
+    int baseline = 0;
+    const cv::Size ts = cv::getTextSize(overlay.checks_status, kFont, m.font, m.thick, &baseline);
+    const int w = std::min(ts.width + 2 * m.pad, std::max(width - chart_w - 3 * m.pad, 0));
+    const int h = ts.height + baseline + 2 * m.pad;
+    L.status_panel = cv::Rect(m.pad, height - h - m.pad, w, h);
+  }
+  return L;
+}
+
+void annotate(cv::Mat& frame, const Overlay& o) {
+  CV_Assert(frame.type() == CV_8UC3);
+  const Metrics m = metrics(frame.rows);
+  const OverlayLayout L = overlayLayout(frame.cols, frame.rows, o);
+
+  // Info panel. Text is clipped to its panel so nothing spills outside the layout.
+  darken(frame, L.info_panel);
+  {
+    cv::Mat panel = frame(L.info_panel & cv::Rect(0, 0, frame.cols, frame.rows));
+    int y = m.pad + m.line - m.line / 4;
+    const int x = m.pad;
+    auto row = [&](const std::string& s, const cv::Scalar& c) {
+      text(panel, s, {x, y}, m, c);
+      y += m.line;
+    };
+    row(fmt("t = %7.2f s", o.t_s) + "   phase: " + o.phase, kText);
+    row("controller: " + o.controller + "   alloc: " + o.allocation_mode, kText);
+    const Eigen::Vector3d e = o.euler_rad * kRadToDeg, r = o.euler_ref_rad * kRadToDeg;
+    row(fmt3("roll %+6.1f  pitch %+6.1f  yaw %+6.1f deg", e[0], e[1], e[2]), kText);
+    row(fmt3(" ref %+6.1f        %+6.1f      %+6.1f", r[0], r[1], r[2]), kDim);
+    row("saw: " + o.saw_state + fmt("   blade %5.0f rad/s", o.blade_speed_radps), kText);
+    row(fmt("cut force %6.1f N", o.cutting_force_N) +
+            fmt3("   depth %4.1f / %4.1f mm%.0s", o.cut_depth_m * 1e3, o.cut_diameter_m * 1e3, 0.0),
+        kText);
+    // Cut-progress bar: depth over diameter.
+    const double frac = o.cut_diameter_m > 0 ? std::clamp(o.cut_depth_m / o.cut_diameter_m, 0.0, 1.0) : 0.0;
+    const int bar_h = std::max(6, m.line / 2);
+    const cv::Rect bar(x, y - m.line / 2, panel.cols - 2 * m.pad, bar_h);
+    cv::rectangle(panel, bar, kDim, 1, cv::LINE_AA);
+    const cv::Rect fill(bar.x + 1, bar.y + 1, static_cast<int>(std::lround((bar.width - 2) * frac)), bar.height - 2);
+    if (fill.width > 0) cv::rectangle(panel, fill, cv::Scalar(80, 200, 80), cv::FILLED);
+  }
+
+  // Strip chart of the ESO estimate against the truth.
+  darken(frame, L.chart_panel);
+  {
+    cv::Mat panel = frame(L.chart_panel & cv::Rect(0, 0, frame.cols, frame.rows));
+    const double fs = 0.8;
+    text(panel, "ESO est", {m.pad, m.pad + m.line / 2}, m, kEstimate, fs);
+    text(panel, "truth", {m.pad + static_cast<int>(std::lround(100 * m.font / 0.55)), m.pad + m.line / 2}, m, kTruth,
+         fs);
+    const cv::Rect plot(m.pad, m.pad + m.line, panel.cols - 2 * m.pad, panel.rows - 2 * m.pad - m.line);
+    if (plot.width > 2 && plot.height > 2) {
+      cv::rectangle(panel, plot, cv::Scalar(90, 90, 90), 1);
+      const auto& h = o.eso_history;
+      const size_t n_max = static_cast<size_t>(plot.width);
+      const size_t first = h.size() > n_max ? h.size() - n_max : 0;
+      double lo = 1e300, hi = -1e300;
+      for (size_t i = first; i < h.size(); ++i) {
+        for (double v : {h[i].first, h[i].second}) {
+          if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+        }
+      }
+      if (lo > hi) lo = -1, hi = 1;
+      if (hi - lo < 1e-9) lo -= 0.5, hi += 0.5;
+      const double margin = 0.08 * (hi - lo);
+      lo -= margin;
+      hi += margin;
+      text(panel, fmt("%+.3g", hi), {plot.x + 3, plot.y + m.line * 2 / 3}, m, kDim, 0.65);
+      text(panel, fmt("%+.3g", lo), {plot.x + 3, plot.br().y - 4}, m, kDim, 0.65);
+      const size_t count = h.size() - first;
+      auto toPoint = [&](size_t k, double v) {
+        const double fx = count > 1 ? static_cast<double>(k) / static_cast<double>(count - 1) : 1.0;
+        const double fy = (v - lo) / (hi - lo);
+        return cv::Point(plot.x + static_cast<int>(std::lround(fx * (plot.width - 1))),
+                         plot.br().y - 1 - static_cast<int>(std::lround(fy * (plot.height - 1))));
+      };
+      std::vector<cv::Point> est, tru;
+      for (size_t k = 0; k < count; ++k) {
+        const auto& [e, t] = h[first + k];
+        if (std::isfinite(t)) tru.push_back(toPoint(k, t));
+        if (std::isfinite(e)) est.push_back(toPoint(k, e));
+      }
+      cv::Mat inner = panel(plot);
+      for (auto* pts : {&tru, &est}) {
+        for (cv::Point& p : *pts) p -= plot.tl();
+      }
+      const int lw = std::max(1, static_cast<int>(std::lround(1.5 * m.s)));
+      if (tru.size() > 1) cv::polylines(inner, tru, false, kTruth, lw, cv::LINE_AA);
+      if (est.size() > 1) cv::polylines(inner, est, false, kEstimate, lw, cv::LINE_AA);
+    }
+  }
+
+  if (!L.status_panel.empty()) {
+    darken(frame, L.status_panel);
+    cv::Mat panel = frame(L.status_panel & cv::Rect(0, 0, frame.cols, frame.rows));
+    int baseline = 0;
+    const cv::Size ts = cv::getTextSize(o.checks_status, kFont, m.font, m.thick, &baseline);
+    const bool fail = o.checks_status.find("FAIL") != std::string::npos;
+    text(panel, o.checks_status, {m.pad, m.pad + ts.height}, m, fail ? cv::Scalar(90, 90, 255) : cv::Scalar(120, 230, 120));
+  }
+}
+
+}  // namespace skyprune::render

@@ -1,0 +1,460 @@
+#include "render/renderer.h"
+
+#include "physics/mesh_loader.h"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <array>
+
+namespace skyprune::render {
+
+namespace {
+
+void checkGl(const char* what) {
+  std::string errors;
+  for (GLenum e = glGetError(); e != GL_NO_ERROR; e = glGetError()) {
+    errors += (errors.empty() ? "" : ", ") + std::to_string(e);
+  }
+  if (!errors.empty()) throw RenderError(std::string("OpenGL error(s) ") + errors + " in " + what);
+}
+
+// Shared vertex stage of the lit pass: world position, normal and the sun's clip position.
+constexpr const char* kSceneVs = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_normal;
+uniform mat4 u_model;
+uniform mat3 u_normal_mat;
+uniform mat4 u_view_proj;
+uniform mat4 u_light_view_proj;
+out vec3 v_pos_W;
+out vec3 v_normal_W;
+out vec4 v_pos_L;
+void main() {
+  vec4 p = u_model * vec4(a_pos, 1.0);
+  v_pos_W = p.xyz;
+  v_normal_W = u_normal_mat * a_normal;
+  v_pos_L = u_light_view_proj * p;
+  gl_Position = u_view_proj * p;
+}
+)";
+
+// Blinn-Phong with a hemisphere ambient term, 3x3 PCF shadows, a procedural ground grid, distance
+// haze toward the horizon colour; output in display (gamma 2.2) space.
+constexpr const char* kSceneFs = R"(#version 330 core
+in vec3 v_pos_W;
+in vec3 v_normal_W;
+in vec4 v_pos_L;
+uniform vec3 u_rgb;
+uniform vec3 u_sun_W;
+uniform vec3 u_eye_W;
+uniform int u_ground;
+uniform int u_shadows;
+uniform float u_texel;
+uniform sampler2DShadow u_shadow_map;
+uniform vec3 u_horizon;
+out vec4 o_color;
+
+float sunVisibility() {
+  if (u_shadows == 0) return 1.0;
+  vec3 c = v_pos_L.xyz / v_pos_L.w * 0.5 + 0.5;
+  if (any(lessThan(c, vec3(0.0))) || any(greaterThan(c, vec3(1.0)))) return 1.0;
+  float sum = 0.0;
+  for (int i = -1; i <= 1; ++i)
+    for (int j = -1; j <= 1; ++j)
+      sum += texture(u_shadow_map, vec3(c.xy + vec2(i, j) * u_texel, c.z - 0.0015));
+  return sum / 9.0;
+}
+
+float gridLine(vec2 p, float spacing, float width_px) {
+  vec2 g = p / spacing;
+  vec2 d = abs(fract(g - 0.5) - 0.5) / max(fwidth(g), vec2(1e-6));
+  return 1.0 - clamp(min(d.x, d.y) / width_px, 0.0, 1.0);
+}
+
+void main() {
+  vec3 n = normalize(v_normal_W);
+  if (!gl_FrontFacing) n = -n;  // windings of asset files vary; light the side we see
+  vec3 base = u_rgb;
+  float shininess = 48.0, spec_gain = 0.35;
+  float dist = length(u_eye_W - v_pos_W);
+  if (u_ground == 1) {
+    float minor = gridLine(v_pos_W.xy, 1.0, 1.0) * (1.0 - smoothstep(15.0, 40.0, dist));
+    float major = gridLine(v_pos_W.xy, 5.0, 1.5);
+    base = mix(base, vec3(0.20, 0.24, 0.20), max(0.55 * minor, 0.8 * major));
+    spec_gain = 0.04;
+  }
+  vec3 v = normalize(u_eye_W - v_pos_W);
+  vec3 h = normalize(v + u_sun_W);
+  float ndl = max(dot(n, u_sun_W), 0.0);
+  float spec = ndl > 0.0 ? pow(max(dot(n, h), 0.0), shininess) * spec_gain : 0.0;
+  float vis = sunVisibility();
+  vec3 ambient = base * mix(vec3(0.22, 0.20, 0.18), vec3(0.32, 0.36, 0.42), 0.5 + 0.5 * n.z);
+  vec3 lin = ambient + vis * (base * 0.85 * ndl + vec3(spec));
+  vec3 col = pow(clamp(lin, 0.0, 1.0), vec3(1.0 / 2.2));
+  col = mix(col, u_horizon, smoothstep(40.0, 160.0, dist));
+  o_color = vec4(col, 1.0);
+}
+)";
+
+constexpr const char* kDepthVs = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+uniform mat4 u_model;
+uniform mat4 u_light_view_proj;
+void main() { gl_Position = u_light_view_proj * u_model * vec4(a_pos, 1.0); }
+)";
+
+constexpr const char* kDepthFs = R"(#version 330 core
+void main() {}
+)";
+
+// Full-screen triangle; the fragment reconstructs its view ray so the gradient meets the real horizon.
+constexpr const char* kSkyVs = R"(#version 330 core
+out vec2 v_ndc;
+void main() {
+  vec2 p = vec2((gl_VertexID == 1) ? 3.0 : -1.0, (gl_VertexID == 2) ? 3.0 : -1.0);
+  v_ndc = p;
+  gl_Position = vec4(p, 1.0, 1.0);
+}
+)";
+
+constexpr const char* kSkyFs = R"(#version 330 core
+in vec2 v_ndc;
+uniform mat4 u_inv_view_proj;
+uniform vec3 u_eye_W;
+uniform vec3 u_horizon;
+out vec4 o_color;
+void main() {
+  vec4 p = u_inv_view_proj * vec4(v_ndc, 1.0, 1.0);
+  vec3 dir = normalize(p.xyz / p.w - u_eye_W);
+  vec3 zenith = vec3(0.33, 0.52, 0.80);
+  float t = pow(clamp(dir.z, 0.0, 1.0), 0.55);
+  o_color = vec4(mix(u_horizon, zenith, t), 1.0);
+}
+)";
+
+const Eigen::Vector3f kHorizon(0.80f, 0.86f, 0.92f);
+const Eigen::Vector3f kGroundRgb(0.36f, 0.46f, 0.30f);
+constexpr double kGroundHalf_m = 400.0;
+constexpr double kShadowHalf_m = 6.0;  // the sun's map covers +-6 m around the robot
+
+GLuint compile(GLenum type, const char* src, const char* name) {
+  const GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (ok != GL_TRUE) {
+    std::array<char, 4096> log{};
+    glGetShaderInfoLog(s, static_cast<GLsizei>(log.size()), nullptr, log.data());
+    glDeleteShader(s);
+    throw RenderError(std::string("cannot compile shader ") + name + ": " + log.data());
+  }
+  return s;
+}
+
+GLuint link(const char* vs, const char* fs, const char* name) {
+  const GLuint v = compile(GL_VERTEX_SHADER, vs, name);
+  const GLuint f = compile(GL_FRAGMENT_SHADER, fs, name);
+  const GLuint p = glCreateProgram();
+  glAttachShader(p, v);
+  glAttachShader(p, f);
+  glLinkProgram(p);
+  glDeleteShader(v);
+  glDeleteShader(f);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (ok != GL_TRUE) {
+    std::array<char, 4096> log{};
+    glGetProgramInfoLog(p, static_cast<GLsizei>(log.size()), nullptr, log.data());
+    glDeleteProgram(p);
+    throw RenderError(std::string("cannot link shader program ") + name + ": " + log.data());
+  }
+  checkGl(name);
+  return p;
+}
+
+GLint loc(GLuint prog, const char* name) { return glGetUniformLocation(prog, name); }
+
+void setMat4(GLuint prog, const char* name, const Eigen::Matrix4d& m) {
+  const Eigen::Matrix4f f = m.cast<float>();
+  glUniformMatrix4fv(loc(prog, name), 1, GL_FALSE, f.data());  // Eigen is column-major, as GL wants
+}
+
+void setVec3(GLuint prog, const char* name, const Eigen::Vector3f& v) {
+  glUniform3f(loc(prog, name), v.x(), v.y(), v.z());
+}
+
+void requireComplete(const char* what) {
+  const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+  if (status != GL_FRAMEBUFFER_COMPLETE) {
+    throw RenderError(std::string("framebuffer ") + what + " incomplete (status " + std::to_string(status) + ")");
+  }
+}
+
+// Interleaved position + normal for glDrawArrays, normals flat per triangle.
+std::vector<float> flatTriangles(const physics::MeshPart& part) {
+  std::vector<float> out;
+  out.reserve(part.indices.size() * 6);
+  for (size_t t = 0; t + 2 < part.indices.size(); t += 3) {
+    const Eigen::Vector3d& a = part.vertices_m[part.indices[t]];
+    const Eigen::Vector3d& b = part.vertices_m[part.indices[t + 1]];
+    const Eigen::Vector3d& c = part.vertices_m[part.indices[t + 2]];
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    n = n.norm() > 0 ? n.normalized() : Eigen::Vector3d::UnitZ();
+    for (const Eigen::Vector3d* p : {&a, &b, &c}) {
+      for (int i = 0; i < 3; ++i) out.push_back(static_cast<float>((*p)[i]));
+      for (int i = 0; i < 3; ++i) out.push_back(static_cast<float>(n[i]));
+    }
+  }
+  return out;
+}
+
+void uploadInterleaved(const std::vector<float>& data, GLuint& vao, GLuint& vbo) {
+  glGenVertexArrays(1, &vao);
+  glGenBuffers(1, &vbo);
+  glBindVertexArray(vao);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
+  const auto stride = static_cast<GLsizei>(6 * sizeof(float));
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(3 * sizeof(float)));
+  glBindVertexArray(0);
+}
+
+}  // namespace
+
+Eigen::Vector3d Renderer::sunDirection_W() { return Eigen::Vector3d(0.45, 0.30, 0.84).normalized(); }
+
+Renderer::Renderer(int width, int height, int msaa_samples, int shadow_map_px)
+    : context_(std::make_unique<EglContext>()), width_(width), height_(height), shadow_px_(shadow_map_px) {
+  if (width < 1 || height < 1 || width > 16384 || height > 16384) {
+    throw RenderError("renderer size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range");
+  }
+  if (shadow_map_px < 0) throw RenderError("shadow map size must be >= 0");
+  GLint max_samples = 1;
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  samples_ = msaa_samples <= 1 ? 0 : std::min(msaa_samples, static_cast<int>(max_samples));
+
+  // Multisampled target (colour + depth), resolved into a single-sample colour target for readback.
+  glGenFramebuffers(1, &msaa_fbo_);
+  glGenRenderbuffers(1, &msaa_color_);
+  glGenRenderbuffers(1, &msaa_depth_);
+  glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo_);
+  glBindRenderbuffer(GL_RENDERBUFFER, msaa_color_);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_RGBA8, width_, height_);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msaa_color_);
+  glBindRenderbuffer(GL_RENDERBUFFER, msaa_depth_);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_DEPTH_COMPONENT24, width_, height_);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, msaa_depth_);
+  requireComplete("multisampled scene");
+
+  glGenFramebuffers(1, &resolve_fbo_);
+  glGenRenderbuffers(1, &resolve_color_);
+  glBindFramebuffer(GL_FRAMEBUFFER, resolve_fbo_);
+  glBindRenderbuffer(GL_RENDERBUFFER, resolve_color_);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width_, height_);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_color_);
+  requireComplete("resolve");
+
+  if (shadow_px_ > 0) {
+    glGenTextures(1, &shadow_tex_);
+    glBindTexture(GL_TEXTURE_2D, shadow_tex_);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, shadow_px_, shadow_px_, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+                 nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+    glGenFramebuffers(1, &shadow_fbo_);
+    glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo_);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, shadow_tex_, 0);
+    glDrawBuffer(GL_NONE);
+    glReadBuffer(GL_NONE);
+    requireComplete("shadow map");
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  checkGl("framebuffer setup");
+
+  scene_prog_ = link(kSceneVs, kSceneFs, "scene");
+  depth_prog_ = link(kDepthVs, kDepthFs, "shadow depth");
+  sky_prog_ = link(kSkyVs, kSkyFs, "sky");
+
+  glGenVertexArrays(1, &empty_vao_);
+  const auto g = static_cast<float>(kGroundHalf_m);
+  const std::vector<float> ground{-g, -g, 0, 0, 0, 1, g, -g, 0, 0, 0, 1, g, g, 0, 0, 0, 1,
+                                  -g, -g, 0, 0, 0, 1, g, g, 0, 0, 0, 1, -g, g, 0, 0, 0, 1};
+  uploadInterleaved(ground, ground_vao_, ground_vbo_);
+  checkGl("renderer setup");
+}
+
+Renderer::~Renderer() {
+  // Delete GL objects while our context is current, then the context itself (member order).
+  try {
+    context_->makeCurrent();
+  } catch (const RenderError&) {
+    return;  // nothing can be freed without the context; the driver reclaims it with the context
+  }
+  for (auto& [path, parts] : meshes_) {
+    for (GpuPart& p : parts) {
+      glDeleteBuffers(1, &p.vbo);
+      glDeleteVertexArrays(1, &p.vao);
+    }
+  }
+  glDeleteBuffers(1, &ground_vbo_);
+  glDeleteVertexArrays(1, &ground_vao_);
+  glDeleteVertexArrays(1, &empty_vao_);
+  glDeleteProgram(sky_prog_);
+  glDeleteProgram(depth_prog_);
+  glDeleteProgram(scene_prog_);
+  glDeleteFramebuffers(1, &shadow_fbo_);
+  glDeleteTextures(1, &shadow_tex_);
+  glDeleteRenderbuffers(1, &resolve_color_);
+  glDeleteFramebuffers(1, &resolve_fbo_);
+  glDeleteRenderbuffers(1, &msaa_depth_);
+  glDeleteRenderbuffers(1, &msaa_color_);
+  glDeleteFramebuffers(1, &msaa_fbo_);
+}
+
+const std::vector<Renderer::GpuPart>& Renderer::mesh(const std::string& path) {
+  if (auto it = meshes_.find(path); it != meshes_.end()) return it->second;
+  const std::vector<physics::MeshPart> parts = physics::loadMeshFile(path);  // throws AssetError
+  std::vector<GpuPart> gpu;
+  for (const physics::MeshPart& part : parts) {
+    GpuPart g;
+    g.name = part.name;
+    const std::vector<float> data = flatTriangles(part);
+    g.vertex_count = static_cast<int>(data.size() / 6);
+    uploadInterleaved(data, g.vao, g.vbo);
+    gpu.push_back(g);
+  }
+  checkGl(("mesh upload of " + path).c_str());
+  return meshes_.emplace(path, std::move(gpu)).first->second;
+}
+
+void Renderer::drawObjects(const Snapshot& snapshot, bool shadow_pass) {
+  const GLuint prog = shadow_pass ? depth_prog_ : scene_prog_;
+  for (const MeshInstance& obj : snapshot.objects) {
+    const std::vector<GpuPart>& parts = mesh(obj.mesh_path);
+    const Eigen::Matrix4d model = obj.pose_W.matrix();
+    setMat4(prog, "u_model", model);
+    if (!shadow_pass) {
+      const Eigen::Matrix3f normal_mat = obj.pose_W.linear().inverse().transpose().cast<float>();
+      glUniformMatrix3fv(loc(prog, "u_normal_mat"), 1, GL_FALSE, normal_mat.data());
+      setVec3(prog, "u_rgb", obj.rgb);
+    }
+    bool drawn = false;
+    for (const GpuPart& p : parts) {
+      if (!obj.part.empty() && p.name != obj.part) continue;
+      glBindVertexArray(p.vao);
+      glDrawArrays(GL_TRIANGLES, 0, p.vertex_count);
+      drawn = true;
+    }
+    if (!drawn) {
+      std::string names;
+      for (const GpuPart& p : parts) names += (names.empty() ? "" : ", ") + p.name;
+      throw RenderError(obj.mesh_path + ": no part named '" + obj.part + "' (parts: " + names + ")");
+    }
+  }
+}
+
+cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
+  context_->makeCurrent();
+  // Load every mesh before drawing, so a bad asset fails before any GL state is half set.
+  for (const MeshInstance& obj : snapshot.objects) mesh(obj.mesh_path);
+
+  const Eigen::Vector3d sun = sunDirection_W();
+  const Eigen::Vector3d c = snapshot.focus_W_m;
+  // The sun's view: an orthographic box around the robot, 30 m up the sun direction.
+  const Eigen::Matrix4d light_view = lookAt(c + 30.0 * sun, c, Eigen::Vector3d::UnitZ());
+  const Eigen::Matrix4d light_proj = orthographic(-kShadowHalf_m, kShadowHalf_m, -kShadowHalf_m, kShadowHalf_m, 1.0, 60.0);
+  const Eigen::Matrix4d light_view_proj = light_proj * light_view;
+
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_BLEND);
+  if (shadow_px_ > 0) {
+    glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo_);
+    glViewport(0, 0, shadow_px_, shadow_px_);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(2.0f, 4.0f);  // slope-scaled bias against shadow acne on lit faces
+    glUseProgram(depth_prog_);
+    setMat4(depth_prog_, "u_light_view_proj", light_view_proj);
+    drawObjects(snapshot, true);
+    glDisable(GL_POLYGON_OFFSET_FILL);
+    checkGl("shadow pass");
+  }
+
+  const double aspect = static_cast<double>(width_) / height_;
+  const Eigen::Matrix4d view = lookAt(camera.eye, camera.target, Eigen::Vector3d::UnitZ());
+  const Eigen::Matrix4d proj = perspective(camera.fov_y_rad, aspect, 0.03, 500.0);
+  const Eigen::Matrix4d view_proj = proj * view;
+  const Eigen::Vector3f eye = camera.eye.cast<float>();
+
+  glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo_);
+  glViewport(0, 0, width_, height_);
+  glClearColor(kHorizon.x(), kHorizon.y(), kHorizon.z(), 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+
+  glDisable(GL_DEPTH_TEST);
+  glUseProgram(sky_prog_);
+  setMat4(sky_prog_, "u_inv_view_proj", view_proj.inverse());
+  setVec3(sky_prog_, "u_eye_W", eye);
+  setVec3(sky_prog_, "u_horizon", kHorizon);
+  glBindVertexArray(empty_vao_);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  checkGl("sky pass");
+
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glUseProgram(scene_prog_);
+  setMat4(scene_prog_, "u_view_proj", view_proj);
+  setMat4(scene_prog_, "u_light_view_proj", light_view_proj);
+  setVec3(scene_prog_, "u_sun_W", sun.cast<float>());
+  setVec3(scene_prog_, "u_eye_W", eye);
+  setVec3(scene_prog_, "u_horizon", kHorizon);
+  glUniform1i(loc(scene_prog_, "u_shadows"), shadow_px_ > 0 ? 1 : 0);
+  glUniform1f(loc(scene_prog_, "u_texel"), shadow_px_ > 0 ? 1.0f / static_cast<float>(shadow_px_) : 0.0f);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, shadow_tex_);
+  glUniform1i(loc(scene_prog_, "u_shadow_map"), 0);
+
+  // Ground first (z = 0 plane, identity model), then the snapshot's meshes.
+  glUniform1i(loc(scene_prog_, "u_ground"), 1);
+  setMat4(scene_prog_, "u_model", Eigen::Matrix4d::Identity());
+  const Eigen::Matrix3f identity3 = Eigen::Matrix3f::Identity();
+  glUniformMatrix3fv(loc(scene_prog_, "u_normal_mat"), 1, GL_FALSE, identity3.data());
+  setVec3(scene_prog_, "u_rgb", kGroundRgb);
+  glBindVertexArray(ground_vao_);
+  glDrawArrays(GL_TRIANGLES, 0, 6);
+  glUniform1i(loc(scene_prog_, "u_ground"), 0);
+  drawObjects(snapshot, false);
+  checkGl("scene pass");
+
+  // Resolve the samples, then read back. GL rows start at the bottom: flip to top-first.
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo_);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fbo_);
+  glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, resolve_fbo_);
+  cv::Mat bottom_up(height_, width_, CV_8UC3);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, width_, height_, GL_BGR, GL_UNSIGNED_BYTE, bottom_up.data);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glBindVertexArray(0);
+  checkGl("resolve and readback");
+  cv::Mat frame;
+  cv::flip(bottom_up, frame, 0);
+  return frame;
+}
+
+}  // namespace skyprune::render
