@@ -107,7 +107,7 @@ void annotate(cv::Mat& frame, const Overlay& o) {
     row(fmt3(" ref %+6.1f        %+6.1f      %+6.1f", r[0], r[1], r[2]), kDim);
     row("saw: " + o.saw_state + fmt("   blade %5.0f rad/s", o.blade_speed_radps), kText);
     row(fmt("cut force %6.1f N", o.cutting_force_N) +
-            fmt3("   depth %4.1f / %4.1f mm%.0s", o.cut_depth_m * 1e3, o.cut_diameter_m * 1e3, 0.0),
+            fmt3("   cut %4.1f / %4.1f mm%.0f", o.cut_depth_m * 1e3, o.cut_diameter_m * 1e3, 0.0),
         kText);
     // Cut-progress bar: depth over diameter.
     const double frac = o.cut_diameter_m > 0 ? std::clamp(o.cut_depth_m / o.cut_diameter_m, 0.0, 1.0) : 0.0;
@@ -116,6 +116,10 @@ void annotate(cv::Mat& frame, const Overlay& o) {
     cv::rectangle(panel, bar, kDim, 1, cv::LINE_AA);
     const cv::Rect fill(bar.x + 1, bar.y + 1, static_cast<int>(std::lround((bar.width - 2) * frac)), bar.height - 2);
     if (fill.width > 0) cv::rectangle(panel, fill, cv::Scalar(80, 200, 80), cv::FILLED);
+    const std::string pct = fmt("%.0f %%", 100.0 * frac);
+    int baseline = 0;
+    const cv::Size ts = cv::getTextSize(pct, kFont, m.font * 0.7, m.thick, &baseline);
+    text(panel, pct, {bar.x + (bar.width - ts.width) / 2, bar.y + (bar.height + ts.height) / 2}, m, kText, 0.7);
   }
 
   // Strip chart of the ESO estimate against the truth.

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 
 namespace skyprune::render {
 
@@ -367,6 +368,8 @@ void Renderer::drawObjects(const Snapshot& snapshot, bool shadow_pass) {
 }
 
 cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point t0 = Clock::now();
   context_->makeCurrent();
   // Load every mesh before drawing, so a bad asset fails before any GL state is half set.
   for (const MeshInstance& obj : snapshot.objects) mesh(obj.mesh_path);
@@ -440,6 +443,8 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   glUniform1i(loc(scene_prog_, "u_ground"), 0);
   drawObjects(snapshot, false);
   checkGl("scene pass");
+  glFinish();  // the readback would wait for this anyway; finishing here only splits the timing
+  const Clock::time_point t1 = Clock::now();
 
   // Resolve the samples, then read back. GL rows start at the bottom: flip to top-first.
   glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo_);
@@ -454,6 +459,9 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   checkGl("resolve and readback");
   cv::Mat frame;
   cv::flip(bottom_up, frame, 0);
+  const Clock::time_point t2 = Clock::now();
+  timings_.draw_s = std::chrono::duration<double>(t1 - t0).count();
+  timings_.readback_s = std::chrono::duration<double>(t2 - t1).count();
   return frame;
 }
 

@@ -42,6 +42,13 @@ class Renderer {
   /// Chosen EGL device and GL renderer, for logs.
   const std::string& description() const { return context_->description(); }
 
+  /// Wall time of the last render() call, split: drawing (shadow + scene, until the GL finished) and
+  /// resolve + readback + flip. For benchmarks and logs only; it does not affect the pixels.
+  struct Timings {
+    double draw_s = 0, readback_s = 0;
+  };
+  const Timings& lastTimings() const { return timings_; }
+
   /// Sun direction in W (unit, pointing towards the sun).
   static Eigen::Vector3d sunDirection_W();
 
@@ -62,6 +69,7 @@ class Renderer {
   unsigned scene_prog_ = 0, depth_prog_ = 0, sky_prog_ = 0;
   unsigned empty_vao_ = 0, ground_vao_ = 0, ground_vbo_ = 0;
   std::map<std::string, std::vector<GpuPart>> meshes_;
+  Timings timings_;
 };
 
 }  // namespace skyprune::render

@@ -317,6 +317,9 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
         path.v_W_mps = plan->v_ref_W_mps;
         path.moving = plan->hold_pitch_level;
         scene->engine->setMotorEnabled(plan->saw_on);
+        if (result.phases.empty() || result.phases.back().first != CutMission::name(plan->phase)) {
+          result.phases.emplace_back(CutMission::name(plan->phase), t_s);
+        }
         if (plan->missed) scene->engine->markMissed(t_s);
       }
       const bool tracking = sc.mission.type == "tracking";
@@ -526,6 +529,9 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   if (scene) {
     result.cut = scene->engine->status();
     result.cutting_attitude = cutting_stats.stats();
+    for (const physics::BranchPiece& piece : scene->tree->pieces()) {
+      if (piece.name == "free") result.free_piece_final_W_m = piece.p_W_m;
+    }
   }
   scene.reset();
   if (!temp_mesh_dir.empty()) std::filesystem::remove_all(temp_mesh_dir);

@@ -14,6 +14,8 @@
 #include <filesystem>
 #include <functional>
 #include <optional>
+#include <utility>
+#include <vector>
 #include <string>
 
 namespace skyprune::sim {
@@ -45,6 +47,8 @@ struct RunResult {
   double hover_thrust_N = 0.0;      ///< mean rotor thrust actually produced over the last second
   std::optional<cutting::CutStatus> cut;       ///< cut missions only
   std::optional<AttitudeStats> cutting_attitude;  ///< over the cut phase
+  std::vector<std::pair<std::string, double>> phases;  ///< mission phases and their start times
+  std::optional<Eigen::Vector3d> free_piece_final_W_m;  ///< where the cut-off branch piece ended up
   nlohmann::ordered_json summary;
   bool checks_passed = true;
 };

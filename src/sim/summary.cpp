@@ -69,8 +69,15 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
   cut["peak_cutting_force_N"] = attempted ? tidy(r.cut->peak_main_force_N) : 0.0;
   cut["min_blade_speed_radps"] = attempted ? opt(r.cut->min_blade_speed_radps) : nullptr;
   cut["diameter_m"] = sc.branch.diameter_m;
+  cut["free_piece_final_position_m"] =
+      r.free_piece_final_W_m ? nlohmann::ordered_json({tidy(r.free_piece_final_W_m->x()), tidy(r.free_piece_final_W_m->y()),
+                                                       tidy(r.free_piece_final_W_m->z())})
+                             : nlohmann::ordered_json(nullptr);
   cut["approach_speed_mps"] = sc.mission.approach_speed_mps;
   s["cut"] = cut;
+  nlohmann::ordered_json phases = nlohmann::ordered_json::array();
+  for (const auto& [name, start_s] : r.phases) phases.push_back({{"phase", name}, {"start_s", tidy(start_s)}});
+  s["phases"] = phases;
 
   nlohmann::ordered_json att = attitudeJson(r.attitude);
   if (r.cutting_attitude && r.cutting_attitude->samples > 0) {

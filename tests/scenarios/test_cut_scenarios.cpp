@@ -1,11 +1,13 @@
 // Cutting on the shipped scenarios (label: scenario): the paper's cut, the envelope, the failure
 // modes, and what allocation switching and the controllers do to the cutting attitude.
+#include "physics/procedural_mesh.h"
 #include "sim/config_io.h"
 #include "sim/simulation.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -65,6 +67,13 @@ TEST(CutScenarioTest, PaperCutSucceedsWithinTheFeedTimeAndHoldsAttitude) {
   EXPECT_LT(peakError_deg(f, 0, steady_from, steady_to), 2.0);
   EXPECT_LT(peakError_deg(f, 1, steady_from, steady_to), 2.0);
   EXPECT_TRUE(f.result.checks_passed);
+  // The cut-off piece fell and lies on the ground (its CoM within a branch radius or so of it).
+  ASSERT_TRUE(f.result.free_piece_final_W_m);
+  EXPECT_LT(f.result.free_piece_final_W_m->z(), 0.1);
+  // The phases came in the mission's order.
+  std::vector<std::string> phases;
+  for (const auto& p : f.result.phases) phases.push_back(p.first);
+  EXPECT_EQ(phases, (std::vector<std::string>{"settle", "spin_up", "advance", "cut", "back_off", "hover"}));
   // The saw did real work: the blade slowed under load and the force is that of a cut.
   EXPECT_LT(*c.min_blade_speed_radps, 0.95 * 928.0);
   EXPECT_GT(c.peak_main_force_N, 3.0);
@@ -145,4 +154,21 @@ TEST(CutScenarioTest, AnUprightBranchIsCutThroughInDOverU) {
   ASSERT_EQ(c.separation, "cut_through") << "failure " << cutting::toString(c.failure);
   const double expected_s = c.diameter_m / 0.03;
   EXPECT_NEAR(*c.separation_s - *c.first_contact_s, expected_s, 0.1 * expected_s);
+}
+
+TEST(CutScenarioTest, ABranchMeshFromTheScenarioIsCutLikeTheGeneratedOne) {
+  // A user's branch mesh (base at the origin, axis +z), written here as an OBJ: a plain cylinder
+  // 4 cm thick, 2.5 m long; it loads through assimp and the cut finds it by Bullet's contact.
+  const auto dir = std::filesystem::temp_directory_path() / "skyprune_test_branch_mesh";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "my_branch.obj").string();
+  skyprune::physics::writeObj(
+      path, {skyprune::physics::frustumMesh("branch", Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 2.5), 0.02, 0.02, 24)},
+      "test branch");
+  const Flown f = fly("paper_cut_45mm.yaml", {"branch.mesh=" + path, "branch.diameter_m=0.04", "branch.length_m=2.5",
+                                              "branch.tip_diameter_m=0.04"});
+  std::filesystem::remove_all(dir);
+  ASSERT_TRUE(f.result.cut);
+  EXPECT_FALSE(cut(f).separation.empty()) << "failure " << cutting::toString(cut(f).failure);
+  EXPECT_NEAR(cut(f).diameter_m, 0.04, 1e-9);
 }

@@ -1,0 +1,50 @@
+#include "render/video_writer.h"
+
+#include <filesystem>
+#include <system_error>
+
+namespace skyprune::render {
+
+VideoWriter::VideoWriter(const std::string& path, int width, int height, double fps)
+    : path_(path), tmp_path_(path + ".tmp.mp4"), width_(width), height_(height) {
+  if (width < 2 || height < 2 || width % 2 != 0 || height % 2 != 0) {
+    // yuv420p halves the chroma planes: odd sizes cannot be encoded.
+    throw RenderError(path + ": video size " + std::to_string(width) + "x" + std::to_string(height) +
+                      " must be even and at least 2x2");
+  }
+  if (!(fps > 0)) throw RenderError(path + ": fps must be > 0");
+  std::error_code ec;
+  std::filesystem::remove(tmp_path_, ec);
+  const int fourcc = cv::VideoWriter::fourcc('a', 'v', 'c', '1');
+  if (!writer_.open(tmp_path_, cv::CAP_FFMPEG, fourcc, fps, cv::Size(width, height), true)) {
+    throw RenderError(path + ": cannot open an H.264 (avc1) MP4 writer through OpenCV's FFmpeg backend; "
+                      "check that the directory is writable and that OpenCV's videoio has FFmpeg with an "
+                      "H.264 encoder (Debian: libopencv-videoio-dev, which brings libavcodec with libx264)");
+  }
+}
+
+VideoWriter::~VideoWriter() {
+  if (!closed_) writer_.release();
+}
+
+void VideoWriter::write(const cv::Mat& bgr) {
+  if (closed_) throw RenderError(path_ + ": write after close");
+  if (bgr.type() != CV_8UC3 || bgr.cols != width_ || bgr.rows != height_) {
+    throw RenderError(path_ + ": frame must be " + std::to_string(width_) + "x" + std::to_string(height_) +
+                      " CV_8UC3 BGR, got " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) +
+                      " type " + std::to_string(bgr.type()));
+  }
+  writer_.write(bgr);
+  ++frames_;
+}
+
+void VideoWriter::close() {
+  if (closed_) return;
+  closed_ = true;
+  writer_.release();
+  std::error_code ec;
+  std::filesystem::rename(tmp_path_, path_, ec);
+  if (ec) throw RenderError(path_ + ": cannot rename " + tmp_path_ + ": " + ec.message());
+}
+
+}  // namespace skyprune::render
