@@ -45,6 +45,12 @@ std::string fmt(const char* f, double a) {
   return buf;
 }
 
+std::string fmt2(const char* f, double a, double b) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, f, a, b);
+  return buf;
+}
+
 std::string fmt3(const char* f, double a, double b, double c) {
   char buf[128];
   std::snprintf(buf, sizeof buf, f, a, b, c);
@@ -107,7 +113,7 @@ void annotate(cv::Mat& frame, const Overlay& o) {
     row(fmt3(" ref %+6.1f        %+6.1f      %+6.1f", r[0], r[1], r[2]), kDim);
     row("saw: " + o.saw_state + fmt("   blade %5.0f rad/s", o.blade_speed_radps), kText);
     row(fmt("cut force %6.1f N", o.cutting_force_N) +
-            fmt3("   cut %4.1f / %4.1f mm%.0f", o.cut_depth_m * 1e3, o.cut_diameter_m * 1e3, 0.0),
+            fmt2("   cut %4.1f / %4.1f mm", o.cut_depth_m * 1e3, o.cut_diameter_m * 1e3),
         kText);
     // Cut-progress bar: depth over diameter.
     const double frac = o.cut_diameter_m > 0 ? std::clamp(o.cut_depth_m / o.cut_diameter_m, 0.0, 1.0) : 0.0;

@@ -231,7 +231,8 @@ void uploadInterleaved(const std::vector<float>& data, GLuint& vao, GLuint& vbo)
 
 }  // namespace
 
-Eigen::Vector3d Renderer::sunDirection_W() { return Eigen::Vector3d(0.45, 0.30, 0.84).normalized(); }
+// From behind-left of a robot heading +x: the chase and side cameras see lit faces, shadows fall ahead.
+Eigen::Vector3d Renderer::sunDirection_W() { return Eigen::Vector3d(-0.45, -0.30, 0.84).normalized(); }
 
 Renderer::Renderer(int width, int height, int msaa_samples, int shadow_map_px)
     : context_(std::make_unique<EglContext>()), width_(width), height_(height), shadow_px_(shadow_map_px) {

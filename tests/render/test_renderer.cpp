@@ -1,0 +1,119 @@
+#include "render/renderer.h"
+
+#include "physics/mesh_loader.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include <cstdlib>
+#include <memory>
+
+using namespace skyprune::render;
+
+namespace {
+
+const std::string kAirframe = std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/airframe.obj";
+constexpr int kW = 160, kH = 90;
+
+Snapshot airframeScene() {
+  Snapshot s;
+  s.focus_W_m = {0.5, -0.3, 1.2};
+  s.robot_yaw_rad = 0.4;
+  s.cut_point_W_m = s.focus_W_m + Eigen::Vector3d(0.6, 0.25, -0.1);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translate(s.focus_W_m);
+  T.rotate(Eigen::AngleAxisd(s.robot_yaw_rad, Eigen::Vector3d::UnitZ()));
+  s.objects.push_back({kAirframe, "", T, {0.9f, 0.5f, 0.1f}});
+  return s;
+}
+
+// One small renderer for the suite: context creation and shader compilation are the slow part.
+class RendererTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { renderer_ = std::make_unique<Renderer>(kW, kH, 4, 512); }
+  static void TearDownTestSuite() { renderer_.reset(); }
+  static std::unique_ptr<Renderer> renderer_;
+};
+std::unique_ptr<Renderer> RendererTest::renderer_;
+
+}  // namespace
+
+TEST_F(RendererTest, FrameHasTheRequestedShapeAndType) {
+  const Snapshot s = airframeScene();
+  const cv::Mat f = renderer_->render(s, cameraFor("chase", s));
+  EXPECT_EQ(f.cols, kW);
+  EXPECT_EQ(f.rows, kH);
+  EXPECT_EQ(f.type(), CV_8UC3);
+  EXPECT_FALSE(renderer_->description().empty());
+}
+
+TEST_F(RendererTest, SameSnapshotRendersIdenticalPixels) {
+  const Snapshot s = airframeScene();
+  const CameraPose cam = cameraFor("chase", s);
+  const cv::Mat a = renderer_->render(s, cam);
+  const cv::Mat b = renderer_->render(s, cam);
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+}
+
+TEST_F(RendererTest, AirframeChangesPixelsAtItsProjection) {
+  const Snapshot s = airframeScene();
+  const CameraPose cam = cameraFor("chase", s);
+  Snapshot empty = s;
+  empty.objects.clear();
+  const cv::Mat with = renderer_->render(s, cam);
+  const cv::Mat without = renderer_->render(empty, cam);
+  const Eigen::Matrix4d V = lookAt(cam.eye, cam.target, Eigen::Vector3d::UnitZ());
+  const Eigen::Matrix4d P = perspective(cam.fov_y_rad, double(kW) / kH, 0.03, 500.0);
+  const Eigen::Vector2d px = projectToPixel(V, P, s.focus_W_m, kW, kH);
+  ASSERT_GT(px.x(), 10);
+  ASSERT_LT(px.x(), kW - 10);
+  const cv::Rect near(int(px.x()) - 6, int(px.y()) - 6, 12, 12);
+  cv::Mat diff;
+  cv::absdiff(with(near), without(near), diff);
+  EXPECT_GT(cv::countNonZero(diff.reshape(1) > 20), near.area() / 2) << "around pixel " << px.transpose();
+  // A corner far from the robot (top left: sky) is the same in both.
+  const cv::Rect corner(0, 0, 12, 8);
+  EXPECT_EQ(cv::norm(with(corner), without(corner), cv::NORM_INF), 0.0);
+}
+
+TEST_F(RendererTest, SinglePartIsDrawnAndUnknownPartNamed) {
+  Snapshot s = airframeScene();
+  s.objects[0].part = "hull";
+  EXPECT_NO_THROW(renderer_->render(s, cameraFor("side", s)));
+  s.objects[0].part = "propeller9";
+  try {
+    renderer_->render(s, cameraFor("side", s));
+    FAIL() << "expected RenderError";
+  } catch (const RenderError& e) {
+    EXPECT_NE(std::string(e.what()).find("propeller9"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(RendererTest, MissingMeshNamesThePath) {
+  Snapshot s = airframeScene();
+  s.objects[0].mesh_path = "/nonexistent/dir/no_such_mesh.obj";
+  try {
+    renderer_->render(s, cameraFor("chase", s));
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/no_such_mesh.obj"), std::string::npos) << e.what();
+  }
+}
+
+TEST(EglContext, BadDeviceIndexFromEnvironmentIsAClearError) {
+  const char* old = std::getenv("SKYPRUNE_EGL_DEVICE");
+  const std::string saved = old ? old : "";
+  setenv("SKYPRUNE_EGL_DEVICE", "999", 1);
+  try {
+    EglContext ctx;
+    FAIL() << "expected RenderError";
+  } catch (const RenderError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("SKYPRUNE_EGL_DEVICE=999"), std::string::npos) << msg;
+  }
+  if (old) {
+    setenv("SKYPRUNE_EGL_DEVICE", saved.c_str(), 1);
+  } else {
+    unsetenv("SKYPRUNE_EGL_DEVICE");
+  }
+}

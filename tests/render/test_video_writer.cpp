@@ -1,0 +1,72 @@
+#include "render/video_writer.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+using namespace skyprune::render;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string run(const std::string& cmd) {
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return out;
+  std::array<char, 256> buf{};
+  while (fgets(buf.data(), static_cast<int>(buf.size()), p) != nullptr) out += buf.data();
+  pclose(p);
+  return out;
+}
+
+}  // namespace
+
+TEST(VideoWriter, WritesH264Yuv420pWithEveryFrameAndRenamesOnClose) {
+  const fs::path dir = fs::temp_directory_path() / ("skyprune_video_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "clip.mp4").string();
+  constexpr int kFrames = 12, kW = 160, kH = 90;
+  {
+    VideoWriter w(path, kW, kH, 30.0);
+    for (int i = 0; i < kFrames; ++i) {
+      cv::Mat f(kH, kW, CV_8UC3, cv::Scalar(40, 80, 120));
+      cv::circle(f, {10 + 10 * i, 45}, 8, cv::Scalar(255, 255, 255), cv::FILLED);
+      w.write(f);
+    }
+    EXPECT_EQ(w.frames(), kFrames);
+    EXPECT_FALSE(fs::exists(path)) << "the final name must appear only on close";
+    EXPECT_TRUE(fs::exists(path + ".tmp.mp4"));
+    EXPECT_THROW(w.write(cv::Mat(kH + 2, kW, CV_8UC3)), RenderError);
+    w.close();
+  }
+  ASSERT_TRUE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".tmp.mp4"));
+  const std::string out = run("ffprobe -v error -select_streams v:0 -count_frames -show_entries "
+                              "stream=codec_name,pix_fmt,width,height,nb_read_frames -of csv=p=0 '" + path + "'");
+  std::set<std::string> fields;
+  std::stringstream ss(out);
+  for (std::string f; std::getline(ss, f, ',');) {
+    while (!f.empty() && (f.back() == '\n' || f.back() == '\r')) f.pop_back();
+    fields.insert(f);
+  }
+  for (const std::string want : {"h264", "yuv420p", std::to_string(kW), std::to_string(kH), std::to_string(kFrames)}) {
+    EXPECT_TRUE(fields.count(want)) << "ffprobe said '" << out << "', expected a field " << want;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(VideoWriter, OddSizeAndBadDirectoryAreClearErrors) {
+  EXPECT_THROW(VideoWriter("/tmp/odd.mp4", 161, 90, 30), RenderError);
+  try {
+    VideoWriter w("/nonexistent/dir/clip.mp4", 160, 90, 30);
+    FAIL() << "expected RenderError";
+  } catch (const RenderError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/clip.mp4"), std::string::npos) << e.what();
+  }
+}
