@@ -53,10 +53,13 @@ target_link_libraries(skyprune_physics PUBLIC Eigen3::Eigen bullet_f64 PRIVATE a
 skyprune_module(cutting)
 target_link_libraries(skyprune_cutting PUBLIC Eigen3::Eigen skyprune_physics bullet_f64)
 
+# render: headless EGL + OpenGL, OpenCV annotation and video (cmake/render.cmake).
+include(cmake/render.cmake)
+
 # sim: scenario loading, the loop, recorder.
 skyprune_module(sim)
-target_link_libraries(skyprune_sim PUBLIC skyprune_control skyprune_physics skyprune_cutting yaml-cpp
-                      nlohmann_json::nlohmann_json)
+target_link_libraries(skyprune_sim PUBLIC skyprune_control skyprune_physics skyprune_cutting skyprune_render
+                      yaml-cpp nlohmann_json::nlohmann_json)
 
 add_executable(skyprune src/app/main.cpp)
 target_compile_options(skyprune PRIVATE ${SKYPRUNE_WARNINGS})

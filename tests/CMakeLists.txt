@@ -12,6 +12,14 @@ target_compile_definitions(skyprune_unit_tests PRIVATE SKYPRUNE_SOURCE_DIR="${PR
 target_link_libraries(skyprune_unit_tests PRIVATE skyprune_sim GTest::gtest_main)
 gtest_discover_tests(skyprune_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
+# Off-screen rendering and video (label: render): need an EGL device (Mesa's llvmpipe will do).
+file(GLOB render_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)
+add_executable(skyprune_render_tests ${render_srcs})
+target_compile_options(skyprune_render_tests PRIVATE ${SKYPRUNE_WARNINGS})
+target_compile_definitions(skyprune_render_tests PRIVATE SKYPRUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(skyprune_render_tests PRIVATE skyprune_sim skyprune_render GTest::gtest_main)
+gtest_discover_tests(skyprune_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60)
+
 # Whole-scenario checks (label: scenario): slower, each runs full closed-loop simulations.
 file(GLOB scenario_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.cpp)
 if(scenario_srcs)

@@ -3,6 +3,7 @@
 // Exit codes: 0 ok; 1 a check failed or the run ended badly; 2 bad input (usage, scenario, asset).
 #include "physics/mesh_loader.h"
 #include "sim/config_io.h"
+#include "render/render_error.h"
 #include "sim/simulation.h"
 
 #include <CLI/CLI.hpp>
@@ -11,6 +12,8 @@
 
 #include <cstdio>
 #include <iostream>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -40,7 +43,7 @@ class ProgressBar {
 };
 
 int runCommand(const std::string& scenario_path, const std::string& out_dir, const std::vector<std::string>& sets,
-               bool no_progress) {
+               bool no_progress, std::optional<sim::VideoOptions> video) {
   sim::Scenario scenario;
   try {
     scenario = sim::loadScenario(scenario_path, sets);
@@ -52,6 +55,11 @@ int runCommand(const std::string& scenario_path, const std::string& out_dir, con
       out_dir.empty() ? std::filesystem::path("out") / scenario.name : std::filesystem::path(out_dir);
   sim::RunOptions options;
   options.out_dir = out;
+  if (video) {
+    if (video->mp4 && video->file.empty()) video->file = out / "video.mp4";
+    if (!video->mp4) video->file.clear();
+    options.video = video;
+  }
   ProgressBar bar(scenario.duration_s);
   if (!no_progress && isatty(STDERR_FILENO)) options.progress = [&bar](double f) { bar(f); };
   std::cerr << "skyprune: running " << scenario.name << " (" << scenario.controller.type << ", "
@@ -61,6 +69,12 @@ int runCommand(const std::string& scenario_path, const std::string& out_dir, con
     result = sim::runScenario(scenario, options);
   } catch (const physics::AssetError& e) {
     std::cerr << "skyprune: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "skyprune: " << e.what() << "\n";
+    return 2;
+  } catch (const render::RenderError& e) {
+    std::cerr << "skyprune: video: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "skyprune: run failed: " << e.what() << "\n";
@@ -74,7 +88,12 @@ int runCommand(const std::string& scenario_path, const std::string& out_dir, con
     std::printf("  check %-26s %s  value %s  limit %s\n", c["name"].get<std::string>().c_str(),
                 c["passed"].get<bool>() ? "pass" : "FAIL", c["value"].dump().c_str(), c["limit"].dump().c_str());
   }
-  std::printf("outputs: %s/{telemetry.csv, summary.json, scenario.yaml}\n", out.string().c_str());
+  std::printf("outputs: %s/{telemetry.csv, summary.json, scenario.yaml%s}\n", out.string().c_str(),
+              scenario.mission.type == "cut" ? ", meshes/" : "");
+  if (options.video) {
+    std::printf("video: %s (%d frames, %dx%d, rendered on %s)\n", options.video->file.string().c_str(),
+                result.video_frames, options.video->width, options.video->height, result.render_device.c_str());
+  }
   std::printf("real-time factor: %.1fx (%.3f s simulated in %.3f s wall)\n", result.real_time_factor,
               result.sim_time_s, result.wall_time_s);
   return result.checks_passed ? 0 : 1;
@@ -96,11 +115,12 @@ int main(int argc, char** argv) {
   run->add_option("--out", out_dir, "output folder (default: out/<scenario name>)");
   run->add_option("--set", sets, "override a scenario key, e.g. --set controller.type=mpc")->take_all();
   run->add_flag("--no-progress", no_progress, "no progress bar");
-  auto* video_opt = run->add_option("--video", video, "write an MP4 video (not available in this version)")
-                        ->expected(0, 1);
-  run->add_option("--camera", camera, "camera for --video");
-  run->add_option("--size", size, "video size WxH");
-  run->add_option("--fps", fps, "video frame rate");
+  auto* video_opt = run->add_option("--video", video, "write an H.264 MP4 (default: OUT/video.mp4)")->expected(0, 1);
+  run->add_option("--camera", camera, "camera for --video: chase (default), side, saw");
+  run->add_option("--size", size, "video size WxH (default 1280x720)");
+  run->add_option("--fps", fps, "video frame rate (default 30)");
+  std::string frames_dir;
+  run->add_option("--frames", frames_dir, "also write every video frame as PNG into this folder");
 
   try {
     app.parse(argc, argv);
@@ -108,12 +128,36 @@ int main(int argc, char** argv) {
     return e.get_exit_code() == 0 ? app.exit(e) : (app.exit(e), 2);
   }
   if (run->parsed()) {
-    if (video_opt->count() > 0 || !camera.empty() || !size.empty() || fps != 0) {
-      std::cerr << "skyprune: --video, --camera, --size and --fps need the off-screen renderer, which this "
-                   "version does not have yet (see README, \"Not finished\")\n";
+    std::optional<sim::VideoOptions> vo;
+    if (video_opt->count() > 0 || !frames_dir.empty()) {
+      vo.emplace();
+      vo->file = video;
+      vo->frames_dir = frames_dir;
+      if (!camera.empty()) vo->camera = camera;
+      if (fps != 0) {
+        if (fps < 1 || fps > 240) {
+          std::cerr << "skyprune: --fps " << fps << ": expected 1 to 240\n";
+          return 2;
+        }
+        vo->fps = fps;
+      }
+      if (!size.empty()) {
+        int w = 0, h = 0;
+        char x = 0;
+        std::istringstream ss(size);
+        if (!(ss >> w >> x >> h) || x != 'x' || w < 64 || h < 64 || w > 7680 || h > 4320 || w % 2 || h % 2) {
+          std::cerr << "skyprune: --size " << size << ": expected WxH, even, 64..7680 x 64..4320 (e.g. 1280x720)\n";
+          return 2;
+        }
+        vo->width = w;
+        vo->height = h;
+      }
+      vo->mp4 = video_opt->count() > 0;
+    } else if (!camera.empty() || !size.empty() || fps != 0) {
+      std::cerr << "skyprune: --camera, --size and --fps go with --video or --frames\n";
       return 2;
     }
-    return runCommand(scenario_path, out_dir, sets, no_progress);
+    return runCommand(scenario_path, out_dir, sets, no_progress, vo);
   }
   return 2;
 }

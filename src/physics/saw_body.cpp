@@ -61,6 +61,15 @@ double SawBody::angle_rad() const {
 }
 
 Eigen::Vector3d SawBody::axis_W() const { return toEigen(body_->getWorldTransform().getBasis().getColumn(2)); }
+Eigen::Isometry3d SawBody::pose_W() const {
+  const btTransform& T = body_->getCenterOfMassTransform();
+  const btQuaternion q = T.getRotation();
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).toRotationMatrix();
+  out.translation() = toEigen(T.getOrigin());
+  return out;
+}
+
 Eigen::Vector3d SawBody::centre_W() const { return toEigen(body_->getCenterOfMassPosition()); }
 
 void SawBody::applySpinTorque(double torque_Nm) {

@@ -40,6 +40,8 @@ class SawBody {
   /// Spin axis and blade centre in W.
   Eigen::Vector3d axis_W() const;
   Eigen::Vector3d centre_W() const;
+  /// The blade frame (centre, z = spin axis, turned by the spin) in W.
+  Eigen::Isometry3d pose_W() const;
   /// Blade rotation angle about its axis relative to the airframe (rendering), rad.
   double angle_rad() const;
   /// Torque about the spin axis on the blade (+) with its reaction on the airframe (-).

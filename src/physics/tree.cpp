@@ -55,6 +55,7 @@ Tree::Tree(World& world, const TreeParams& p) : world_(world), p_(p) {
                   Eigen::Vector3d(trunk_base.x(), trunk_base.y(), p.base_W_m.z() - p.limb_diameter_m / 2.0),
                   p.limb_diameter_m / 2.0, p.limb_diameter_m / 2.0, 16)};
   const std::string tree_path = (std::filesystem::path(p.mesh_dir) / "tree.obj").string();
+  tree_mesh_path_ = tree_path;
   writeObj(tree_path, tree_parts, "skyprune tree: trunk and limb, world frame, metres");
   static_tree_.shape = makeConvexHullCompound(loadMeshFile(tree_path));
   static_body_ = makeBody(static_tree_, MeshPart{}, Eigen::Isometry3d::Identity(), 0.0, Eigen::Vector3d::Zero(),
@@ -173,6 +174,7 @@ void Tree::separate(const Eigen::Vector3d& point_W_m, const Eigen::Vector3d& nor
   const double along_m = std::max(0.0, p_local.z());
   const auto [mass_kg, com_along_m] = partBeyond(along_m);
   const Eigen::Vector3d com_local(0.0, 0.0, com_along_m);
+  free_com_local_ = com_local;
   const MeshPart free_mesh = loadMeshFile(free_mesh_path_).front();
   free_ = makeBody(free_storage_, transformed(free_mesh, Eigen::Isometry3d(Eigen::Translation3d(-com_local))),
                    T_W_branch * Eigen::Translation3d(com_local), std::max(mass_kg, 1e-3),
@@ -184,13 +186,17 @@ void Tree::separate(const Eigen::Vector3d& point_W_m, const Eigen::Vector3d& nor
 }
 
 std::vector<BranchPiece> Tree::pieces() const {
-  auto piece = [](const char* name, const btRigidBody& b, bool attached, const std::string& mesh) {
+  auto piece = [](const char* name, const btRigidBody& b, bool attached, const std::string& mesh,
+                  const Eigen::Vector3d& com_local) {
     const btTransform& T = b.getCenterOfMassTransform();
     const btQuaternion q = T.getRotation();
-    return BranchPiece{name, toEigen(T.getOrigin()), Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()), attached, mesh};
+    const Eigen::Isometry3d pose = toEigen(T) * Eigen::Translation3d(-com_local);
+    return BranchPiece{name, toEigen(T.getOrigin()), Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()), attached, mesh,
+                       pose};
   };
-  if (!separated_) return {piece("branch", *branch_, true, branch_mesh_path_)};
-  return {piece("stub", *stub_, true, stub_mesh_path_), piece("free", *free_, false, free_mesh_path_)};
+  if (!separated_) return {piece("branch", *branch_, true, branch_mesh_path_, branch_com_local_)};
+  return {piece("stub", *stub_, true, stub_mesh_path_, Eigen::Vector3d::Zero()),
+          piece("free", *free_, false, free_mesh_path_, free_com_local_)};
 }
 
 }  // namespace skyprune::physics

@@ -46,6 +46,7 @@ struct BranchPiece {
   Eigen::Quaterniond q_W;
   bool attached;
   std::string mesh_path;
+  Eigen::Isometry3d mesh_pose_W;  ///< where the mesh file's frame is (the body origin is its CoM)
 };
 
 class Tree {
@@ -74,6 +75,8 @@ class Tree {
   void applyForceAt_W(const Eigen::Vector3d& force_W_N, const Eigen::Vector3d& point_W_m);
   std::vector<BranchPiece> pieces() const;
   const btRigidBody* freePiece() const { return free_.get(); }
+  /// The static trunk-and-limb mesh (world frame).
+  const std::string& staticMeshPath() const { return tree_mesh_path_; }
 
  private:
   struct Body {
@@ -96,7 +99,8 @@ class Tree {
   std::unique_ptr<btRigidBody> stub_, free_;
   Eigen::Vector3d branch_com_local_;
   bool separated_ = false;
-  std::string stub_mesh_path_, free_mesh_path_, branch_mesh_path_;
+  std::string stub_mesh_path_, free_mesh_path_, branch_mesh_path_, tree_mesh_path_;
+  Eigen::Vector3d free_com_local_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace skyprune::physics

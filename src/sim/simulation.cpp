@@ -14,6 +14,8 @@
 #include "sim/cut_scene.h"
 #include "sim/reference.h"
 #include "sim/summary.h"
+#include "sim/video_recorder.h"
+#include "physics/mesh_loader.h"
 
 #include <atomic>
 #include <chrono>
@@ -230,12 +232,25 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     telemetry = std::make_unique<TelemetryWriter>(options.out_dir / "telemetry.csv");
   }
 
+  // ---- video: frames at whole multiples of the physics tick, sim time as video time
+  std::unique_ptr<VideoRecorder> video;
+  std::int64_t frame_div = 0;
+  std::vector<std::string> airframe_parts;
+  std::vector<std::pair<double, double>> eso_history;
+  if (options.video) {
+    frame_div = std::max<std::int64_t>(1, std::llround(physics_rate_hz / options.video->fps));
+    video = std::make_unique<VideoRecorder>(*options.video, physics_rate_hz / static_cast<double>(frame_div));
+    result.render_device = video->device();
+    for (const physics::MeshPart& part : physics::loadMeshFile(sc.robot.mesh)) airframe_parts.push_back(part.name);
+  }
+
   // Carried between control ticks.
   Eigen::Vector4d rotor_cmd_radps = rotors.speeds_radps();
   double duct_left_cmd_N = 0.0, duct_right_cmd_N = 0.0;
   Eigen::Vector3d applied_torque_Nm = Eigen::Vector3d::Zero();
   Eigen::Vector3d unallocated_torque_Nm = Eigen::Vector3d::Zero();
   Eigen::Vector3d actuator_torque_Nm = Eigen::Vector3d::Zero();
+  double actuator_thrust_N = 0.0;
   const double lag_alpha = sc.controller.eso.actuator_lag_model
                                ? 1.0 - std::exp(-control_dt_s / sc.robot.rotors.time_constant_s)
                                : 1.0;
@@ -397,7 +412,10 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       // angular acceleration over the last physics step (small-angle: Euler rates ~ body rates) and
       // u the control torque the actuators really produced in it (motor lag included). Everything
       // else (external torques, inertia error, gyroscopic and drag torques) is in F.
-      const Eigen::Vector3d dist_true = w_dot_B_radps2 - attitude.b0().cwiseProduct(actuator_torque_Nm);
+      // In the contact frame the law's torque includes lambda x_T f: the truth uses the same frame.
+      Eigen::Vector3d actuator_torque_frame_Nm = actuator_torque_Nm;
+      actuator_torque_frame_Nm.y() += contact_weight * sc.robot.contact_point_m.x() * actuator_thrust_N;
+      const Eigen::Vector3d dist_true = w_dot_B_radps2 - attitude.b0().cwiseProduct(actuator_torque_frame_Nm);
       // What the controller believes it applies: the allocator's achieved torque passed through
       // the nominal motor lag of the robot file (a model the controller owns, not the truth).
       applied_torque_Nm += lag_alpha * (aout.achieved_torque_Nm - applied_torque_Nm);
@@ -423,7 +441,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       result.final_position_error_m = (truth.p_WB_m - path.p_W_m).norm();
 
       const bool write_row = telemetry && control_tick % telemetry_div == 0;
-      if (write_row || options.on_sample) {
+      if (write_row || options.on_sample || video) {
       row.t_s = t_s;
       if (plan) {
         row.phase = CutMission::name(plan->phase);
@@ -472,6 +490,59 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       ++control_tick;
     }
 
+    // ---- a video frame of the state at this tick
+    if (video && tick % frame_div == 0) {
+      eso_history.emplace_back(row.eso_dist[1], row.dist_true[1]);
+      if (eso_history.size() > 240) eso_history.erase(eso_history.begin());
+      render::Snapshot snap;
+      snap.t_s = t_s;
+      Eigen::Isometry3d T_WB = Eigen::Isometry3d::Identity();
+      T_WB.linear() = truth.q_WB.toRotationMatrix();
+      T_WB.translation() = truth.p_WB_m;
+      for (const std::string& part : airframe_parts) {
+        Eigen::Vector3f rgb(0.78f, 0.76f, 0.72f);  // airframe grey
+        if (part.rfind("rotor", 0) == 0) rgb = {0.15f, 0.15f, 0.17f};
+        if (part.rfind("duct", 0) == 0) rgb = {0.20f, 0.35f, 0.65f};
+        if (part == "cutter_arm" || part == "saw_motor") rgb = {0.85f, 0.45f, 0.10f};
+        if (part.rfind("leg", 0) == 0 || part.rfind("skid", 0) == 0) rgb = {0.25f, 0.25f, 0.25f};
+        snap.objects.push_back({sc.robot.mesh, part, T_WB, rgb});
+      }
+      if (scene) {
+        snap.objects.push_back({sc.robot.saw.blade_mesh, "", scene->saw->pose_W(), {0.85f, 0.85f, 0.90f}});
+        snap.objects.push_back({scene->tree->staticMeshPath(), "", Eigen::Isometry3d::Identity(), {0.40f, 0.28f, 0.18f}});
+        for (const physics::BranchPiece& piece : scene->tree->pieces()) {
+          snap.objects.push_back({piece.mesh_path, "", piece.mesh_pose_W, {0.45f, 0.33f, 0.20f}});
+        }
+        snap.cut_point_W_m = scene->geometry.cut_point_W_m;
+      } else {
+        snap.cut_point_W_m = truth.p_WB_m + truth.q_WB * sc.robot.contact_point_m;
+      }
+      snap.focus_W_m = truth.p_WB_m;
+      snap.robot_yaw_rad = eulerZyxFromQuaternion(truth.q_WB)[2];
+      render::Overlay ov;
+      ov.t_s = t_s;
+      ov.phase = row.phase;
+      ov.controller = sc.controller.type;
+      ov.saw_state = row.saw_state;
+      ov.allocation_mode = row.allocation_mode;
+      ov.euler_rad = row.euler_rad;
+      ov.euler_ref_rad = row.euler_ref_rad;
+      ov.cut_depth_m = row.cut_depth_m;
+      ov.cut_diameter_m = scene ? scene->engine->status().diameter_m : 0.0;
+      ov.cutting_force_N = row.cutting_force_N;
+      ov.blade_speed_radps = row.blade_speed_radps;
+      ov.eso_history = eso_history;
+      if (scene) {
+        const cutting::CutStatus& cs = scene->engine->status();
+        ov.checks_status = !cs.separation.empty() ? "cut: " + cs.separation
+                           : cs.failure != cutting::CutFailure::None ? std::string("cut: FAIL ") + cutting::toString(cs.failure)
+                                                                     : "cut: in progress";
+      } else {
+        ov.checks_status = "exit: " + result.exit_status;
+      }
+      video->frame(snap, ov);
+    }
+
     // ---- actuators and forces on the body
     rotors.step(rotor_cmd_radps, dt_s);
     ducts.step(duct_left_cmd_N, duct_right_cmd_N, dt_s);
@@ -482,6 +553,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     const Eigen::Vector3d tau_B =
         rw.torque_B_Nm + dw.torque_B_Nm + physics::dragTorque_B(drag, truth.w_WB_B_radps) + tau_dist_B;
     actuator_torque_Nm = rw.torque_B_Nm - rw.gyroscopic_B_Nm + dw.torque_B_Nm;
+    actuator_thrust_N = rw.force_B_N.z();
     w->applyAirframeWrench_B(F_B, tau_B, truth.q_WB);
     if (scene) scene->engine->beforeStep(t_s, dt_s);
     w->step();
@@ -542,6 +614,10 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     result.hover_thrust_N = thrust_sum_N / static_cast<double>(collective_samples);
   }
   if (telemetry) telemetry->close();
+  if (video) {
+    video->close();
+    result.video_frames = video->frames();
+  }
 
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   result.real_time_factor = result.wall_time_s > 0.0 ? result.sim_time_s / result.wall_time_s : 0.0;

@@ -8,6 +8,7 @@
 #include "cutting/cut_engine.h"
 #include "sim/config.h"
 #include "sim/telemetry.h"
+#include "sim/video_recorder.h"
 
 #include <nlohmann/json.hpp>
 
@@ -24,6 +25,7 @@ struct RunOptions {
   std::filesystem::path out_dir;                        ///< empty: write nothing
   std::function<void(double fraction)> progress;        ///< called about every 1 % of the run
   std::function<void(const TelemetryRow&)> on_sample;   ///< every control tick (tests, plots)
+  std::optional<VideoOptions> video;                    ///< render, annotate and encode a video
 };
 
 /// Per-axis statistics of a run (degrees at this edge only).
@@ -45,6 +47,8 @@ struct RunResult {
   double final_position_error_m = 0.0;
   double hover_collective_N = 0.0;  ///< mean commanded collective over the last second
   double hover_thrust_N = 0.0;      ///< mean rotor thrust actually produced over the last second
+  int video_frames = 0;
+  std::string render_device;
   std::optional<cutting::CutStatus> cut;       ///< cut missions only
   std::optional<AttitudeStats> cutting_attitude;  ///< over the cut phase
   std::vector<std::pair<std::string, double>> phases;  ///< mission phases and their start times

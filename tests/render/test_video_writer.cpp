@@ -9,6 +9,9 @@
 #include <filesystem>
 #include <set>
 #include <sstream>
+#include <vector>
+
+#include <unistd.h>
 
 using namespace skyprune::render;
 namespace fs = std::filesystem;
@@ -55,14 +58,16 @@ TEST(VideoWriter, WritesH264Yuv420pWithEveryFrameAndRenamesOnClose) {
     while (!f.empty() && (f.back() == '\n' || f.back() == '\r')) f.pop_back();
     fields.insert(f);
   }
-  for (const std::string want : {"h264", "yuv420p", std::to_string(kW), std::to_string(kH), std::to_string(kFrames)}) {
+  const std::vector<std::string> wanted{"h264", "yuv420p", std::to_string(kW), std::to_string(kH),
+                                       std::to_string(kFrames)};
+  for (const std::string& want : wanted) {
     EXPECT_TRUE(fields.count(want)) << "ffprobe said '" << out << "', expected a field " << want;
   }
   fs::remove_all(dir);
 }
 
 TEST(VideoWriter, OddSizeAndBadDirectoryAreClearErrors) {
-  EXPECT_THROW(VideoWriter("/tmp/odd.mp4", 161, 90, 30), RenderError);
+  EXPECT_THROW(VideoWriter("odd.mp4", 161, 90, 30), RenderError);
   try {
     VideoWriter w("/nonexistent/dir/clip.mp4", 160, 90, 30);
     FAIL() << "expected RenderError";
