@@ -31,3 +31,7 @@ if(scenario_srcs)
   add_dependencies(skyprune_scenario_tests skyprune)
   gtest_discover_tests(skyprune_scenario_tests PROPERTIES LABELS scenario TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 endif()
+
+# No window system in the link: the binary must not pull Qt (OpenCV's highgui would).
+add_test(NAME NoQtInTheSkypruneBinary COMMAND sh -c "! ldd '$<TARGET_FILE:skyprune>' | grep -qi 'libqt'")
+set_tests_properties(NoQtInTheSkypruneBinary PROPERTIES LABELS render)
