@@ -27,3 +27,4 @@ disturbance:
 checks:
   exit_status: completed
   cut_success: false
+  cut_failure: bind

@@ -26,3 +26,4 @@ mission:
 checks:
   exit_status: completed
   cut_success: false
+  cut_failure: gullet_overload

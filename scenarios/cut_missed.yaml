@@ -25,3 +25,4 @@ mission:
 checks:
   exit_status: completed
   cut_success: false
+  cut_failure: missed

@@ -24,3 +24,4 @@ mission:
 checks:
   exit_status: completed
   cut_success: false
+  cut_failure: pinch

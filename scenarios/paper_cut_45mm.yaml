@@ -25,4 +25,7 @@ mission:
 checks:
   exit_status: completed
   cut_success: true
-  max_cut_duration_s: 1.65
+  cut_failure: none
+  max_cut_duration_s: 1.65          # 1.1 D/u at the cut (4.07 cm there: the branch tapers)
+  max_cutting_abs_roll_deg: 2.0     # the paper: steady attitude through the cut
+  max_cutting_abs_pitch_deg: 2.0

@@ -28,3 +28,6 @@ disturbance:
     - {start_s: 5.0, amplitude_Nm: [3.0, 3.0, 0.0], frequency_hz: 1.0}
 checks:
   exit_status: completed
+  max_eso_rms_error_radps2: 2.0   # the torque steps are instantaneous, the estimate takes ~0.1 s
+  max_rms_roll_error_deg: 0.5
+  max_rms_pitch_error_deg: 0.5

@@ -20,3 +20,6 @@ reference:
   yaw:   {type: sine, amplitude_rad: 0.2, frequency_hz: 0.25, fade_in_s: 1.0}
 checks:
   exit_status: completed
+  max_eso_rms_error_radps2: 1.0   # no disturbance: noise and coupling only
+  max_rms_roll_error_deg: 0.5
+  max_rms_pitch_error_deg: 0.5

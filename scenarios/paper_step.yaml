@@ -21,3 +21,5 @@ reference:
   yaw:   {type: step, value_rad: 0.3, at_s: 0.5}
 checks:
   exit_status: completed
+  max_abs_roll_deg: 12.0           # 0.2 rad step: no overshoot beyond it (11.46 deg + 5 %)
+  max_abs_pitch_deg: 12.0

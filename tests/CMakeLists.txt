@@ -35,3 +35,12 @@ endif()
 # No window system in the link: the binary must not pull Qt (OpenCV's highgui would).
 add_test(NAME NoQtInTheSkypruneBinary COMMAND sh -c "! ldd '$<TARGET_FILE:skyprune>' | grep -qi 'libqt'")
 set_tests_properties(NoQtInTheSkypruneBinary PROPERTIES LABELS render)
+
+# Every shipped scenario is a test: `skyprune check` runs it and its checks decide (label scenario).
+file(GLOB shipped_scenarios CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
+foreach(scn ${shipped_scenarios})
+  get_filename_component(scn_name ${scn} NAME_WE)
+  add_test(NAME scenario.${scn_name}
+           COMMAND $<TARGET_FILE:skyprune> check ${scn} --out ${CMAKE_CURRENT_BINARY_DIR}/scenario_runs)
+  set_tests_properties(scenario.${scn_name} PROPERTIES LABELS scenario TIMEOUT 300)
+endforeach()

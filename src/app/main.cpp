@@ -3,6 +3,7 @@
 // Exit codes: 0 ok; 1 a check failed or the run ended badly; 2 bad input (usage, scenario, asset).
 #include "physics/mesh_loader.h"
 #include "sim/config_io.h"
+#include "app/check_command.h"
 #include "render/render_error.h"
 #include "sim/simulation.h"
 
@@ -122,6 +123,14 @@ int main(int argc, char** argv) {
   std::string frames_dir;
   run->add_option("--frames", frames_dir, "also write every video frame as PNG into this folder");
 
+  app::CheckOptions check_options;
+  CLI::App* check = app.add_subcommand("check", "run scenarios, evaluate their checks, print one table");
+  check->add_option("scenarios", check_options.scenarios, "scenario YAML files")->required();
+  check->add_option("-j,--jobs", check_options.jobs, "scenarios run at once (processes)")->check(CLI::Range(1, 256));
+  check->add_option("--junit", check_options.junit_file, "write JUnit XML here");
+  check->add_option("--out", check_options.out_dir, "run folders go here (default out/check)");
+  check->add_option("--set", check_options.sets, "override a key in every scenario")->take_all();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -158,6 +167,15 @@ int main(int argc, char** argv) {
       return 2;
     }
     return runCommand(scenario_path, out_dir, sets, no_progress, vo);
+  }
+  if (check->parsed()) {
+    check_options.self_exe = std::filesystem::read_symlink("/proc/self/exe").string();
+    try {
+      return app::checkCommand(check_options);
+    } catch (const std::exception& e) {
+      std::cerr << "skyprune: check: " << e.what() << "\n";
+      return 2;
+    }
   }
   return 2;
 }

@@ -497,9 +497,16 @@ struct ChecksConfig {
   std::optional<double> max_abs_roll_deg, max_abs_pitch_deg, max_abs_yaw_error_deg;
   std::optional<double> max_rms_roll_error_deg, max_rms_pitch_error_deg, max_rms_yaw_error_deg;
   std::optional<double> max_cut_duration_s;
+  std::optional<std::string> cut_failure;  ///< the failure a cut is expected to end with (or "none")
+  std::optional<double> max_cutting_abs_roll_deg, max_cutting_abs_pitch_deg;  ///< over the cut phase
+  std::optional<double> max_eso_rms_error_radps2;  ///< ESO estimate against the truth, worst axis
   template <class V> void fields(V& v) {
     v.field("exit_status", exit_status);
     v.field("cut_success", cut_success);
+    v.field("cut_failure", cut_failure);
+    v.field("max_cutting_abs_roll_deg", max_cutting_abs_roll_deg, Range::nonNegative());
+    v.field("max_cutting_abs_pitch_deg", max_cutting_abs_pitch_deg, Range::nonNegative());
+    v.field("max_eso_rms_error_radps2", max_eso_rms_error_radps2, Range::nonNegative());
     v.field("max_abs_roll_deg", max_abs_roll_deg, Range::nonNegative());
     v.field("max_abs_pitch_deg", max_abs_pitch_deg, Range::nonNegative());
     v.field("max_abs_yaw_error_deg", max_abs_yaw_error_deg, Range::nonNegative());

@@ -412,6 +412,12 @@ void validateScenario(const Scenario& s, const std::string& label) {
     }
   }
   if (s.robot.mesh.empty()) bad("robot.mesh", "expected a mesh file path in the robot file");
+  if (s.checks.cut_failure) {
+    const std::string& f = *s.checks.cut_failure;
+    if (f != "none" && f != "stall" && f != "bind" && f != "pinch" && f != "gullet_overload" && f != "missed") {
+      bad("checks.cut_failure", "expected one of none stall bind pinch gullet_overload missed, got '" + f + "'");
+    }
+  }
   if (s.checks.exit_status) {
     const std::string& e = *s.checks.exit_status;
     if (e != "completed" && e != "crashed" && e != "diverged") {

@@ -116,6 +116,26 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
   addLimitCheck(checks, "max_rms_roll_error_deg", c.max_rms_roll_error_deg, r.attitude.rms_roll_error_deg);
   addLimitCheck(checks, "max_rms_pitch_error_deg", c.max_rms_pitch_error_deg, r.attitude.rms_pitch_error_deg);
   addLimitCheck(checks, "max_rms_yaw_error_deg", c.max_rms_yaw_error_deg, r.attitude.rms_yaw_error_deg);
+  if (c.cut_failure) {
+    const std::string got = attempted && r.cut->failure != cutting::CutFailure::None ? cutting::toString(r.cut->failure) : "none";
+    checks.push_back({{"name", "cut_failure"}, {"passed", got == *c.cut_failure}, {"value", got}, {"limit", *c.cut_failure}});
+  }
+  if (c.max_cutting_abs_roll_deg || c.max_cutting_abs_pitch_deg) {
+    const bool have = r.cutting_attitude && r.cutting_attitude->samples > 0;
+    if (c.max_cutting_abs_roll_deg) {
+      checks.push_back({{"name", "max_cutting_abs_roll_deg"},
+                        {"passed", have && r.cutting_attitude->max_abs_roll_deg <= *c.max_cutting_abs_roll_deg},
+                        {"value", have ? nlohmann::ordered_json(tidy(r.cutting_attitude->max_abs_roll_deg)) : nullptr},
+                        {"limit", *c.max_cutting_abs_roll_deg}});
+    }
+    if (c.max_cutting_abs_pitch_deg) {
+      checks.push_back({{"name", "max_cutting_abs_pitch_deg"},
+                        {"passed", have && r.cutting_attitude->max_abs_pitch_deg <= *c.max_cutting_abs_pitch_deg},
+                        {"value", have ? nlohmann::ordered_json(tidy(r.cutting_attitude->max_abs_pitch_deg)) : nullptr},
+                        {"limit", *c.max_cutting_abs_pitch_deg}});
+    }
+  }
+  addLimitCheck(checks, "max_eso_rms_error_radps2", c.max_eso_rms_error_radps2, r.eso_rms_error_radps2.maxCoeff());
   if (c.max_cut_duration_s) {
     // No completed cut: a bound on its duration is not met.
     checks.push_back({{"name", "max_cut_duration_s"}, {"passed", duration && *duration <= *c.max_cut_duration_s},

@@ -1,0 +1,81 @@
+// skyprune check as CI uses it: exit codes, the table's closing line, JUnit XML.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+namespace {
+
+const std::string kBinary = SKYPRUNE_BINARY;
+const std::filesystem::path kRoot = SKYPRUNE_SOURCE_DIR;
+
+struct Result {
+  int code;
+  std::string out;
+};
+
+Result runCommand(const std::string& args) {
+  const std::string cmd = "'" + kBinary + "' " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 512> buf{};
+  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = p ? pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::filesystem::path tempDir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("skyprune_test_check_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(CheckCommandTest, PassingScenariosExitZeroAndWriteJunit) {
+  const auto dir = tempDir("pass");
+  const Result r = runCommand("check " + (kRoot / "scenarios/paper_step.yaml").string() + " " +
+                              (kRoot / "scenarios/cut_missed.yaml").string() + " -j 2 --out " + (dir / "runs").string() +
+                              " --junit " + (dir / "junit.xml").string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("2 passed, 0 failed"), std::string::npos) << r.out;
+  std::ifstream in(dir / "junit.xml");
+  std::stringstream xml;
+  xml << in.rdbuf();
+  EXPECT_NE(xml.str().find("<testsuite name=\"skyprune check\" tests=\"2\" failures=\"0\""), std::string::npos) << xml.str();
+  EXPECT_NE(xml.str().find("name=\"cut_missed\""), std::string::npos);
+}
+
+TEST(CheckCommandTest, AFailingCheckExitsOneAndNamesIt) {
+  const auto dir = tempDir("fail");
+  // Expect the wrong outcome of a scenario: the check must fail, and say which.
+  const Result r = runCommand("check " + (kRoot / "scenarios/cut_missed.yaml").string() +
+                              " --set checks.cut_failure=stall --out " + (dir / "runs").string() + " --junit " +
+                              (dir / "junit.xml").string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("cut_failure"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("FAIL"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0 passed, 1 failed"), std::string::npos) << r.out;
+  std::ifstream in(dir / "junit.xml");
+  std::stringstream xml;
+  xml << in.rdbuf();
+  EXPECT_NE(xml.str().find("<failure message=\"cut_failure: value &quot;missed&quot;"), std::string::npos) << xml.str();
+}
+
+TEST(CheckCommandTest, BadInputExitsTwoBeforeRunningAnything) {
+  const auto dir = tempDir("bad");
+  std::ofstream(dir / "bad.yaml") << "robot: " << (kRoot / "assets/robots/pruner.yaml").string() << "\nduration_s: -3\n";
+  const Result r = runCommand("check " + (kRoot / "scenarios/paper_step.yaml").string() + " " + (dir / "bad.yaml").string() +
+                              " --out " + (dir / "runs").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("bad.yaml:2: key 'duration_s'"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "runs")) << "nothing runs when any input is bad";
+}
