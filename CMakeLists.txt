@@ -61,7 +61,8 @@ skyprune_module(sim)
 target_link_libraries(skyprune_sim PUBLIC skyprune_control skyprune_physics skyprune_cutting skyprune_render
                       yaml-cpp nlohmann_json::nlohmann_json)
 
-add_executable(skyprune src/app/main.cpp src/app/check_command.cpp)
+file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/app/*.cpp)
+add_executable(skyprune ${app_srcs})
 target_compile_options(skyprune PRIVATE ${SKYPRUNE_WARNINGS})
 target_link_libraries(skyprune PRIVATE skyprune_sim CLI11::CLI11)
 

@@ -1,5 +1,7 @@
 #include "app/check_command.h"
 
+#include "app/process_pool.h"
+
 #include "sim/config_io.h"
 
 #include <nlohmann/json.hpp>
@@ -18,7 +20,6 @@
 #include <map>
 #include <sstream>
 
-extern char** environ;
 
 namespace skyprune::app {
 
@@ -28,7 +29,6 @@ struct Job {
   std::string scenario;   ///< path as given
   std::string name;       ///< scenario name
   std::filesystem::path out;
-  pid_t pid = -1;
   int status = -1;
   double wall_s = 0.0;
 };
@@ -45,27 +45,6 @@ std::string xmlEscape(const std::string& s) {
     }
   }
   return out;
-}
-
-pid_t spawnRun(const CheckOptions& o, const Job& job) {
-  std::vector<std::string> args = {o.self_exe, "run", job.scenario, "--out", job.out.string(), "--no-progress"};
-  for (const std::string& s : o.sets) {
-    args.push_back("--set");
-    args.push_back(s);
-  }
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  const std::string log = (job.out / "run.log").string();
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, o.self_exe.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw std::runtime_error("cannot start " + o.self_exe + ": " + std::strerror(rc));
-  return pid;
 }
 
 }  // namespace
@@ -95,30 +74,23 @@ int checkCommand(const CheckOptions& o) {
 
   // ---- run, at most `jobs` at a time
   const bool tty = isatty(STDERR_FILENO) != 0;
-  std::size_t next = 0, done = 0, running = 0;
-  std::map<pid_t, std::size_t> by_pid;
-  std::vector<std::chrono::steady_clock::time_point> started(jobs.size());
-  while (done < jobs.size()) {
-    while (running < static_cast<std::size_t>(std::max(1, o.jobs)) && next < jobs.size()) {
-      std::filesystem::create_directories(jobs[next].out);
-      jobs[next].pid = spawnRun(o, jobs[next]);
-      started[next] = std::chrono::steady_clock::now();
-      by_pid[jobs[next].pid] = next;
-      ++next;
-      ++running;
+  std::vector<ProcessTask> tasks;
+  for (const Job& j : jobs) {
+    std::filesystem::create_directories(j.out);
+    ProcessTask t{{"run", j.scenario, "--out", j.out.string(), "--no-progress"}, j.out / "run.log"};
+    for (const std::string& s : o.sets) {
+      t.args.push_back("--set");
+      t.args.push_back(s);
     }
-    int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
-    if (pid < 0) break;
-    const auto it = by_pid.find(pid);
-    if (it == by_pid.end()) continue;
-    Job& j = jobs[it->second];
-    j.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    j.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started[it->second]).count();
-    --running;
+    tasks.push_back(t);
+  }
+  std::size_t done = 0;
+  runProcesses(o.self_exe, tasks, o.jobs, [&](std::size_t i, int code, double wall_s) {
+    jobs[i].status = code;
+    jobs[i].wall_s = wall_s;
     ++done;
     if (tty) std::fprintf(stderr, "\r  check: %zu / %zu scenarios run", done, jobs.size());
-  }
+  });
   if (tty) std::fprintf(stderr, "\n");
 
   // ---- one table, in the order given

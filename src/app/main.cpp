@@ -4,6 +4,7 @@
 #include "physics/mesh_loader.h"
 #include "sim/config_io.h"
 #include "app/check_command.h"
+#include "app/sweep_command.h"
 #include "render/render_error.h"
 #include "sim/simulation.h"
 
@@ -131,6 +132,20 @@ int main(int argc, char** argv) {
   check->add_option("--out", check_options.out_dir, "run folders go here (default out/check)");
   check->add_option("--set", check_options.sets, "override a key in every scenario")->take_all();
 
+  app::SweepOptions sweep_options;
+  std::string shard;
+  CLI::App* sweep = app.add_subcommand("sweep", "run a grid / Monte Carlo sweep over scenario keys");
+  sweep->add_option("sweep", sweep_options.sweep_file, "sweep YAML file")->required();
+  sweep->add_option("-j,--jobs", sweep_options.jobs, "runs at once (processes)")->check(CLI::Range(1, 256));
+  sweep->add_option("--shard", shard, "run only slice I of N (I from 1), e.g. --shard 2/4");
+  sweep->add_option("--out", sweep_options.out_dir, "output folder (default out/sweep/<sweep name>)");
+  sweep->add_flag("--resume", sweep_options.resume, "keep finished runs, run only what is missing");
+  std::vector<std::string> merge_dirs;
+  std::string merge_out;
+  CLI::App* merge = app.add_subcommand("merge", "join the results of a sweep's shards");
+  merge->add_option("dirs", merge_dirs, "shard output folders")->required();
+  merge->add_option("--out", merge_out, "merged output folder (default out/sweep/merged)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -168,6 +183,29 @@ int main(int argc, char** argv) {
     }
     return runCommand(scenario_path, out_dir, sets, no_progress, vo);
   }
+  if (sweep->parsed()) {
+    if (!shard.empty()) {
+      int i = 0, n = 0;
+      char slash = 0;
+      std::istringstream ss(shard);
+      if (!(ss >> i >> slash >> n) || slash != '/' || n < 1 || i < 1 || i > n) {
+        std::cerr << "skyprune: --shard " << shard << ": expected I/N with 1 <= I <= N (e.g. 2/4)\n";
+        return 2;
+      }
+      sweep_options.shard_index = i;
+      sweep_options.shard_count = n;
+    } else {
+      sweep_options.shard_index = 1;
+    }
+    sweep_options.self_exe = std::filesystem::read_symlink("/proc/self/exe").string();
+    try {
+      return app::sweepCommand(sweep_options);
+    } catch (const std::exception& e) {
+      std::cerr << "skyprune: sweep: " << e.what() << "\n";
+      return 2;
+    }
+  }
+  if (merge->parsed()) return app::mergeCommand(merge_dirs, merge_out);
   if (check->parsed()) {
     check_options.self_exe = std::filesystem::read_symlink("/proc/self/exe").string();
     try {

@@ -1,0 +1,408 @@
+#include "app/sweep_command.h"
+
+#include "app/process_pool.h"
+#include "sim/config_io.h"
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+namespace skyprune::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Distribution {
+  std::string kind;  ///< uniform | normal
+  double a = 0, b = 0;
+};
+
+struct Sweep {
+  fs::path file, base;
+  std::uint64_t seed = 1;
+  std::vector<std::pair<std::string, std::vector<std::string>>> grid;
+  int mc_runs = 0;
+  std::vector<std::pair<std::string, Distribution>> mc_keys;
+  std::string id;  ///< identifies the sweep across shards (hash of the file's text)
+};
+
+struct Run {
+  std::size_t index;
+  std::vector<std::pair<std::string, std::string>> values;  ///< key = value, in column order
+};
+
+[[noreturn]] void bad(const fs::path& file, const YAML::Node& n, const std::string& what) {
+  std::string where = file.string();
+  if (n && n.Mark().line >= 0) {
+    where += ':';
+    where += std::to_string(n.Mark().line + 1);
+  }
+  throw sim::ConfigError(where + ": " + what);
+}
+
+Sweep loadSweep(const fs::path& path) {
+  Sweep s;
+  s.file = path;
+  const YAML::Node root = sim::loadYamlFile(path);
+  if (!root.IsMap()) throw sim::ConfigError(path.string() + ": expected a mapping with base, grid, monte_carlo, seed");
+  for (auto it = root.begin(); it != root.end(); ++it) {
+    const std::string k = it->first.Scalar();
+    if (k != "base" && k != "grid" && k != "monte_carlo" && k != "seed") {
+      bad(path, it->first, "unknown key '" + k + "' (expected one of base grid monte_carlo seed)");
+    }
+  }
+  if (!root["base"] || !root["base"].IsScalar()) bad(path, root, "key 'base': required, a scenario file path");
+  s.base = path.parent_path() / root["base"].Scalar();
+  if (!fs::exists(s.base)) bad(path, root["base"], "key 'base': scenario file not found: " + s.base.string());
+  if (root["seed"]) {
+    try {
+      s.seed = root["seed"].as<std::uint64_t>();
+    } catch (const YAML::Exception&) {
+      bad(path, root["seed"], "key 'seed': expected a non-negative integer");
+    }
+  }
+  if (const YAML::Node g = root["grid"]) {
+    if (!g.IsMap()) bad(path, g, "key 'grid': expected a mapping of scenario key -> list of values");
+    for (auto it = g.begin(); it != g.end(); ++it) {
+      const std::string key = it->first.Scalar();
+      if (!it->second.IsSequence() || it->second.size() == 0) {
+        bad(path, it->second, "key 'grid." + key + "': expected a non-empty list of values");
+      }
+      std::vector<std::string> values;
+      for (const YAML::Node& v : it->second) {
+        if (!v.IsScalar()) bad(path, v, "key 'grid." + key + "': expected scalar values");
+        values.push_back(v.Scalar());
+      }
+      s.grid.emplace_back(key, values);
+    }
+  }
+  if (const YAML::Node mc = root["monte_carlo"]) {
+    if (!mc.IsMap()) bad(path, mc, "key 'monte_carlo': expected a mapping with runs and keys");
+    for (auto it = mc.begin(); it != mc.end(); ++it) {
+      if (it->first.Scalar() != "runs" && it->first.Scalar() != "keys") {
+        bad(path, it->first, "unknown key 'monte_carlo." + it->first.Scalar() + "' (expected runs keys)");
+      }
+    }
+    try {
+      s.mc_runs = mc["runs"] ? mc["runs"].as<int>() : 0;
+    } catch (const YAML::Exception&) {
+      bad(path, mc["runs"], "key 'monte_carlo.runs': expected an integer >= 1");
+    }
+    if (s.mc_runs < 1) bad(path, mc["runs"], "key 'monte_carlo.runs': expected an integer >= 1");
+    if (!mc["keys"] || !mc["keys"].IsMap()) bad(path, mc, "key 'monte_carlo.keys': expected a mapping");
+    for (auto it = mc["keys"].begin(); it != mc["keys"].end(); ++it) {
+      const std::string key = it->first.Scalar();
+      const YAML::Node d = it->second;
+      const std::string where = "key 'monte_carlo.keys." + key + "'";
+      if (!d.IsMap() || d.size() != 1) bad(path, d, where + ": expected {uniform: [lo, hi]} or {normal: [mean, sd]}");
+      const std::string kind = d.begin()->first.Scalar();
+      const YAML::Node args = d.begin()->second;
+      if ((kind != "uniform" && kind != "normal") || !args.IsSequence() || args.size() != 2) {
+        bad(path, d, where + ": expected {uniform: [lo, hi]} or {normal: [mean, sd]}");
+      }
+      Distribution dist{kind, 0, 0};
+      try {
+        dist.a = args[0].as<double>();
+        dist.b = args[1].as<double>();
+      } catch (const YAML::Exception&) {
+        bad(path, args, where + ": expected two numbers");
+      }
+      if ((kind == "uniform" && !(dist.a < dist.b)) || (kind == "normal" && !(dist.b >= 0))) {
+        bad(path, args, where + ": expected lo < hi (uniform) or sd >= 0 (normal)");
+      }
+      s.mc_keys.emplace_back(key, dist);
+    }
+  }
+  if (s.grid.empty() && s.mc_runs == 0) bad(path, root, "empty sweep: give a grid, monte_carlo runs, or both");
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  s.id = std::to_string(std::hash<std::string>{}(text.str()));
+  return s;
+}
+
+/// splitmix64: a seeded stream per run, the same whatever -j or shard ran it.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+std::vector<Run> expand(const Sweep& s) {
+  std::size_t points = 1;
+  for (const auto& [k, v] : s.grid) points *= v.size();
+  const std::size_t draws = s.mc_runs > 0 ? static_cast<std::size_t>(s.mc_runs) : 1;
+  std::vector<Run> runs;
+  for (std::size_t g = 0; g < points; ++g) {
+    for (std::size_t m = 0; m < draws; ++m) {
+      Run r{runs.size(), {}};
+      std::size_t rest = g;
+      std::vector<std::pair<std::string, std::string>> grid_values(s.grid.size());
+      for (std::size_t k = s.grid.size(); k-- > 0;) {  // last key fastest
+        const auto& [key, values] = s.grid[k];
+        grid_values[k] = {key, values[rest % values.size()]};
+        rest /= values.size();
+      }
+      r.values = grid_values;
+      std::uint64_t state = mix(s.seed ^ mix(r.index + 1));
+      auto uniform01 = [&]() {
+        state = mix(state);
+        return (static_cast<double>(state >> 11) + 0.5) * 0x1.0p-53;
+      };
+      for (const auto& [key, d] : s.mc_keys) {
+        double x = 0.0;
+        if (d.kind == "uniform") {
+          x = d.a + (d.b - d.a) * uniform01();
+        } else {
+          const double u1 = uniform01(), u2 = uniform01();
+          x = d.a + d.b * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+        }
+        r.values.emplace_back(key, sim::formatValue(x));
+      }
+      runs.push_back(r);
+    }
+  }
+  return runs;
+}
+
+const char* kColumns[] = {"exit_status", "cut.attempted", "cut.success", "cut.separation", "cut.failure",
+                          "cut.contact_time_s", "cut.cut_duration_s", "cut.peak_cutting_force_N",
+                          "cut.min_blade_speed_radps", "attitude.max_abs_roll_deg", "attitude.max_abs_pitch_deg",
+                          "attitude.max_abs_yaw_error_deg", "attitude.rms_roll_error_deg",
+                          "attitude.rms_pitch_error_deg", "attitude.rms_yaw_error_deg",
+                          "attitude.cutting.max_abs_roll_deg", "attitude.cutting.max_abs_pitch_deg", "passed"};
+
+std::string field(const nlohmann::json& s, const std::string& dotted) {
+  const nlohmann::json* n = &s;
+  std::stringstream ss(dotted);
+  for (std::string part; std::getline(ss, part, '.');) {
+    if (!n->is_object() || !n->contains(part)) return "";
+    n = &(*n)[part];
+  }
+  if (n->is_null()) return "";
+  if (n->is_string()) return n->get<std::string>();
+  return n->dump();
+}
+
+std::string csvCell(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string header(const std::vector<Run>& runs) {
+  std::string h = "index";
+  if (!runs.empty()) {
+    for (const auto& [k, v] : runs.front().values) {
+      h += ',';
+      h += csvCell(k);
+    }
+  }
+  for (const char* c : kColumns) {
+    h += ',';
+    h += c;
+  }
+  return h + ",wall_time_s\n";
+}
+
+void writeAtomic(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << text;
+    if (!out) throw std::runtime_error(tmp.string() + ": write failed");
+  }
+  fs::rename(tmp, path);
+}
+
+std::string runArgsText(const Run& r) {
+  std::string t;
+  for (const auto& [k, v] : r.values) {
+    t += k;
+    t += '=';
+    t += v;
+    t += '\n';
+  }
+  return t;
+}
+
+}  // namespace
+
+int sweepCommand(const SweepOptions& o) {
+  Sweep s;
+  std::vector<Run> runs;
+  try {
+    s = loadSweep(o.sweep_file);
+    runs = expand(s);
+    // Every run loads and validates before any starts.
+    for (const Run& r : runs) {
+      std::vector<std::string> sets;
+      for (const auto& [k, v] : r.values) sets.push_back(k + "=" + v);
+      sim::loadScenario(s.base, sets);
+    }
+  } catch (const sim::ConfigError& e) {
+    std::cerr << "skyprune: " << e.what() << "\n";
+    return 2;
+  }
+  std::vector<Run> mine;
+  for (const Run& r : runs) {
+    if (static_cast<int>(r.index % static_cast<std::size_t>(o.shard_count)) == o.shard_index - 1) mine.push_back(r);
+  }
+  const fs::path out = o.out_dir.empty() ? fs::path("out/sweep") / fs::path(o.sweep_file).stem() : fs::path(o.out_dir);
+  fs::create_directories(out / "runs");
+  nlohmann::ordered_json meta = {{"sweep", s.file.string()}, {"sweep_id", s.id}, {"runs_total", runs.size()},
+                                 {"shard", std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count)}};
+  writeAtomic(out / "sweep.json", meta.dump(2) + "\n");
+
+  // ---- run what is missing (or everything), -j at a time, with progress and ETA
+  std::vector<ProcessTask> tasks;
+  std::vector<std::size_t> task_run;
+  for (std::size_t i = 0; i < mine.size(); ++i) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%05zu", mine[i].index);
+    const fs::path dir = out / "runs" / name;
+    const std::string args_text = runArgsText(mine[i]);
+    if (o.resume && fs::exists(dir / "summary.json") && fs::exists(dir / "set.txt")) {
+      std::ifstream in(dir / "set.txt");
+      std::stringstream prev;
+      prev << in.rdbuf();
+      if (prev.str() == args_text) continue;  // done before, with the same keys
+    }
+    fs::create_directories(dir);
+    fs::remove(dir / "summary.json");
+    writeAtomic(dir / "set.txt", args_text);
+    ProcessTask t{{"run", s.base.string(), "--out", dir.string(), "--no-progress"}, dir / "run.log"};
+    for (const auto& [k, v] : mine[i].values) {
+      t.args.push_back("--set");
+      t.args.push_back(k + "=" + v);
+    }
+    tasks.push_back(t);
+    task_run.push_back(i);
+  }
+  std::vector<double> wall(mine.size(), 0.0);
+  std::vector<int> codes(mine.size(), 0);
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::size_t done = 0;
+  std::fprintf(stderr, "skyprune: sweep %s: %zu runs (%zu to run), -j %d\n", s.file.string().c_str(), mine.size(),
+               tasks.size(), o.jobs);
+  runProcesses(o.self_exe, tasks, o.jobs, [&](std::size_t ti, int code, double wall_s) {
+    codes[task_run[ti]] = code;
+    wall[task_run[ti]] = wall_s;
+    ++done;
+    if (tty) {
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double eta = elapsed / static_cast<double>(done) * static_cast<double>(tasks.size() - done);
+      std::fprintf(stderr, "\r  %zu / %zu runs  elapsed %.0f s  ETA %.0f s   ", done, tasks.size(), elapsed, eta);
+    }
+  });
+  if (tty) std::fprintf(stderr, "\n");
+
+  // ---- results.csv in index order, whatever order the runs finished in
+  std::string csv = header(runs);
+  int errors = 0;
+  for (std::size_t i = 0; i < mine.size(); ++i) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%05zu", mine[i].index);
+    const fs::path dir = out / "runs" / name;
+    nlohmann::json summary;
+    std::ifstream in(dir / "summary.json");
+    bool ok = static_cast<bool>(in);
+    if (ok) {
+      try {
+        in >> summary;
+      } catch (const std::exception&) {
+        ok = false;
+      }
+    }
+    csv += std::to_string(mine[i].index);
+    for (const auto& [k, v] : mine[i].values) {
+      csv += ',';
+      csv += csvCell(v);
+    }
+    for (const char* c : kColumns) {
+      csv += ',';
+      csv += csvCell(ok ? field(summary, c) : (std::string(c) == "exit_status" ? "error" : ""));
+    }
+    if (!ok) ++errors;
+    const std::string w = ok ? field(summary, "wall_time_s") : std::to_string(wall[i]);
+    csv += ',';
+    csv += w;
+    csv += '\n';
+  }
+  writeAtomic(out / "results.csv", csv);
+  std::printf("results: %s (%zu runs, %d without a summary)\n", (out / "results.csv").c_str(), mine.size(), errors);
+  return 0;
+}
+
+int mergeCommand(const std::vector<std::string>& dirs, const std::string& out_dir) {
+  std::string id, head;
+  std::size_t total = 0;
+  std::map<std::size_t, std::string> rows;
+  for (const std::string& d : dirs) {
+    std::ifstream meta_in(fs::path(d) / "sweep.json");
+    std::ifstream csv_in(fs::path(d) / "results.csv");
+    if (!meta_in || !csv_in) {
+      std::cerr << "skyprune: merge: " << d << ": expected sweep.json and results.csv (a sweep's output folder)\n";
+      return 2;
+    }
+    nlohmann::json meta;
+    meta_in >> meta;
+    if (id.empty()) {
+      id = meta["sweep_id"].get<std::string>();
+      total = meta["runs_total"].get<std::size_t>();
+    } else if (id != meta["sweep_id"].get<std::string>()) {
+      std::cerr << "skyprune: merge: " << d << " is from another sweep (sweep_id differs)\n";
+      return 2;
+    }
+    std::string line;
+    std::getline(csv_in, line);
+    if (head.empty()) head = line;
+    while (std::getline(csv_in, line)) {
+      if (line.empty()) continue;
+      const std::size_t index = std::stoul(line.substr(0, line.find(',')));
+      if (rows.count(index) && rows[index] != line) {
+        // Two shards ran the same run: the same bytes but the wall time expected.
+        const auto strip = [](const std::string& l) { return l.substr(0, l.rfind(',')); };
+        if (strip(rows[index]) != strip(line)) {
+          std::cerr << "skyprune: merge: run " << index << " differs between shards\n";
+          return 2;
+        }
+      }
+      rows[index] = line;
+    }
+  }
+  std::string missing;
+  for (std::size_t i = 0; i < total; ++i) {
+    if (!rows.count(i)) {
+      missing += ' ';
+      missing += std::to_string(i);
+    }
+  }
+  if (!missing.empty()) std::cerr << "skyprune: merge: runs missing:" << missing << "\n";
+  std::string csv = head + "\n";
+  for (const auto& [i, line] : rows) csv += line + "\n";
+  const fs::path out = out_dir.empty() ? fs::path("out/sweep/merged") : fs::path(out_dir);
+  fs::create_directories(out);
+  writeAtomic(out / "results.csv", csv);
+  nlohmann::ordered_json meta = {{"sweep_id", id}, {"runs_total", total}, {"merged_from", dirs}};
+  writeAtomic(out / "sweep.json", meta.dump(2) + "\n");
+  std::printf("merged %zu of %zu runs into %s\n", rows.size(), total, (out / "results.csv").c_str());
+  return missing.empty() ? 0 : 1;
+}
+
+}  // namespace skyprune::app
