@@ -11,6 +11,9 @@ endif()
 # Invariant checks (assert) stay on in release builds: see docs in README, "Errors".
 string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
 
+# The video module is a shared object: everything it links must be position independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
 option(SKYPRUNE_WERROR "Treat warnings as errors" ON)
 set(SKYPRUNE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(SKYPRUNE_WERROR)
@@ -58,11 +61,14 @@ include(cmake/render.cmake)
 
 # sim: scenario loading, the loop, recorder.
 skyprune_module(sim)
-target_link_libraries(skyprune_sim PUBLIC skyprune_control skyprune_physics skyprune_cutting skyprune_render
-                      yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(skyprune_sim PUBLIC skyprune_control skyprune_physics skyprune_cutting yaml-cpp
+                      nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_include_directories(skyprune_sim SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIRS})
+target_compile_definitions(skyprune_sim PRIVATE SKYPRUNE_VIDEO_MODULE_DIR="${CMAKE_BINARY_DIR}")
 
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/app/*.cpp)
 add_executable(skyprune ${app_srcs})
+add_dependencies(skyprune skyprune_video)
 target_compile_options(skyprune PRIVATE ${SKYPRUNE_WARNINGS})
 target_link_libraries(skyprune PRIVATE skyprune_sim CLI11::CLI11)
 

@@ -43,6 +43,7 @@ set(OpenGL_GL_PREFERENCE GLVND)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 
 file(GLOB skyprune_render_srcs CONFIGURE_DEPENDS ${SKYPRUNE_RENDER_ROOT}/src/render/*.cpp)
+list(REMOVE_ITEM skyprune_render_srcs ${SKYPRUNE_RENDER_ROOT}/src/render/video_sink.cpp)
 add_library(skyprune_render STATIC ${skyprune_render_srcs})
 target_include_directories(skyprune_render PUBLIC ${SKYPRUNE_RENDER_ROOT}/src)
 # Third-party headers as system headers so -Werror applies to our code only.
@@ -51,3 +52,10 @@ target_compile_options(skyprune_render PRIVATE ${SKYPRUNE_WARNINGS})
 target_link_libraries(skyprune_render
   PUBLIC skyprune_physics Eigen3::Eigen ${SKYPRUNE_OPENCV_LIBS}
   PRIVATE OpenGL::OpenGL OpenGL::EGL)
+
+# The video module the simulator loads when a run asks for a video (render/frame_sink.h): loading
+# OpenCV's video I/O and FFmpeg only then keeps every other process's start-up short.
+add_library(skyprune_video MODULE ${SKYPRUNE_RENDER_ROOT}/src/render/video_sink.cpp)
+target_compile_options(skyprune_video PRIVATE ${SKYPRUNE_WARNINGS})
+target_link_libraries(skyprune_video PRIVATE skyprune_render)
+set_target_properties(skyprune_video PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

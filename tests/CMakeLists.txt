@@ -18,6 +18,7 @@ add_executable(skyprune_render_tests ${render_srcs})
 target_compile_options(skyprune_render_tests PRIVATE ${SKYPRUNE_WARNINGS})
 target_compile_definitions(skyprune_render_tests PRIVATE SKYPRUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(skyprune_render_tests PRIVATE skyprune_sim skyprune_render GTest::gtest_main)
+add_dependencies(skyprune_render_tests skyprune_video)
 gtest_discover_tests(skyprune_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60)
 
 # Whole-scenario checks (label: scenario): slower, each runs full closed-loop simulations.
@@ -33,7 +34,8 @@ if(scenario_srcs)
 endif()
 
 # No window system in the link: the binary must not pull Qt (OpenCV's highgui would).
-add_test(NAME NoQtInTheSkypruneBinary COMMAND sh -c "! ldd '$<TARGET_FILE:skyprune>' | grep -qi 'libqt'")
+add_test(NAME NoQtInTheSkypruneBinary
+         COMMAND sh -c "! ldd '$<TARGET_FILE:skyprune>' '$<TARGET_FILE:skyprune_video>' | grep -qi 'libqt'")
 set_tests_properties(NoQtInTheSkypruneBinary PROPERTIES LABELS render)
 
 # Every shipped scenario is a test: `skyprune check` runs it and its checks decide (label scenario).

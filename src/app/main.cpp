@@ -5,7 +5,6 @@
 #include "sim/config_io.h"
 #include "app/check_command.h"
 #include "app/sweep_command.h"
-#include "render/render_error.h"
 #include "sim/simulation.h"
 
 #include <CLI/CLI.hpp>
@@ -75,7 +74,7 @@ int runCommand(const std::string& scenario_path, const std::string& out_dir, con
   } catch (const std::invalid_argument& e) {
     std::cerr << "skyprune: " << e.what() << "\n";
     return 2;
-  } catch (const render::RenderError& e) {
+  } catch (const sim::VideoError& e) {
     std::cerr << "skyprune: video: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

@@ -1,6 +1,8 @@
 // Text and plot overlay drawn onto a rendered frame (OpenCV imgproc only).
 #pragma once
 
+#include "render/overlay.h"
+
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
@@ -10,17 +12,7 @@
 
 namespace skyprune::render {
 
-struct Overlay {
-  double t_s = 0;
-  std::string phase, controller, saw_state, allocation_mode;
-  Eigen::Vector3d euler_rad = Eigen::Vector3d::Zero();      ///< [roll, pitch, yaw]
-  Eigen::Vector3d euler_ref_rad = Eigen::Vector3d::Zero();  ///< [roll, pitch, yaw] references
-  double cut_depth_m = 0, cut_diameter_m = 0, cutting_force_N = 0, blade_speed_radps = 0;
-  /// Recent (estimate, truth) samples, oldest first, e.g. the ESO's pitch disturbance; the newest
-  /// samples that fit the chart are drawn.
-  std::vector<std::pair<double, double>> eso_history;
-  std::string checks_status;
-};
+
 
 /// Where annotate draws, for a frame of the given size; annotate leaves every other pixel untouched.
 struct OverlayLayout {

@@ -233,13 +233,13 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   }
 
   // ---- video: frames at whole multiples of the physics tick, sim time as video time
-  std::unique_ptr<VideoRecorder> video;
+  std::unique_ptr<render::FrameSink> video;
   std::int64_t frame_div = 0;
   std::vector<std::string> airframe_parts;
   std::vector<std::pair<double, double>> eso_history;
   if (options.video) {
     frame_div = std::max<std::int64_t>(1, std::llround(physics_rate_hz / options.video->fps));
-    video = std::make_unique<VideoRecorder>(*options.video, physics_rate_hz / static_cast<double>(frame_div));
+    video = openVideo(*options.video, physics_rate_hz / static_cast<double>(frame_div));
     result.render_device = video->device();
     for (const physics::MeshPart& part : physics::loadMeshFile(sc.robot.mesh)) airframe_parts.push_back(part.name);
   }

@@ -1,44 +1,60 @@
 #include "sim/video_recorder.h"
 
-#include "render/camera.h"
+#include <dlfcn.h>
 
-#include <opencv2/imgcodecs.hpp>
-
-#include <algorithm>
-#include <cstdio>
-#include <stdexcept>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
 
 namespace skyprune::sim {
 
-VideoRecorder::VideoRecorder(const VideoOptions& o, double frame_rate_hz) : o_(o) {
-  const auto& names = render::cameraNames();
-  if (std::find(names.begin(), names.end(), o.camera) == names.end()) {
-    std::string list;
-    for (const auto& n : names) list += " " + n;
-    throw std::invalid_argument("--camera " + o.camera + ": expected one of" + list);
+namespace {
+
+using CreateFn = render::FrameSink* (*)(const render::VideoOptions*, double, char*, unsigned long);
+
+CreateFn loadModule() {
+  static CreateFn create = nullptr;
+  if (create != nullptr) return create;
+  std::vector<std::filesystem::path> candidates;
+  if (const char* env = std::getenv("SKYPRUNE_VIDEO_MODULE")) candidates.emplace_back(env);
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    candidates.push_back(exe.parent_path() / "libskyprune_video.so");
+    candidates.push_back(exe.parent_path().parent_path() / "libskyprune_video.so");
   }
-  renderer_ = std::make_unique<render::Renderer>(o.width, o.height);
-  if (!o.file.empty()) writer_ = std::make_unique<render::VideoWriter>(o.file.string(), o.width, o.height, frame_rate_hz);
-  if (!o.frames_dir.empty()) std::filesystem::create_directories(o.frames_dir);
+#ifdef SKYPRUNE_VIDEO_MODULE_DIR
+  candidates.push_back(std::filesystem::path(SKYPRUNE_VIDEO_MODULE_DIR) / "libskyprune_video.so");
+#endif
+  std::string tried;
+  for (const auto& path : candidates) {
+    if (!std::filesystem::exists(path)) {
+      tried += "\n  " + path.string() + ": not there";
+      continue;
+    }
+    // Kept loaded for the life of the process: the sinks it makes live in it.
+    void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (handle == nullptr) {
+      tried += "\n  " + path.string() + ": " + dlerror();
+      continue;
+    }
+    create = reinterpret_cast<CreateFn>(dlsym(handle, "skyprune_create_frame_sink"));
+    if (create != nullptr) return create;
+    tried += "\n  " + path.string() + ": no entry point skyprune_create_frame_sink";
+  }
+  throw VideoError("cannot load the video module libskyprune_video.so (build it with the project, or point "
+                   "SKYPRUNE_VIDEO_MODULE at it); tried:" + tried);
 }
 
-void VideoRecorder::frame(const render::Snapshot& snapshot, const render::Overlay& overlay) {
-  cv::Mat image = renderer_->render(snapshot, render::cameraFor(o_.camera, snapshot));
-  render::annotate(image, overlay);
-  if (writer_) writer_->write(image);
-  if (!o_.frames_dir.empty()) {
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%06d.png", frames_);
-    const std::filesystem::path final_path = o_.frames_dir / name;
-    const std::filesystem::path tmp = o_.frames_dir / (std::string(name) + ".tmp.png");
-    if (!cv::imwrite(tmp.string(), image)) throw std::runtime_error(tmp.string() + ": cannot write frame");
-    std::filesystem::rename(tmp, final_path);
-  }
-  ++frames_;
-}
+}  // namespace
 
-void VideoRecorder::close() {
-  if (writer_) writer_->close();
+std::unique_ptr<render::FrameSink> openVideo(const VideoOptions& o, double frame_rate_hz) {
+  const CreateFn create = loadModule();
+  char error[1024] = {0};
+  render::FrameSink* sink = create(&o, frame_rate_hz, error, sizeof error);
+  if (sink == nullptr) throw VideoError(error);
+  return std::unique_ptr<render::FrameSink>(sink);
 }
 
 }  // namespace skyprune::sim

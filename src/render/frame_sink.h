@@ -1,0 +1,38 @@
+// Where the loop's frames go when a video is asked for: the renderer, the annotation and the
+// encoder behind a small interface. It lives in a module (libskyprune_video.so) loaded only when a
+// run asks for a video, so that a plain run neither starts EGL nor pays at start-up for the
+// hundreds of shared libraries OpenCV's video I/O and FFmpeg bring.
+#pragma once
+
+#include "render/overlay.h"
+#include "render/snapshot.h"
+
+#include <filesystem>
+#include <string>
+
+namespace skyprune::render {
+
+struct VideoOptions {
+  bool mp4 = true;                   ///< write an MP4 (H.264, yuv420p)
+  std::filesystem::path file;        ///< where; empty: the run folder's video.mp4
+  std::filesystem::path frames_dir;  ///< also write each frame as PNG here; empty: none
+  std::string camera = "chase";      ///< chase | side | saw
+  int width = 1280, height = 720;
+  double fps = 30.0;                 ///< rounded to a whole number of physics ticks per frame
+};
+
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  virtual void frame(const Snapshot& snapshot, const Overlay& overlay) = 0;
+  virtual void close() = 0;
+  virtual int frames() const = 0;
+  virtual std::string device() const = 0;
+};
+
+}  // namespace skyprune::render
+
+/// The module's entry point: a new sink, or nullptr with the reason in `error` (size `error_len`).
+extern "C" skyprune::render::FrameSink* skyprune_create_frame_sink(const skyprune::render::VideoOptions* options,
+                                                                   double frame_rate_hz, char* error,
+                                                                   unsigned long error_len);

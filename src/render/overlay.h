@@ -1,0 +1,24 @@
+// What the annotation draws on a frame: plain values, no OpenCV (the loop fills it in).
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace skyprune::render {
+
+struct Overlay {
+  double t_s = 0;
+  std::string phase, controller, saw_state, allocation_mode;
+  Eigen::Vector3d euler_rad = Eigen::Vector3d::Zero();      ///< [roll, pitch, yaw]
+  Eigen::Vector3d euler_ref_rad = Eigen::Vector3d::Zero();  ///< [roll, pitch, yaw] references
+  double cut_depth_m = 0, cut_diameter_m = 0, cutting_force_N = 0, blade_speed_radps = 0;
+  /// Recent (estimate, truth) samples, oldest first, e.g. the ESO's pitch disturbance; the newest
+  /// samples that fit the chart are drawn.
+  std::vector<std::pair<double, double>> eso_history;
+  std::string checks_status;
+};
+
+}  // namespace skyprune::render

@@ -1,0 +1,74 @@
+// The video module: renders, annotates and encodes the frames of a run (frame_sink.h).
+#include "render/annotate.h"
+#include "render/camera.h"
+#include "render/frame_sink.h"
+#include "render/renderer.h"
+#include "render/video_writer.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+
+namespace skyprune::render {
+
+namespace {
+
+class VideoSink final : public FrameSink {
+ public:
+  VideoSink(const VideoOptions& o, double frame_rate_hz) : o_(o) {
+    const auto& names = cameraNames();
+    if (std::find(names.begin(), names.end(), o.camera) == names.end()) {
+      std::string list;
+      for (const auto& n : names) list += " " + n;
+      throw std::invalid_argument("--camera " + o.camera + ": expected one of" + list);
+    }
+    renderer_ = std::make_unique<Renderer>(o.width, o.height);
+    if (!o.file.empty()) writer_ = std::make_unique<VideoWriter>(o.file.string(), o.width, o.height, frame_rate_hz);
+    if (!o.frames_dir.empty()) std::filesystem::create_directories(o.frames_dir);
+  }
+
+  void frame(const Snapshot& snapshot, const Overlay& overlay) override {
+    cv::Mat image = renderer_->render(snapshot, cameraFor(o_.camera, snapshot));
+    annotate(image, overlay);
+    if (writer_) writer_->write(image);
+    if (!o_.frames_dir.empty()) {
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%06d.png", frames_);
+      const std::filesystem::path tmp = o_.frames_dir / (std::string(name) + ".tmp.png");
+      if (!cv::imwrite(tmp.string(), image)) throw std::runtime_error(tmp.string() + ": cannot write frame");
+      std::filesystem::rename(tmp, o_.frames_dir / name);
+    }
+    ++frames_;
+  }
+
+  void close() override {
+    if (writer_) writer_->close();
+  }
+  int frames() const override { return frames_; }
+  std::string device() const override { return renderer_->description(); }
+
+ private:
+  VideoOptions o_;
+  std::unique_ptr<Renderer> renderer_;
+  std::unique_ptr<VideoWriter> writer_;
+  int frames_ = 0;
+};
+
+}  // namespace
+
+}  // namespace skyprune::render
+
+extern "C" skyprune::render::FrameSink* skyprune_create_frame_sink(const skyprune::render::VideoOptions* options,
+                                                                   double frame_rate_hz, char* error,
+                                                                   unsigned long error_len) {
+  try {
+    return new skyprune::render::VideoSink(*options, frame_rate_hz);
+  } catch (const std::exception& e) {
+    std::snprintf(error, error_len, "%s", e.what());
+    return nullptr;
+  }
+}
