@@ -1,6 +1,6 @@
 # The cutting envelope of the default robot: 7 diameters x 6 approach speeds at the paper's
 # defaults (ESO-NFTSM). Run: skyprune sweep sweeps/envelope.yaml -j 2
-# The same for the baselines: --set is not a sweep option; use sweeps/envelope_controllers.yaml.
+# The same for the baselines: sweeps/envelope_controllers.yaml.
 base: ../scenarios/paper_cut_45mm.yaml
 seed: 1
 grid:

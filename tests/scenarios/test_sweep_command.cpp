@@ -1,0 +1,112 @@
+// skyprune sweep and merge: determinism whatever -j, shards merged equal the whole, resume, and bad
+// sweep files as clear errors with nothing written.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+const std::string kBinary = SKYPRUNE_BINARY;
+const std::filesystem::path kRoot = SKYPRUNE_SOURCE_DIR;
+
+struct Result {
+  int code;
+  std::string out;
+};
+
+Result sh(const std::string& args) {
+  FILE* p = popen(("'" + kBinary + "' " + args + " 2>&1").c_str(), "r");
+  std::string out;
+  std::array<char, 512> buf{};
+  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = p ? pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// results.csv without its last column (wall time), which is the one thing allowed to differ.
+std::string withoutWallTime(const std::string& csv) {
+  std::stringstream in(csv), out;
+  for (std::string line; std::getline(in, line);) out << line.substr(0, line.rfind(',')) << "\n";
+  return out.str();
+}
+
+std::filesystem::path sweepFile(const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir);
+  const auto f = dir / "small.yaml";
+  std::ofstream(f) << "base: " << (kRoot / "scenarios/paper_cut_45mm.yaml").string() << "\n"
+                   << "seed: 3\n"
+                   << "grid:\n  branch.diameter_m: [0.02, 0.07]\n  controller.type: [nftsm, pid]\n"
+                   << "monte_carlo:\n  runs: 2\n  keys:\n    plant.inertia_scale: {uniform: [0.9, 1.2]}\n";
+  return f;
+}
+
+}  // namespace
+
+TEST(SweepCommandTest, SameRowsWhateverTheJobsAndTheShards) {
+  const auto dir = std::filesystem::temp_directory_path() / "skyprune_test_sweep";
+  std::filesystem::remove_all(dir);
+  const auto f = sweepFile(dir).string();
+  ASSERT_EQ(sh("sweep " + f + " -j 1 --out " + (dir / "j1").string()).code, 0);
+  ASSERT_EQ(sh("sweep " + f + " -j 2 --out " + (dir / "j2").string()).code, 0);
+  const std::string j1 = slurp(dir / "j1/results.csv"), j2 = slurp(dir / "j2/results.csv");
+  EXPECT_EQ(std::count(j1.begin(), j1.end(), '\n'), 1 + 8);  // header + 2 x 2 grid x 2 draws
+  EXPECT_EQ(withoutWallTime(j1), withoutWallTime(j2));
+  EXPECT_NE(j1.find("stall"), std::string::npos);  // the 7 cm branch stalls at 3 cm/s
+  ASSERT_EQ(sh("sweep " + f + " -j 2 --shard 1/3 --out " + (dir / "s1").string()).code, 0);
+  ASSERT_EQ(sh("sweep " + f + " -j 2 --shard 2/3 --out " + (dir / "s2").string()).code, 0);
+  ASSERT_EQ(sh("sweep " + f + " -j 2 --shard 3/3 --out " + (dir / "s3").string()).code, 0);
+  const Result m = sh("merge " + (dir / "s1").string() + " " + (dir / "s2").string() + " " + (dir / "s3").string() +
+                      " --out " + (dir / "merged").string());
+  ASSERT_EQ(m.code, 0) << m.out;
+  EXPECT_EQ(withoutWallTime(slurp(dir / "merged/results.csv")), withoutWallTime(j1));
+  // A merge that lacks a shard says which runs are missing and exits 1.
+  EXPECT_EQ(sh("merge " + (dir / "s1").string() + " --out " + (dir / "partial").string()).code, 1);
+  // Resume: nothing left to run.
+  const Result r = sh("sweep " + f + " -j 2 --resume --out " + (dir / "j2").string());
+  EXPECT_NE(r.out.find("(0 to run)"), std::string::npos) << r.out;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SweepCommandTest, BadSweepFilesAreClearErrorsAndWriteNothing) {
+  const auto dir = std::filesystem::temp_directory_path() / "skyprune_test_sweep_bad";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string base = "base: " + (kRoot / "scenarios/paper_cut_45mm.yaml").string() + "\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {base, "empty sweep"},
+      {base + "grid:\n  branch.diameter_m: []\n", "non-empty list"},
+      {base + "grid:\n  branch.diametr_m: [0.02]\n", "unknown key 'branch.diametr_m'"},
+      {base + "grid:\n  branch.diameter_m: [abc]\n", "expected a number"},
+      {base + "grid:\n  branch.diameter_m: [0.9]\n", "branch.diameter_m"},
+      {base + "grdi:\n  branch.diameter_m: [0.02]\n", "unknown key 'grdi'"},
+      {"base: nowhere.yaml\ngrid:\n  seed: [1]\n", "not found"},
+      {base + "monte_carlo:\n  runs: 2\n  keys:\n    plant.inertia_scale: {uniform: [2, 1]}\n", "lo < hi"},
+      {base + "grid: {branch.diameter_m: [0.02\n", "YAML syntax error"},
+  };
+  int i = 0;
+  for (const auto& [text, expected] : cases) {
+    SCOPED_TRACE(text);
+    const auto f = dir / ("bad" + std::to_string(i++) + ".yaml");
+    std::ofstream(f) << text;
+    const auto out = dir / ("out" + std::to_string(i));
+    const Result r = sh("sweep " + f.string() + " --out " + out.string());
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find(expected), std::string::npos) << r.out;
+    EXPECT_FALSE(std::filesystem::exists(out)) << "nothing written for bad input";
+  }
+  std::filesystem::remove_all(dir);
+}
