@@ -99,7 +99,7 @@ Tree::Tree(World& world, const TreeParams& p) : world_(world), p_(p) {
 
 Tree::~Tree() {
   if (joint_ && !separated_) world_.dynamics().removeConstraint(joint_.get());
-  for (btRigidBody* b : {free_.get(), stub_.get(), separated_ ? nullptr : branch_.get(), static_body_.get()}) {
+  for (btRigidBody* b : {free_.get(), stump_.get(), separated_ ? nullptr : branch_.get(), static_body_.get()}) {
     if (b != nullptr) world_.dynamics().removeRigidBody(b);
   }
 }
@@ -162,13 +162,13 @@ void Tree::separate(const Eigen::Vector3d& point_W_m, const Eigen::Vector3d& nor
   Eigen::Vector3d n_local = T_W_branch.linear().transpose() * normal_W;
   if (n_local.z() < 0.0) n_local = -n_local;
   const SplitMesh split = splitByPlane(branch_mesh_local_, p_local, n_local.normalized());
-  stub_mesh_path_ = (std::filesystem::path(p_.mesh_dir) / "branch_stub.obj").string();
+  stump_mesh_path_ = (std::filesystem::path(p_.mesh_dir) / "branch_stump.obj").string();
   free_mesh_path_ = (std::filesystem::path(p_.mesh_dir) / "branch_free.obj").string();
-  writeObj(stub_mesh_path_, {split.below}, "skyprune branch stub after the cut: branch frame, metres");
+  writeObj(stump_mesh_path_, {split.below}, "skyprune branch stump after the cut: branch frame, metres");
   writeObj(free_mesh_path_, {split.above}, "skyprune free branch piece after the cut: branch frame, metres");
 
-  // The stub stays: static, where the branch was.
-  stub_ = makeBody(stub_storage_, loadMeshFile(stub_mesh_path_).front(), T_W_branch, 0.0, Eigen::Vector3d::Zero(),
+  // The stump stays: static, where the branch was.
+  stump_ = makeBody(stump_storage_, loadMeshFile(stump_mesh_path_).front(), T_W_branch, 0.0, Eigen::Vector3d::Zero(),
                    collision::kStatic, collision::kAll ^ collision::kStatic);
   // The free piece: the mass beyond the cut, its CoM from the density model, a rod's inertia.
   const double along_m = std::max(0.0, p_local.z());
@@ -195,7 +195,7 @@ std::vector<BranchPiece> Tree::pieces() const {
                        pose};
   };
   if (!separated_) return {piece("branch", *branch_, true, branch_mesh_path_, branch_com_local_)};
-  return {piece("stub", *stub_, true, stub_mesh_path_, Eigen::Vector3d::Zero()),
+  return {piece("stump", *stump_, true, stump_mesh_path_, Eigen::Vector3d::Zero()),
           piece("free", *free_, false, free_mesh_path_, free_com_local_)};
 }
 

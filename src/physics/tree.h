@@ -1,5 +1,5 @@
 // The tree: a static trunk with a limb, and the branch to cut as a dynamic body held to the limb by
-// a fixed constraint. On separation the branch's mesh is split at the cut plane: the stub stays on
+// a fixed constraint. On separation the branch's mesh is split at the cut plane: the stump stays on
 // the limb (static), the free piece falls under gravity and lands on the ground.
 //
 // Geometry in W: the branch rises from `base_W_m`, leaning by `lean_rad` about +y (positive tips its
@@ -41,7 +41,7 @@ struct TreeParams {
 
 /// A rigid piece of branch in the scene (for telemetry and rendering).
 struct BranchPiece {
-  std::string name;  ///< "branch", "stub", "free"
+  std::string name;  ///< "branch", "stump", "free"
   Eigen::Vector3d p_W_m;
   Eigen::Quaterniond q_W;
   bool attached;
@@ -68,7 +68,7 @@ class Tree {
   std::pair<double, double> partBeyond(double along_m) const;
   const TreeParams& params() const { return p_; }
 
-  /// Releases the branch from the limb and splits it at the plane (point, normal in W): the stub
+  /// Releases the branch from the limb and splits it at the plane (point, normal in W): the stump
   /// below stays fixed, the piece beyond falls with the branch's velocity.
   void separate(const Eigen::Vector3d& point_W_m, const Eigen::Vector3d& normal_W);
   /// Applies a force to the branch at a point in W (no-op once separated).
@@ -92,14 +92,14 @@ class Tree {
   MeshPart branch_mesh_local_;  ///< branch frame: base at the origin, axis +z
   Eigen::Isometry3d branch_frame_W_;
   Body static_tree_;
-  Body branch_storage_, stub_storage_, free_storage_;
+  Body branch_storage_, stump_storage_, free_storage_;
   std::unique_ptr<btRigidBody> static_body_;
   std::unique_ptr<btRigidBody> branch_;
   std::unique_ptr<btTypedConstraint> joint_;
-  std::unique_ptr<btRigidBody> stub_, free_;
+  std::unique_ptr<btRigidBody> stump_, free_;
   Eigen::Vector3d branch_com_local_;
   bool separated_ = false;
-  std::string stub_mesh_path_, free_mesh_path_, branch_mesh_path_, tree_mesh_path_;
+  std::string stump_mesh_path_, free_mesh_path_, branch_mesh_path_, tree_mesh_path_;
   Eigen::Vector3d free_com_local_ = Eigen::Vector3d::Zero();
 };
 

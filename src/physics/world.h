@@ -42,7 +42,7 @@ struct AirframeBodyParams {
 /// reports the blade-branch contact to the cutting glue.
 namespace collision {
 constexpr int kDefault = 1;         // Bullet's DefaultFilter: the airframe
-constexpr int kStatic = 2;          // Bullet's StaticFilter: ground, trunk, limb, branch stub
+constexpr int kStatic = 2;          // Bullet's StaticFilter: ground, trunk, limb, branch stump
 constexpr int kBlade = 1 << 6;
 constexpr int kBranch = 1 << 7;
 constexpr int kBladeSensor = 1 << 8;
