@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets, "override a scenario key, e.g. --set controller.type=mpc")->take_all();
   run->add_flag("--no-progress", no_progress, "no progress bar");
   auto* video_opt = run->add_option("--video", video, "write an H.264 MP4 (default: OUT/video.mp4)")->expected(0, 1);
-  run->add_option("--camera", camera, "camera for --video: chase (default), side, saw");
+  run->add_option("--camera", camera, "camera for --video: chase (default), side, saw, composite");
   run->add_option("--size", size, "video size WxH (default 1280x720)");
   run->add_option("--fps", fps, "video frame rate (default 30)");
   std::string frames_dir;

@@ -82,9 +82,10 @@ CameraPose cameraFor(const std::string& name, const Snapshot& snapshot) {
     pose.eye = pose.target + Eigen::Vector3d(0, -3.2, 0.35);
     pose.fov_y_rad = 45.0 * std::numbers::pi / 180.0;
   } else if (name == "saw") {
-    // Half a metre off the cut, from the robot's right and slightly above and behind the blade.
+    // Just over half a metre off the cut, from the robot's right and a little below the blade: under
+    // the rotor plane, so the front-right rotor does not fill the view.
     pose.target = snapshot.cut_point_W_m;
-    pose.eye = snapshot.cut_point_W_m - 0.25 * forward_W - 0.45 * left_W + Eigen::Vector3d(0, 0, 0.2);
+    pose.eye = snapshot.cut_point_W_m - 0.1 * forward_W - 0.55 * left_W + Eigen::Vector3d(0, 0, -0.08);
     pose.fov_y_rad = 40.0 * std::numbers::pi / 180.0;
   } else {
     std::string list;

@@ -21,18 +21,32 @@ class VideoSink final : public FrameSink {
  public:
   VideoSink(const VideoOptions& o, double frame_rate_hz) : o_(o) {
     const auto& names = cameraNames();
-    if (std::find(names.begin(), names.end(), o.camera) == names.end()) {
+    composite_ = o.camera == "composite";
+    if (!composite_ && std::find(names.begin(), names.end(), o.camera) == names.end()) {
       std::string list;
       for (const auto& n : names) list += " " + n;
-      throw std::invalid_argument("--camera " + o.camera + ": expected one of" + list);
+      throw std::invalid_argument("--camera " + o.camera + ": expected one of" + list + " composite");
     }
-    renderer_ = std::make_unique<Renderer>(o.width, o.height);
+    if (composite_ && (o.width % 4 != 0 || o.height % 4 != 0)) {
+      throw std::invalid_argument("--camera composite: expected a size whose sides divide by 4");
+    }
+    // The composite tiles chase, side and saw views at half size; the fourth quarter carries the chart.
+    renderer_ = composite_ ? std::make_unique<Renderer>(o.width / 2, o.height / 2) : std::make_unique<Renderer>(o.width, o.height);
     if (!o.file.empty()) writer_ = std::make_unique<VideoWriter>(o.file.string(), o.width, o.height, frame_rate_hz);
     if (!o.frames_dir.empty()) std::filesystem::create_directories(o.frames_dir);
   }
 
   void frame(const Snapshot& snapshot, const Overlay& overlay) override {
-    cv::Mat image = renderer_->render(snapshot, cameraFor(o_.camera, snapshot));
+    cv::Mat image;
+    if (composite_) {
+      image = cv::Mat(o_.height, o_.width, CV_8UC3, cv::Scalar(40, 36, 32));
+      const int w = o_.width / 2, h = o_.height / 2;
+      renderer_->render(snapshot, cameraFor("chase", snapshot)).copyTo(image(cv::Rect(0, 0, w, h)));
+      renderer_->render(snapshot, cameraFor("side", snapshot)).copyTo(image(cv::Rect(w, 0, w, h)));
+      renderer_->render(snapshot, cameraFor("saw", snapshot)).copyTo(image(cv::Rect(0, h, w, h)));
+    } else {
+      image = renderer_->render(snapshot, cameraFor(o_.camera, snapshot));
+    }
     annotate(image, overlay);
     if (writer_) writer_->write(image);
     if (!o_.frames_dir.empty()) {
@@ -53,6 +67,7 @@ class VideoSink final : public FrameSink {
 
  private:
   VideoOptions o_;
+  bool composite_ = false;
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<VideoWriter> writer_;
   int frames_ = 0;
