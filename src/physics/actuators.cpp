@@ -36,10 +36,11 @@ RotorWrench RotorBank::wrench(const Eigen::Vector3d& w_WB_B_radps) const {
   RotorWrench out{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   for (std::size_t i = 0; i < 4; ++i) {
     const double w = omega_radps_[static_cast<Eigen::Index>(i)];
-    const Eigen::Vector3d F_B(0.0, 0.0, p_.k_f * w * w);
+    const double e = effectiveness_[static_cast<Eigen::Index>(i)];
+    const Eigen::Vector3d F_B(0.0, 0.0, e * p_.k_f * w * w);
     out.force_B_N += F_B;
     out.torque_B_Nm += pos_B_m_[i].cross(F_B);
-    out.torque_B_Nm.z() -= kRotorSpin[i] * p_.k_m * w * w;  // reaction opposes the spin
+    out.torque_B_Nm.z() -= kRotorSpin[i] * e * p_.k_m * w * w;  // reaction opposes the spin
   }
   // Spinning rotors are gyroscopes. With h the rotors' angular momentum in B (a CCW rotor, seen from
   // above, carries +z), conservation of the total momentum J w + h gives J w' = tau - w x J w - w x h.

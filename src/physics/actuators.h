@@ -46,9 +46,12 @@ class RotorBank {
   /// Sum of the rotors' spin angular momentum about z_B, kg m^2/s (for the gyroscopic term).
   double angularMomentum_z() const;
   const RotorBankParams& params() const { return p_; }
+  /// A damaged rotor or a failing motor: rotor i (0-3) makes `scale` of its thrust and torque.
+  void setEffectiveness(const Eigen::Vector4d& scale) { effectiveness_ = scale; }
 
  private:
   RotorBankParams p_;
+  Eigen::Vector4d effectiveness_ = Eigen::Vector4d::Ones();
   std::array<Eigen::Vector3d, 4> pos_B_m_;
   double cached_dt_s_ = -1.0, cached_alpha_ = 0.0;  ///< exp() once per step size, not per step
   Eigen::Vector4d omega_radps_ = Eigen::Vector4d::Zero();

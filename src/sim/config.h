@@ -479,14 +479,28 @@ struct WindConfig {
   }
 };
 
+/// A rotor that loses part of its thrust (a chipped propeller, a failing motor) from start_s on.
+struct RotorFault {
+  int rotor = 1;               ///< 1-4, numbering of model.md section 1
+  double start_s = 0.0;
+  double thrust_scale = 0.7;   ///< thrust and reaction torque made, as a fraction of nominal
+  template <class V> void fields(V& v) {
+    v.field("rotor", rotor, 1, 4);
+    v.field("start_s", start_s, Range::nonNegative());
+    v.field("thrust_scale", thrust_scale, Range::closed(0.0, 1.0));
+  }
+};
+
 struct DisturbanceConfig {
   std::vector<TorqueStep> torque_steps;
   std::vector<TorqueSine> torque_sines;
   WindConfig wind;
+  std::vector<RotorFault> rotor_faults;
   template <class V> void fields(V& v) {
     v.list("torque_steps", torque_steps);
     v.list("torque_sines", torque_sines);
     v.section("wind", wind);
+    v.list("rotor_faults", rotor_faults);
   }
 };
 

@@ -544,6 +544,13 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     }
 
     // ---- actuators and forces on the body
+    if (!sc.disturbance.rotor_faults.empty()) {
+      Eigen::Vector4d effectiveness = Eigen::Vector4d::Ones();
+      for (const RotorFault& f : sc.disturbance.rotor_faults) {
+        if (t_s >= f.start_s) effectiveness[f.rotor - 1] *= f.thrust_scale;
+      }
+      rotors.setEffectiveness(effectiveness);
+    }
     rotors.step(rotor_cmd_radps, dt_s);
     ducts.step(duct_left_cmd_N, duct_right_cmd_N, dt_s);
     const physics::RotorWrench rw = rotors.wrench(truth.w_WB_B_radps);

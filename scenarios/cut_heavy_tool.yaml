@@ -1,0 +1,32 @@
+# The paper cut with a heavier tool: 15 % more mass and 30 % more inertia than the controllers assume (the paper's reason for the ESO).
+name: cut_heavy_tool
+description: "The paper cut with a heavier tool: 15 % more mass and 30 % more inertia than the controllers assume (the paper's reason for the ESO)."
+duration_s: 12.0
+seed: 1
+robot: ../assets/robots/pruner.yaml
+controller:
+  type: nftsm
+contact_detection:
+  lag_s: 0.05
+allocation_switching: step
+plant:
+  mass_scale: 1.15
+  inertia_scale: 1.3
+branch:
+  diameter_m: 0.045
+  species: eucalyptus
+  lean_deg: 10.0
+  cut_height_m: 0.5
+  base_m: [1.5, 0.0, 2.0]
+cutting:
+  species_file: ../assets/wood_species.yaml
+mission:
+  type: cut
+  approach_speed_mps: 0.03
+  standoff_m: 0.05
+checks:
+  exit_status: completed
+  cut_success: true
+  cut_failure: none
+  max_cutting_abs_roll_deg: 2.0
+  max_cutting_abs_pitch_deg: 2.0

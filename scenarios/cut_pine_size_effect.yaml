@@ -1,0 +1,30 @@
+# A 3 cm pine branch with the size-effect specific energy K(h) of a softwood (k_E 22).
+name: cut_pine_size_effect
+description: "A 3 cm pine branch with the size-effect specific energy K(h) of a softwood (k_E 22)."
+duration_s: 12.0
+seed: 1
+robot: ../assets/robots/pruner.yaml
+controller:
+  type: nftsm
+contact_detection:
+  lag_s: 0.05
+allocation_switching: step
+branch:
+  diameter_m: 0.03
+  species: pine
+  lean_deg: 10.0
+  cut_height_m: 0.5
+  base_m: [1.5, 0.0, 2.0]
+cutting:
+  species_file: ../assets/wood_species.yaml
+  specific_energy: size_effect
+mission:
+  type: cut
+  approach_speed_mps: 0.03
+  standoff_m: 0.05
+checks:
+  exit_status: completed
+  cut_success: true
+  cut_failure: none
+  max_cutting_abs_roll_deg: 2.0
+  max_cutting_abs_pitch_deg: 2.0
