@@ -95,6 +95,7 @@ int checkCommand(const CheckOptions& o) {
 
   // ---- one table, in the order given
   int passed = 0, failed = 0;
+  std::vector<std::size_t> failed_jobs;
   std::ostringstream junit;
   std::ostringstream cases;
   std::printf("%-28s %-26s %-8s %-16s %s\n", "scenario", "check", "result", "value", "limit");
@@ -134,6 +135,7 @@ int checkCommand(const CheckOptions& o) {
       ++passed;
     } else {
       ++failed;
+      failed_jobs.push_back(static_cast<std::size_t>(&j - jobs.data()));
     }
     char time_attr[32];
     std::snprintf(time_attr, sizeof time_attr, "%.3f", j.wall_s);
@@ -154,6 +156,28 @@ int checkCommand(const CheckOptions& o) {
     out << junit.str();
     out.close();
     std::filesystem::rename(tmp, o.junit_file);
+  }
+  // A video of each failing scenario, for a CI artifact: the same run again, rendered.
+  if (!o.video_on_fail_dir.empty() && !failed_jobs.empty()) {
+    std::filesystem::create_directories(o.video_on_fail_dir);
+    std::vector<ProcessTask> videos;
+    for (const std::size_t i : failed_jobs) {
+      const Job& j = jobs[i];
+      const std::filesystem::path video = std::filesystem::path(o.video_on_fail_dir) / (j.name + ".mp4");
+      ProcessTask t{{"run", j.scenario, "--out", (j.out / "video_run").string(), "--no-progress", "--video",
+                     video.string(), "--size", "640x360"},
+                    j.out / "video_run.log"};
+      for (const std::string& s : o.sets) {
+        t.args.push_back("--set");
+        t.args.push_back(s);
+      }
+      videos.push_back(t);
+    }
+    runProcesses(o.self_exe, videos, o.jobs, [&](std::size_t k, int code, double) {
+      std::fprintf(stderr, "  video of failing %s: %s\n", jobs[failed_jobs[k]].name.c_str(),
+                   code <= 1 ? (std::filesystem::path(o.video_on_fail_dir) / (jobs[failed_jobs[k]].name + ".mp4")).c_str()
+                             : "could not be made (see video_run.log)");
+    });
   }
   std::printf("%d passed, %d failed\n", passed, failed);
   return failed == 0 ? 0 : 1;

@@ -14,6 +14,7 @@ struct CheckOptions {
   int jobs = 1;
   std::string junit_file;          ///< empty: none
   std::string out_dir = "out/check";
+  std::string video_on_fail_dir;   ///< empty: none; else a 640x360 video of each failing scenario here
   std::string self_exe;            ///< this binary, to run each scenario as `skyprune run`
 };
 

@@ -130,6 +130,7 @@ int main(int argc, char** argv) {
   check->add_option("--junit", check_options.junit_file, "write JUnit XML here");
   check->add_option("--out", check_options.out_dir, "run folders go here (default out/check)");
   check->add_option("--set", check_options.sets, "override a key in every scenario")->take_all();
+  check->add_option("--video-on-fail", check_options.video_on_fail_dir, "keep a video of each failing scenario here");
 
   app::SweepOptions sweep_options;
   std::string shard;

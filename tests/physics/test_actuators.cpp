@@ -231,3 +231,22 @@ TEST(PhysicsDuctPairTest, ThrustLagsAndClampsToUnidirectionalRange) {
   const RotorWrench w = ducts.wrench();
   EXPECT_NEAR(w.torque_B_Nm.z(), p.half_spacing_m * (0.0 - p.max_thrust_N), 1e-9);
 }
+
+TEST(RotorBankTest, ADamagedRotorMakesItsFractionOfThrustAndTorque) {
+  // Rotor 1 at 70 %: the total thrust loses 0.3 of one rotor's, the arm moment of that thrust goes
+  // with it, and so does 0.3 of its reaction torque.
+  skyprune::physics::RotorBankParams p;
+  skyprune::physics::RotorBank bank(p);
+  bank.setSpeeds(Eigen::Vector4d::Constant(400.0));
+  const auto healthy = bank.wrench(Eigen::Vector3d::Zero());
+  bank.setEffectiveness(Eigen::Vector4d(0.7, 1.0, 1.0, 1.0));
+  const auto damaged = bank.wrench(Eigen::Vector3d::Zero());
+  const double F1 = p.k_f * 400.0 * 400.0;
+  EXPECT_NEAR(healthy.force_B_N.z() - damaged.force_B_N.z(), 0.3 * F1, 1e-9);
+  const auto hub = skyprune::physics::rotorPositions_B(p.arm_length_m)[0];
+  const Eigen::Vector3d lost = hub.cross(Eigen::Vector3d(0, 0, 0.3 * F1));
+  EXPECT_NEAR((healthy.torque_B_Nm - damaged.torque_B_Nm).x(), lost.x(), 1e-9);
+  EXPECT_NEAR((healthy.torque_B_Nm - damaged.torque_B_Nm).y(), lost.y(), 1e-9);
+  // Its reaction torque (CCW rotor pushes -z) shrinks by the same fraction.
+  EXPECT_NEAR((healthy.torque_B_Nm - damaged.torque_B_Nm).z(), -0.3 * p.k_m * 400.0 * 400.0, 1e-9);
+}

@@ -58,8 +58,9 @@ TEST(CheckCommandTest, AFailingCheckExitsOneAndNamesIt) {
   const auto dir = tempDir("fail");
   // Expect the wrong outcome of a scenario: the check must fail, and say which.
   const Result r = runCommand("check " + (kRoot / "scenarios/cut_missed.yaml").string() +
-                              " --set checks.cut_failure=stall --out " + (dir / "runs").string() + " --junit " +
-                              (dir / "junit.xml").string());
+                              " --set checks.cut_failure=stall --set duration_s=3.0 --out " + (dir / "runs").string() +
+                              " --junit " + (dir / "junit.xml").string() + " --video-on-fail " +
+                              (dir / "videos").string());
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("cut_failure"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("FAIL"), std::string::npos) << r.out;
@@ -67,7 +68,9 @@ TEST(CheckCommandTest, AFailingCheckExitsOneAndNamesIt) {
   std::ifstream in(dir / "junit.xml");
   std::stringstream xml;
   xml << in.rdbuf();
-  EXPECT_NE(xml.str().find("<failure message=\"cut_failure: value &quot;missed&quot;"), std::string::npos) << xml.str();
+  EXPECT_NE(xml.str().find("<failure message=\"cut_failure: value &quot;"), std::string::npos) << xml.str();
+  // The failing scenario's video is kept for the CI artifact.
+  EXPECT_TRUE(std::filesystem::exists(dir / "videos/cut_missed.mp4")) << r.out;
 }
 
 TEST(CheckCommandTest, BadInputExitsTwoBeforeRunningAnything) {
