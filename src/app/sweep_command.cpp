@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -346,6 +347,29 @@ int sweepCommand(const SweepOptions& o) {
   }
   writeAtomic(out / "results.csv", csv);
   std::printf("results: %s (%zu runs, %d without a summary)\n", (out / "results.csv").c_str(), mine.size(), errors);
+
+  // The envelope figure, when the sweep maps diameter x speed: drawn by the project's matplotlib
+  // script (next to the build folder in a source checkout), left out with a note otherwise.
+  bool maps_envelope = false, has_speed = false;
+  for (const auto& [k, v] : s.grid) {
+    maps_envelope |= k == "branch.diameter_m";
+    has_speed |= k == "mission.approach_speed_mps";
+  }
+  if (maps_envelope && has_speed) {
+    const fs::path script = fs::path(o.self_exe).parent_path().parent_path() / "scripts/plot_envelope.py";
+    const fs::path figure = out / "envelope.png";
+    if (fs::exists(script) && fs::exists("/usr/bin/python3")) {
+      const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + (out / "results.csv").string() + "' '" +
+                              figure.string() + "'";
+      if (std::system(cmd.c_str()) == 0) {
+        std::printf("envelope figure: %s\n", figure.c_str());
+      } else {
+        std::printf("envelope figure: not drawn (needs python3-matplotlib; %s)\n", script.c_str());
+      }
+    } else {
+      std::printf("envelope figure: not drawn (scripts/plot_envelope.py not found beside this build)\n");
+    }
+  }
   return 0;
 }
 
