@@ -15,6 +15,7 @@
 #include "physics/frames.h"
 #include "sim/attitude_stack.h"
 #include "sim/config.h"
+#include "sim/robot_geometry.h"
 
 #include <benchmark/benchmark.h>
 
@@ -80,25 +81,6 @@ const std::vector<TickInput>& inputTable() {
   return table;
 }
 
-control::RotorGeometry rotorGeometry() {
-  const sim::RobotConfig robot;  // the robot file's defaults
-  control::RotorGeometry g;
-  g.arm_length_m = robot.rotors.arm_length_m;
-  g.k_f = robot.rotors.k_f;
-  g.k_m = robot.rotors.k_m;
-  g.omega_min_radps = robot.rotors.omega_min_radps;
-  g.omega_max_radps = robot.rotors.omega_max_radps;
-  return g;
-}
-
-control::DuctGeometry ductGeometry() {
-  const sim::RobotConfig robot;
-  control::DuctGeometry d;
-  d.half_spacing_m = robot.ducts.half_spacing_m;
-  d.max_thrust_N = robot.ducts.max_thrust_N;
-  return d;
-}
-
 // One control tick as the loop runs it for ESO-NFTSM: observers, control law, allocation. The
 // achieved torque of the allocation is fed back to the observers on the next tick (the loop's one
 // backward edge), so the three stages are chained as in flight.
@@ -111,8 +93,8 @@ void BM_ControlTick(benchmark::State& state) {
   const std::array<control::NftsmAxis, 3> law{control::NftsmAxis(sim::toNftsmConfig(cc.nftsm, 0)),
                                               control::NftsmAxis(sim::toNftsmConfig(cc.nftsm, 1)),
                                               control::NftsmAxis(sim::toNftsmConfig(cc.nftsm, 2))};
-  const control::Allocator allocator(rotorGeometry(), ductGeometry());
-  const sim::RobotConfig robot;
+  const sim::RobotConfig robot;  // the robot file's defaults
+  const control::Allocator allocator(sim::rotorGeometry(robot), sim::ductGeometry(robot));
 
   const std::vector<TickInput>& table = inputTable();
   for (int i = 0; i < 3; ++i) eso[static_cast<std::size_t>(i)].reset(table[0].euler_rad[i], table[0].euler_rate_radps[i]);

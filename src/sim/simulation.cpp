@@ -13,6 +13,7 @@
 #include "sim/cut_mission.h"
 #include "sim/cut_scene.h"
 #include "sim/reference.h"
+#include "sim/robot_geometry.h"
 #include "sim/summary.h"
 #include "sim/video_recorder.h"
 #include "physics/mesh_loader.h"
@@ -57,16 +58,6 @@ physics::RotorBankParams rotorParams(const RobotConfig& r) {
   p.time_constant_s = r.rotors.time_constant_s;
   p.rotor_inertia_kgm2 = r.rotors.inertia_kgm2;
   return p;
-}
-
-control::RotorGeometry rotorGeometry(const RobotConfig& r) {
-  control::RotorGeometry g;
-  g.arm_length_m = r.rotors.arm_length_m;
-  g.k_f = r.rotors.k_f;
-  g.k_m = r.rotors.k_m;
-  g.omega_min_radps = r.rotors.omega_min_radps;
-  g.omega_max_radps = r.rotors.omega_max_radps;
-  return g;
 }
 
 /// Torque each axis can get at hover without touching the rotor limits: roll/pitch move all four
@@ -220,10 +211,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   plc.max_speed_z_mps = sc.controller.position.max_speed_z_mps;
   plc.max_tilt_rad = sc.controller.position.max_tilt_deg * M_PI / 180.0;
   control::PositionLoop position_loop(plc);
-  control::DuctGeometry duct_geometry;
-  duct_geometry.half_spacing_m = sc.robot.ducts.half_spacing_m;
-  duct_geometry.max_thrust_N = sc.robot.ducts.max_thrust_N;
-  const control::Allocator allocator(rotorGeometry(sc.robot), duct_geometry);
+  const control::Allocator allocator(rotorGeometry(sc.robot), ductGeometry(sc.robot));
 
   std::unique_ptr<TelemetryWriter> telemetry;
   if (!options.out_dir.empty()) {
@@ -277,7 +265,6 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       control::inertiaAboutPoint(inertia_nominal.asDiagonal(), sc.robot.mass_kg, -sc.robot.contact_point_m).diagonal();
   const bool switching = cut_mission && sc.allocation_switching != "off" && attitude.usesObserver();
   double contact_weight = 0.0;
-  std::string phase_name;
   control::PositionLoop::Output pout{};
   Eigen::Vector3d eso_err_sq = Eigen::Vector3d::Zero();
   long eso_samples = 0;
