@@ -203,7 +203,7 @@ void CutEngine::afterStep(double t_s) {
         JamState js{status_.tilt_rad, status_.width_m, 0.0, status_.kerf_closure_m,
                     motor_on_ && omega < p_.motor.stall_fraction * noload};
         js.feed_per_tooth_m = status_.feed_speed_mps > 0.0 && omega > 0.0
-                                  ? status_.feed_speed_mps / (p_.saw.teeth * omega / (2.0 * M_PI))
+                                  ? chipThickness_m(status_.feed_speed_mps, p_.saw.teeth, omega)
                                   : 0.0;
         const CutFailure f = assess(p_.saw, p_.limits, js);
         if (f != CutFailure::None) fail(f, t_s);

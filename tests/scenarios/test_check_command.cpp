@@ -1,7 +1,7 @@
 // skyprune check as CI uses it: exit codes, the table's closing line, JUnit XML.
-#include <gtest/gtest.h>
+#include "run_binary.h"
 
-#include <sys/wait.h>
+#include <gtest/gtest.h>
 
 #include <array>
 #include <cstdio>
@@ -13,23 +13,7 @@
 
 namespace {
 
-const std::string kBinary = SKYPRUNE_BINARY;
 const std::filesystem::path kRoot = SKYPRUNE_SOURCE_DIR;
-
-struct Result {
-  int code;
-  std::string out;
-};
-
-Result runCommand(const std::string& args) {
-  const std::string cmd = "'" + kBinary + "' " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 512> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
 
 std::filesystem::path tempDir(const std::string& name) {
   const auto d = std::filesystem::temp_directory_path() / ("skyprune_test_check_" + name);
@@ -42,7 +26,7 @@ std::filesystem::path tempDir(const std::string& name) {
 
 TEST(CheckCommandTest, PassingScenariosExitZeroAndWriteJunit) {
   const auto dir = tempDir("pass");
-  const Result r = runCommand("check " + (kRoot / "scenarios/paper_step.yaml").string() + " " +
+  const BinaryResult r = runSkyprune("check " + (kRoot / "scenarios/paper_step.yaml").string() + " " +
                               (kRoot / "scenarios/cut_missed.yaml").string() + " -j 2 --out " + (dir / "runs").string() +
                               " --junit " + (dir / "junit.xml").string());
   EXPECT_EQ(r.code, 0) << r.out;
@@ -57,7 +41,7 @@ TEST(CheckCommandTest, PassingScenariosExitZeroAndWriteJunit) {
 TEST(CheckCommandTest, AFailingCheckExitsOneAndNamesIt) {
   const auto dir = tempDir("fail");
   // Expect the wrong outcome of a scenario: the check must fail, and say which.
-  const Result r = runCommand("check " + (kRoot / "scenarios/cut_missed.yaml").string() +
+  const BinaryResult r = runSkyprune("check " + (kRoot / "scenarios/cut_missed.yaml").string() +
                               " --set checks.cut_failure=stall --set duration_s=3.0 --out " + (dir / "runs").string() +
                               " --junit " + (dir / "junit.xml").string() + " --video-on-fail " +
                               (dir / "videos").string());
@@ -76,7 +60,7 @@ TEST(CheckCommandTest, AFailingCheckExitsOneAndNamesIt) {
 TEST(CheckCommandTest, BadInputExitsTwoBeforeRunningAnything) {
   const auto dir = tempDir("bad");
   std::ofstream(dir / "bad.yaml") << "robot: " << (kRoot / "assets/robots/pruner.yaml").string() << "\nduration_s: -3\n";
-  const Result r = runCommand("check " + (kRoot / "scenarios/paper_step.yaml").string() + " " + (dir / "bad.yaml").string() +
+  const BinaryResult r = runSkyprune("check " + (kRoot / "scenarios/paper_step.yaml").string() + " " + (dir / "bad.yaml").string() +
                               " --out " + (dir / "runs").string());
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("bad.yaml:2: key 'duration_s'"), std::string::npos) << r.out;

@@ -1,8 +1,8 @@
 // skyprune sweep and merge: determinism whatever -j, shards merged equal the whole, resume, and bad
 // sweep files as clear errors with nothing written.
-#include <gtest/gtest.h>
+#include "run_binary.h"
 
-#include <sys/wait.h>
+#include <gtest/gtest.h>
 
 #include <array>
 #include <cstdio>
@@ -13,22 +13,7 @@
 
 namespace {
 
-const std::string kBinary = SKYPRUNE_BINARY;
 const std::filesystem::path kRoot = SKYPRUNE_SOURCE_DIR;
-
-struct Result {
-  int code;
-  std::string out;
-};
-
-Result sh(const std::string& args) {
-  FILE* p = popen(("'" + kBinary + "' " + args + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 512> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
 
 std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p);
@@ -60,23 +45,23 @@ TEST(SweepCommandTest, SameRowsWhateverTheJobsAndTheShards) {
   const auto dir = std::filesystem::temp_directory_path() / "skyprune_test_sweep";
   std::filesystem::remove_all(dir);
   const auto f = sweepFile(dir).string();
-  ASSERT_EQ(sh("sweep " + f + " -j 1 --out " + (dir / "j1").string()).code, 0);
-  ASSERT_EQ(sh("sweep " + f + " -j 2 --out " + (dir / "j2").string()).code, 0);
+  ASSERT_EQ(runSkyprune("sweep " + f + " -j 1 --out " + (dir / "j1").string()).code, 0);
+  ASSERT_EQ(runSkyprune("sweep " + f + " -j 2 --out " + (dir / "j2").string()).code, 0);
   const std::string j1 = slurp(dir / "j1/results.csv"), j2 = slurp(dir / "j2/results.csv");
   EXPECT_EQ(std::count(j1.begin(), j1.end(), '\n'), 1 + 8);  // header + 2 x 2 grid x 2 draws
   EXPECT_EQ(withoutWallTime(j1), withoutWallTime(j2));
   EXPECT_NE(j1.find("stall"), std::string::npos);  // the 7 cm branch stalls at 3 cm/s
-  ASSERT_EQ(sh("sweep " + f + " -j 2 --shard 1/3 --out " + (dir / "s1").string()).code, 0);
-  ASSERT_EQ(sh("sweep " + f + " -j 2 --shard 2/3 --out " + (dir / "s2").string()).code, 0);
-  ASSERT_EQ(sh("sweep " + f + " -j 2 --shard 3/3 --out " + (dir / "s3").string()).code, 0);
-  const Result m = sh("merge " + (dir / "s1").string() + " " + (dir / "s2").string() + " " + (dir / "s3").string() +
+  ASSERT_EQ(runSkyprune("sweep " + f + " -j 2 --shard 1/3 --out " + (dir / "s1").string()).code, 0);
+  ASSERT_EQ(runSkyprune("sweep " + f + " -j 2 --shard 2/3 --out " + (dir / "s2").string()).code, 0);
+  ASSERT_EQ(runSkyprune("sweep " + f + " -j 2 --shard 3/3 --out " + (dir / "s3").string()).code, 0);
+  const BinaryResult m = runSkyprune("merge " + (dir / "s1").string() + " " + (dir / "s2").string() + " " + (dir / "s3").string() +
                       " --out " + (dir / "merged").string());
   ASSERT_EQ(m.code, 0) << m.out;
   EXPECT_EQ(withoutWallTime(slurp(dir / "merged/results.csv")), withoutWallTime(j1));
   // A merge that lacks a shard says which runs are missing and exits 1.
-  EXPECT_EQ(sh("merge " + (dir / "s1").string() + " --out " + (dir / "partial").string()).code, 1);
+  EXPECT_EQ(runSkyprune("merge " + (dir / "s1").string() + " --out " + (dir / "partial").string()).code, 1);
   // Resume: nothing left to run.
-  const Result r = sh("sweep " + f + " -j 2 --resume --out " + (dir / "j2").string());
+  const BinaryResult r = runSkyprune("sweep " + f + " -j 2 --resume --out " + (dir / "j2").string());
   EXPECT_NE(r.out.find("(0 to run)"), std::string::npos) << r.out;
   std::filesystem::remove_all(dir);
 }
@@ -103,7 +88,7 @@ TEST(SweepCommandTest, BadSweepFilesAreClearErrorsAndWriteNothing) {
     const auto f = dir / ("bad" + std::to_string(i++) + ".yaml");
     std::ofstream(f) << text;
     const auto out = dir / ("out" + std::to_string(i));
-    const Result r = sh("sweep " + f.string() + " --out " + out.string());
+    const BinaryResult r = runSkyprune("sweep " + f.string() + " --out " + out.string());
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_NE(r.out.find(expected), std::string::npos) << r.out;
     EXPECT_FALSE(std::filesystem::exists(out)) << "nothing written for bad input";
