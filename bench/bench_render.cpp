@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 using namespace skyprune;
 using Clock = std::chrono::steady_clock;
@@ -43,6 +44,8 @@ int main(int argc, char** argv) {
   render::Renderer renderer(width, height, msaa, shadow);
   render::VideoWriter writer((dir / "bench.mp4").string(), width, height, 30.0);
   const std::string airframe = root + "/assets/meshes/airframe.obj";
+  std::vector<std::string> airframe_parts;
+  for (const auto& part : physics::loadMeshFile(airframe)) airframe_parts.push_back(part.name);
   double draw_s = 0, read_s = 0, annotate_s = 0, encode_s = 0;
   const auto start = Clock::now();
   for (int i = 0; i < frames; ++i) {
@@ -52,7 +55,7 @@ int main(int argc, char** argv) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.translation() = Eigen::Vector3d(0.8 + 0.03 * t, 0.0, 2.6);
     T.linear() = quaternionFromEulerZyx({0.01 * std::sin(t), 0.01 * std::cos(t), 0.0}).toRotationMatrix();
-    for (const auto& part : physics::loadMeshFile(airframe)) snap.objects.push_back({airframe, part.name, T, {0.7f, 0.7f, 0.7f}});
+    for (const std::string& part : airframe_parts) snap.objects.push_back({airframe, part, T, {0.7f, 0.7f, 0.7f}});
     Eigen::Isometry3d B = Eigen::Isometry3d::Identity();
     B.translation() = Eigen::Vector3d(1.5, 0.0, 2.0);
     snap.objects.push_back({branch, "", B, {0.45f, 0.33f, 0.2f}});

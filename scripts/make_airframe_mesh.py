@@ -8,6 +8,11 @@ contact point at (0.70, 0, -0.12). Each part is convex, so the physics takes one
 The saw blade is its own body (it spins on a hinge at the arm tip), so it goes to its own file,
 saw_blade.obj, in the blade frame: origin at the blade centre, z along the spin axis.
 
+Two files are for the renderer only, so that the video shows the rotors and the blade turning
+without changing any collision shape: propeller.obj (a two-bladed propeller in the rotor frame:
+origin at the hub, z along the spin axis) and saw_blade_marks.obj (teeth, a painted stripe and the
+arbor nut, in the blade frame, standing 0.3 mm proud of the plate's faces).
+
 Usage: scripts/make_airframe_mesh.py [OUT_DIR]   (default: assets/meshes)
 """
 import math
@@ -70,6 +75,50 @@ def blade_parts():
     return [("saw_blade", cylinder(0.0, 0.0, 0.0, 0.075, 0.002, "z"))]
 
 
+def blade_box(r0, r1, chord0, chord1, thickness, pitch, yaw, z):
+    """A tapered flat propeller blade from radius r0 to r1 along the direction yaw, turned by pitch
+    about its own radial axis (leading edge up), centred at height z."""
+    verts = []
+    c, s = math.cos(yaw), math.sin(yaw)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    for dz in (-0.5, 0.5):
+        for dt in (-0.5, 0.5):
+            for r, chord in ((r0, chord0), (r1, chord1)):
+                t, h = dt * chord, dz * thickness
+                t, h = cp * t - sp * h, sp * t + cp * h  # pitch about the radial axis
+                verts.append((c * r - s * t, s * r + c * t, z + h))
+    quads = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
+    return verts, quads
+
+
+def merge(pieces):
+    verts, faces = [], []
+    for v, f in pieces:
+        base = len(verts)
+        verts += v
+        faces += [tuple(base + i for i in face) for face in f]
+    return verts, faces
+
+
+def propeller_parts():
+    """A 0.60 m two-bladed propeller (the rotor disc of airframe.obj is its swept area)."""
+    blades = [blade_box(0.02, 0.29, 0.045, 0.025, 0.006, math.radians(12.0), yaw, 0.0) for yaw in (0.0, math.pi)]
+    return [("propeller", merge(blades + [cylinder(0.0, 0.0, 0.0, 0.022, 0.024, "z")]))]
+
+
+def blade_mark_parts():
+    """Marks on the 150 mm blade that show its angle: 24 teeth at the rim, one radial stripe, the nut."""
+    teeth = []
+    for k in range(24):
+        a = 2.0 * math.pi * k / 24
+        teeth.append(box(0.0715 * math.cos(a), 0.0715 * math.sin(a), 0.0, 0.006, 0.007, 0.0026, a + math.pi / 2))
+    return [
+        ("teeth", merge(teeth)),
+        ("stripe", box(0.042, 0.0, 0.0, 0.052, 0.010, 0.0026)),
+        ("nut", cylinder(0.0, 0.0, 0.0, 0.014, 0.008, "z")),
+    ]
+
+
 def write_obj(path, header, part_list):
     lines = [f"# {header}", "# made by scripts/make_airframe_mesh.py"]
     base = 1
@@ -88,6 +137,8 @@ def main(argv):
     out_dir = argv[1] if len(argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "assets", "meshes")
     write_obj(os.path.join(out_dir, "airframe.obj"), "skyprune airframe, body frame B (x forward, y left, z up), metres", parts())
     write_obj(os.path.join(out_dir, "saw_blade.obj"), "skyprune saw blade, blade frame (origin at its centre, z = spin axis), metres", blade_parts())
+    write_obj(os.path.join(out_dir, "propeller.obj"), "skyprune propeller (render only), rotor frame (origin at the hub, z = spin axis), metres", propeller_parts())
+    write_obj(os.path.join(out_dir, "saw_blade_marks.obj"), "skyprune saw blade marks (render only), blade frame, metres", blade_mark_parts())
 
 
 if __name__ == "__main__":

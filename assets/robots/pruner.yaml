@@ -4,6 +4,7 @@ name: pruner
 mass_kg: 9.0
 inertia_kgm2: [0.45, 0.80, 1.20]     # principal, about the CoM, body axes (x fwd, y left, z up)
 mesh: ../meshes/airframe.obj         # collision mesh in the body frame (scripts/make_airframe_mesh.py)
+propeller_mesh: ../meshes/propeller.obj  # video only: drawn at each rotor's simulated angle
 contact_point_m: [0.70, 0.0, -0.12]  # saw contact point r_T in the body frame
 rotors:
   arm_length_m: 0.55
@@ -24,6 +25,7 @@ drag:
   angular_Nmspr: [0.02, 0.02, 0.02]
 saw:                                 # model.md sections 8 and 10
   blade_mesh: ../meshes/saw_blade.obj
+  blade_marks_mesh: ../meshes/saw_blade_marks.obj  # video only: teeth, stripe and nut that show the spin
   blade_centre_m: [0.625, 0.0, -0.12]  # spin axis z_B; the front rim is the contact point
   blade_mass_kg: 0.25
   blade_radius_m: 0.075              # 150 mm blade

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 
 namespace skyprune::render {
 
@@ -44,61 +45,92 @@ void main() {
 }
 )";
 
-// Blinn-Phong with a hemisphere ambient term, 3x3 PCF shadows, a procedural ground grid, distance
-// haze toward the horizon colour; output in display (gamma 2.2) space.
-constexpr const char* kSceneFs = R"(#version 330 core
+// Blinn-Phong with a hemisphere ambient term, soft shadows, distance haze toward the horizon colour;
+// output in display (gamma 2.2) space.
+constexpr const char* kSceneFsHead = R"(#version 330 core
 in vec3 v_pos_W;
 in vec3 v_normal_W;
-in vec4 v_pos_L;
 uniform vec3 u_rgb;
+uniform float u_alpha;
 uniform vec3 u_sun_W;
 uniform vec3 u_eye_W;
-uniform int u_ground;
-uniform int u_shadows;
-uniform float u_texel;
-uniform sampler2DShadow u_shadow_map;
 uniform vec3 u_horizon;
 out vec4 o_color;
+)";
 
+// One bilinear comparison tap: the sampler (GL_LINEAR with a compare mode) already filters the 2x2
+// depth tests around the point, and at 2048 texels over 12 m a texel is about a pixel of the chase
+// view, so edges come out soft. More taps cost more than anything else on a CPU GL.
+constexpr const char* kShadowFn = R"(
+uniform int u_shadows;
+uniform sampler2DShadow u_shadow_map;
+in vec4 v_pos_L;
 float sunVisibility() {
   if (u_shadows == 0) return 1.0;
   vec3 c = v_pos_L.xyz / v_pos_L.w * 0.5 + 0.5;
   if (any(lessThan(c, vec3(0.0))) || any(greaterThan(c, vec3(1.0)))) return 1.0;
-  float sum = 0.0;
-  for (int i = -1; i <= 1; ++i)
-    for (int j = -1; j <= 1; ++j)
-      sum += texture(u_shadow_map, vec3(c.xy + vec2(i, j) * u_texel, c.z - 0.0015));
-  return sum / 9.0;
+  return texture(u_shadow_map, vec3(c.xy, c.z - 0.0015));
 }
+)";
 
-float gridLine(vec2 p, float spacing, float width_px) {
-  vec2 g = p / spacing;
-  vec2 d = abs(fract(g - 0.5) - 0.5) / max(fwidth(g), vec2(1e-6));
-  return 1.0 - clamp(min(d.x, d.y) / width_px, 0.0, 1.0);
-}
-
+constexpr const char* kSceneFsMain = R"(
 void main() {
   vec3 n = normalize(v_normal_W);
   if (!gl_FrontFacing) n = -n;  // windings of asset files vary; light the side we see
   vec3 base = u_rgb;
   float shininess = 48.0, spec_gain = 0.35;
   float dist = length(u_eye_W - v_pos_W);
-  if (u_ground == 1) {
-    float minor = gridLine(v_pos_W.xy, 1.0, 1.0) * (1.0 - smoothstep(15.0, 40.0, dist));
-    float major = gridLine(v_pos_W.xy, 5.0, 1.5);
-    base = mix(base, vec3(0.20, 0.24, 0.20), max(0.55 * minor, 0.8 * major));
-    spec_gain = 0.04;
-  }
   vec3 v = normalize(u_eye_W - v_pos_W);
   vec3 h = normalize(v + u_sun_W);
   float ndl = max(dot(n, u_sun_W), 0.0);
   float spec = ndl > 0.0 ? pow(max(dot(n, h), 0.0), shininess) * spec_gain : 0.0;
-  float vis = sunVisibility();
+  float vis = ndl > 0.0 ? sunVisibility() : 0.0;  // faces turned from the sun need no lookup
   vec3 ambient = base * mix(vec3(0.22, 0.20, 0.18), vec3(0.32, 0.36, 0.42), 0.5 + 0.5 * n.z);
   vec3 lin = ambient + vis * (base * 0.85 * ndl + vec3(spec));
   vec3 col = pow(clamp(lin, 0.0, 1.0), vec3(1.0 / 2.2));
   col = mix(col, u_horizon, smoothstep(40.0, 160.0, dist));
-  o_color = vec4(col, 1.0);
+  o_color = vec4(col, u_alpha);
+}
+)";
+
+// The ground, most of the pixels of a frame, gets its own short program: a flat plane under a fixed
+// sun has the same lighting everywhere, so the host passes its lit and shadowed colours (already in
+// display space) for the grass and for the grid lines, and the fragment only blends them by the
+// grid's analytic coverage, the sun's visibility and the haze; no normalisation, no pow.
+constexpr const char* kGroundVs = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+uniform mat4 u_view_proj;
+uniform mat4 u_light_view_proj;
+out vec3 v_pos_W;
+out vec4 v_pos_L;
+void main() {
+  v_pos_W = a_pos;
+  v_pos_L = u_light_view_proj * vec4(a_pos, 1.0);
+  gl_Position = u_view_proj * vec4(a_pos, 1.0);
+}
+)";
+
+constexpr const char* kGroundFsHead = R"(#version 330 core
+in vec3 v_pos_W;
+uniform vec3 u_eye_W;
+uniform vec3 u_horizon;
+uniform vec3 u_grass_lit, u_grass_shade, u_line_lit, u_line_shade;
+out vec4 o_color;
+)";
+
+constexpr const char* kGroundFsMain = R"(
+void main() {
+  vec2 g = v_pos_W.xy;
+  vec2 px = max(fwidth(g), vec2(1e-6));  // metres per pixel along x and y
+  vec2 d1 = abs(fract(g - 0.5) - 0.5) / px;                 // pixels to the nearest 1 m line
+  vec2 d5 = abs(fract(0.2 * g - 0.5) - 0.5) / (0.2 * px);   // pixels to the nearest 5 m line
+  float dist = length(u_eye_W - v_pos_W);
+  float minor = (1.0 - clamp(min(d1.x, d1.y), 0.0, 1.0)) * (1.0 - smoothstep(15.0, 40.0, dist));
+  float major = 1.0 - clamp(min(d5.x, d5.y) / 1.5, 0.0, 1.0);
+  float line = max(0.55 * minor, 0.8 * major);
+  float vis = sunVisibility();
+  vec3 col = mix(mix(u_grass_shade, u_grass_lit, vis), mix(u_line_shade, u_line_lit, vis), line);
+  o_color = vec4(mix(col, u_horizon, smoothstep(40.0, 160.0, dist)), 1.0);
 }
 )";
 
@@ -113,27 +145,28 @@ constexpr const char* kDepthFs = R"(#version 330 core
 void main() {}
 )";
 
-// Full-screen triangle; the fragment reconstructs its view ray so the gradient meets the real horizon.
+// Full-screen triangle at the far plane, drawn last so only pixels nothing else covered are shaded.
+// The view ray is affine in NDC at a fixed depth, so the vertex stage computes it and the
+// interpolated ray is exact; the gradient meets the real horizon.
 constexpr const char* kSkyVs = R"(#version 330 core
-out vec2 v_ndc;
+uniform mat4 u_inv_view_proj;
+uniform vec3 u_eye_W;
+out vec3 v_ray_W;
 void main() {
   vec2 p = vec2((gl_VertexID == 1) ? 3.0 : -1.0, (gl_VertexID == 2) ? 3.0 : -1.0);
-  v_ndc = p;
+  vec4 far_W = u_inv_view_proj * vec4(p, 1.0, 1.0);
+  v_ray_W = far_W.xyz / far_W.w - u_eye_W;
   gl_Position = vec4(p, 1.0, 1.0);
 }
 )";
 
 constexpr const char* kSkyFs = R"(#version 330 core
-in vec2 v_ndc;
-uniform mat4 u_inv_view_proj;
-uniform vec3 u_eye_W;
+in vec3 v_ray_W;
 uniform vec3 u_horizon;
 out vec4 o_color;
 void main() {
-  vec4 p = u_inv_view_proj * vec4(v_ndc, 1.0, 1.0);
-  vec3 dir = normalize(p.xyz / p.w - u_eye_W);
   vec3 zenith = vec3(0.33, 0.52, 0.80);
-  float t = pow(clamp(dir.z, 0.0, 1.0), 0.55);
+  float t = pow(clamp(v_ray_W.z * inversesqrt(dot(v_ray_W, v_ray_W)), 0.0, 1.0), 0.55);
   o_color = vec4(mix(u_horizon, zenith, t), 1.0);
 }
 )";
@@ -286,7 +319,13 @@ Renderer::Renderer(int width, int height, int msaa_samples, int shadow_map_px)
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   checkGl("framebuffer setup");
 
-  scene_prog_ = link(kSceneVs, kSceneFs, "scene");
+  std::string scene_fs = kSceneFsHead, ground_fs = kGroundFsHead;
+  scene_fs += kShadowFn;
+  scene_fs += kSceneFsMain;
+  ground_fs += kShadowFn;
+  ground_fs += kGroundFsMain;
+  scene_prog_ = link(kSceneVs, scene_fs.c_str(), "scene");
+  ground_prog_ = link(kGroundVs, ground_fs.c_str(), "ground");
   depth_prog_ = link(kDepthVs, kDepthFs, "shadow depth");
   sky_prog_ = link(kSkyVs, kSkyFs, "sky");
 
@@ -317,6 +356,7 @@ Renderer::~Renderer() {
   glDeleteProgram(sky_prog_);
   glDeleteProgram(depth_prog_);
   glDeleteProgram(scene_prog_);
+  glDeleteProgram(ground_prog_);
   glDeleteFramebuffers(1, &shadow_fbo_);
   glDeleteTextures(1, &shadow_tex_);
   glDeleteRenderbuffers(1, &resolve_color_);
@@ -342,16 +382,22 @@ const std::vector<Renderer::GpuPart>& Renderer::mesh(const std::string& path) {
   return meshes_.emplace(path, std::move(gpu)).first->second;
 }
 
-void Renderer::drawObjects(const Snapshot& snapshot, bool shadow_pass) {
-  const GLuint prog = shadow_pass ? depth_prog_ : scene_prog_;
+void Renderer::drawObjects(const Snapshot& snapshot, Pass pass) {
+  const GLuint prog = pass == Pass::Shadow ? depth_prog_ : scene_prog_;
   for (const MeshInstance& obj : snapshot.objects) {
+    if (!(obj.alpha > 0.0f && obj.alpha <= 1.0f)) {
+      throw RenderError(obj.mesh_path + ": alpha " + std::to_string(obj.alpha) + " is outside (0, 1]");
+    }
+    const bool translucent = obj.alpha < 1.0f;
+    if (translucent != (pass == Pass::Translucent)) continue;
     const std::vector<GpuPart>& parts = mesh(obj.mesh_path);
     const Eigen::Matrix4d model = obj.pose_W.matrix();
     setMat4(prog, "u_model", model);
-    if (!shadow_pass) {
+    if (pass != Pass::Shadow) {
       const Eigen::Matrix3f normal_mat = obj.pose_W.linear().inverse().transpose().cast<float>();
       glUniformMatrix3fv(loc(prog, "u_normal_mat"), 1, GL_FALSE, normal_mat.data());
       setVec3(prog, "u_rgb", obj.rgb);
+      glUniform1f(loc(prog, "u_alpha"), obj.alpha);
     }
     bool drawn = false;
     for (const GpuPart& p : parts) {
@@ -394,7 +440,7 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
     glPolygonOffset(2.0f, 4.0f);  // slope-scaled bias against shadow acne on lit faces
     glUseProgram(depth_prog_);
     setMat4(depth_prog_, "u_light_view_proj", light_view_proj);
-    drawObjects(snapshot, true);
+    drawObjects(snapshot, Pass::Shadow);
     glDisable(GL_POLYGON_OFFSET_FILL);
     checkGl("shadow pass");
   }
@@ -410,15 +456,8 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   glClearColor(kHorizon.x(), kHorizon.y(), kHorizon.z(), 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 
-  glDisable(GL_DEPTH_TEST);
-  glUseProgram(sky_prog_);
-  setMat4(sky_prog_, "u_inv_view_proj", view_proj.inverse());
-  setVec3(sky_prog_, "u_eye_W", eye);
-  setVec3(sky_prog_, "u_horizon", kHorizon);
-  glBindVertexArray(empty_vao_);
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-  checkGl("sky pass");
-
+  // Opaque meshes first, then the ground, then the sky behind everything: with the depth test
+  // before shading, each covered pixel is shaded about once.
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glUseProgram(scene_prog_);
@@ -428,22 +467,64 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   setVec3(scene_prog_, "u_eye_W", eye);
   setVec3(scene_prog_, "u_horizon", kHorizon);
   glUniform1i(loc(scene_prog_, "u_shadows"), shadow_px_ > 0 ? 1 : 0);
-  glUniform1f(loc(scene_prog_, "u_texel"), shadow_px_ > 0 ? 1.0f / static_cast<float>(shadow_px_) : 0.0f);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, shadow_tex_);
   glUniform1i(loc(scene_prog_, "u_shadow_map"), 0);
+  drawObjects(snapshot, Pass::Opaque);
 
-  // Ground first (z = 0 plane, identity model), then the snapshot's meshes.
-  glUniform1i(loc(scene_prog_, "u_ground"), 1);
-  setMat4(scene_prog_, "u_model", Eigen::Matrix4d::Identity());
-  const Eigen::Matrix3f identity3 = Eigen::Matrix3f::Identity();
-  glUniformMatrix3fv(loc(scene_prog_, "u_normal_mat"), 1, GL_FALSE, identity3.data());
-  setVec3(scene_prog_, "u_rgb", kGroundRgb);
+  // Ground: the z = 0 plane. Its lighting is uniform (normal +z, fixed sun), computed here once.
+  const auto display = [](const Eigen::Vector3f& linear) {
+    return Eigen::Vector3f(std::pow(std::clamp(linear.x(), 0.0f, 1.0f), 1.0f / 2.2f),
+                           std::pow(std::clamp(linear.y(), 0.0f, 1.0f), 1.0f / 2.2f),
+                           std::pow(std::clamp(linear.z(), 0.0f, 1.0f), 1.0f / 2.2f));
+  };
+  const Eigen::Vector3f sky_ambient(0.32f, 0.36f, 0.42f);  // the scene shader's ambient for a +z normal
+  const auto sun_gain = static_cast<float>(0.85 * std::max(sun.z(), 0.0));
+  const Eigen::Vector3f line_rgb(0.20f, 0.24f, 0.20f);
+  glUseProgram(ground_prog_);
+  setMat4(ground_prog_, "u_view_proj", view_proj);
+  setMat4(ground_prog_, "u_light_view_proj", light_view_proj);
+  setVec3(ground_prog_, "u_eye_W", eye);
+  setVec3(ground_prog_, "u_horizon", kHorizon);
+  setVec3(ground_prog_, "u_grass_lit", display(kGroundRgb.cwiseProduct(sky_ambient) + sun_gain * kGroundRgb));
+  setVec3(ground_prog_, "u_grass_shade", display(kGroundRgb.cwiseProduct(sky_ambient)));
+  setVec3(ground_prog_, "u_line_lit", display(line_rgb.cwiseProduct(sky_ambient) + sun_gain * line_rgb));
+  setVec3(ground_prog_, "u_line_shade", display(line_rgb.cwiseProduct(sky_ambient)));
+  glUniform1i(loc(ground_prog_, "u_shadows"), shadow_px_ > 0 ? 1 : 0);
+  glUniform1i(loc(ground_prog_, "u_shadow_map"), 0);
   glBindVertexArray(ground_vao_);
   glDrawArrays(GL_TRIANGLES, 0, 6);
-  glUniform1i(loc(scene_prog_, "u_ground"), 0);
-  drawObjects(snapshot, false);
   checkGl("scene pass");
+
+  glDepthFunc(GL_LEQUAL);  // the sky sits exactly at the far plane (depth 1), where the clear left it
+  glDepthMask(GL_FALSE);
+  glUseProgram(sky_prog_);
+  setMat4(sky_prog_, "u_inv_view_proj", view_proj.inverse());
+  setVec3(sky_prog_, "u_eye_W", eye);
+  setVec3(sky_prog_, "u_horizon", kHorizon);
+  glBindVertexArray(empty_vao_);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDepthFunc(GL_LESS);
+  checkGl("sky pass");
+
+  // Translucent meshes last, over everything opaque. First their depth alone, then their colour
+  // where the depth is theirs: each pixel blends only the nearest translucent surface once, so a
+  // closed disc does not stack its top and bottom faces. Both draws go through the same program,
+  // so the second meets exactly the depths of the first.
+  glUseProgram(scene_prog_);
+  glDepthMask(GL_TRUE);
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  drawObjects(snapshot, Pass::Translucent);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glDepthMask(GL_FALSE);
+  glDepthFunc(GL_EQUAL);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  drawObjects(snapshot, Pass::Translucent);
+  glDisable(GL_BLEND);
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
+  checkGl("translucent pass");
   glFinish();  // the readback would wait for this anyway; finishing here only splits the timing
   const Clock::time_point t1 = Clock::now();
 

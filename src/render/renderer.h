@@ -1,6 +1,12 @@
 // Off-screen OpenGL 3.3 core renderer of a Snapshot: sky gradient, a ground plane with a grid,
-// the snapshot's meshes lit by a sun (Blinn-Phong) with a shadow map, multisampled, read back into
-// an OpenCV BGR image. Owns its own headless EGL context (see egl_context.h).
+// the snapshot's meshes lit by a sun (Blinn-Phong) with a shadow map, translucent meshes blended
+// last, multisampled, read back into an OpenCV BGR image. Owns its own headless EGL context (see
+// egl_context.h).
+//
+// Pass order, chosen for CPU GLs (llvmpipe), which are bound by fragment shading: the sun's depth
+// map, opaque meshes, the ground (its own short shader), the sky at the far plane (only where
+// nothing else is), translucent meshes. With the depth test ahead of shading, each pixel is shaded
+// about once.
 //
 // GL entry points: the core functions are called directly (GL_GLEXT_PROTOTYPES) and resolved at link
 // time against glvnd's libOpenGL, which exports every core entry point up to GL 4.5; no loader needed.
@@ -59,14 +65,16 @@ class Renderer {
     int vertex_count = 0;
   };
   const std::vector<GpuPart>& mesh(const std::string& path);
-  void drawObjects(const Snapshot& snapshot, bool shadow_pass);
+  enum class Pass { Shadow, Opaque, Translucent };
+  /// Shadow: opaque meshes into the sun's depth map; Opaque and Translucent: the lit meshes of that kind.
+  void drawObjects(const Snapshot& snapshot, Pass pass);
 
   std::unique_ptr<EglContext> context_;
   int width_, height_, samples_ = 0, shadow_px_;
   unsigned msaa_fbo_ = 0, msaa_color_ = 0, msaa_depth_ = 0;
   unsigned resolve_fbo_ = 0, resolve_color_ = 0;
   unsigned shadow_fbo_ = 0, shadow_tex_ = 0;
-  unsigned scene_prog_ = 0, depth_prog_ = 0, sky_prog_ = 0;
+  unsigned scene_prog_ = 0, ground_prog_ = 0, depth_prog_ = 0, sky_prog_ = 0;
   unsigned empty_vao_ = 0, ground_vao_ = 0, ground_vbo_ = 0;
   std::map<std::string, std::vector<GpuPart>> meshes_;
   Timings timings_;

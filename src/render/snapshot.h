@@ -16,6 +16,9 @@ struct MeshInstance {
   std::string part;       ///< part name inside the file; "" draws every part of the file
   Eigen::Isometry3d pose_W = Eigen::Isometry3d::Identity();  ///< file frame -> W
   Eigen::Vector3f rgb = Eigen::Vector3f(0.7f, 0.7f, 0.7f);   ///< linear colour, each in [0, 1]
+  /// Opacity in (0, 1]. Below 1 the mesh is blended over the finished opaque scene (after the sky)
+  /// and casts no shadow: the blur disc a spinning rotor sweeps.
+  float alpha = 1.0f;
 };
 
 struct Snapshot {

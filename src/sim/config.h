@@ -74,6 +74,7 @@ struct DragConfig {
 
 struct SawConfig {
   std::string blade_mesh;                       ///< blade mesh (blade frame), relative to the robot file
+  std::string blade_marks_mesh;  ///< optional, video only: teeth/stripe/nut drawn on the blade (blade frame)
   Eigen::Vector3d blade_centre_m{0.625, 0.0, -0.12};  ///< in B; spin axis z_B; contact at centre + R x_B
   double blade_mass_kg = 0.25;
   double blade_radius_m = 0.075;
@@ -90,6 +91,7 @@ struct SawConfig {
   double stall_fraction = 0.25;    ///< below this fraction of no-load speed the saw has stalled
   template <class V> void fields(V& v) {
     v.path("blade_mesh", blade_mesh);
+    v.path("blade_marks_mesh", blade_marks_mesh);
     v.field("blade_centre_m", blade_centre_m);
     v.field("blade_mass_kg", blade_mass_kg, Range::positive());
     v.field("blade_radius_m", blade_radius_m, {0.01, 0.5, false});
@@ -112,6 +114,9 @@ struct RobotConfig {
   double mass_kg = 9.0;
   Eigen::Vector3d inertia_kgm2{0.45, 0.80, 1.20};  ///< principal, about the CoM, body axes
   std::string mesh;  ///< collision mesh file (required); relative to the file that names it
+  /// Optional, video only: one propeller in its rotor frame (hub at the origin, z = spin axis). With
+  /// it, the video draws each rotor's propeller at its simulated angle inside a translucent disc.
+  std::string propeller_mesh;
   Eigen::Vector3d contact_point_m{0.70, 0.0, -0.12};  ///< r_T, saw contact point in B
   RotorsConfig rotors;
   DuctsConfig ducts;
@@ -122,6 +127,7 @@ struct RobotConfig {
     v.field("mass_kg", mass_kg, Range::positive());
     v.field("inertia_kgm2", inertia_kgm2, Range::positive());
     v.path("mesh", mesh);
+    v.path("propeller_mesh", propeller_mesh);
     v.field("contact_point_m", contact_point_m);
     v.section("rotors", rotors);
     v.section("ducts", ducts);

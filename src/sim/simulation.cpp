@@ -18,6 +18,7 @@
 #include "sim/video_recorder.h"
 #include "physics/mesh_loader.h"
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <optional>
@@ -225,11 +226,26 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   std::int64_t frame_div = 0;
   std::vector<std::string> airframe_parts;
   std::vector<std::pair<double, double>> eso_history;
+  // Rotor angles about +z_B (integrated from the simulated speeds, for the video) and where the hubs are.
+  std::array<double, 4> rotor_angle_rad{};
+  std::array<Eigen::Vector3d, 4> propeller_hub_B_m = physics::rotorPositions_B(sc.robot.rotors.arm_length_m);
   if (options.video) {
     frame_div = std::max<std::int64_t>(1, std::llround(physics_rate_hz / options.video->fps));
     video = openVideo(*options.video, physics_rate_hz / static_cast<double>(frame_div));
     result.render_device = video->device();
-    for (const physics::MeshPart& part : physics::loadMeshFile(sc.robot.mesh)) airframe_parts.push_back(part.name);
+    for (const physics::MeshPart& part : physics::loadMeshFile(sc.robot.mesh)) {
+      airframe_parts.push_back(part.name);
+      // A propeller turns about the centre of the airframe's disc part of its rotor ("rotor1".."rotor4").
+      for (int i = 0; i < 4; ++i) {
+        if (part.name != "rotor" + std::to_string(i + 1) || part.vertices_m.empty()) continue;
+        Eigen::Vector3d lo = part.vertices_m.front(), hi = lo;
+        for (const Eigen::Vector3d& v : part.vertices_m) {
+          lo = lo.cwiseMin(v);
+          hi = hi.cwiseMax(v);
+        }
+        propeller_hub_B_m[static_cast<std::size_t>(i)] = 0.5 * (lo + hi);
+      }
+    }
   }
 
   // Carried between control ticks.
@@ -486,16 +502,37 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       Eigen::Isometry3d T_WB = Eigen::Isometry3d::Identity();
       T_WB.linear() = truth.q_WB.toRotationMatrix();
       T_WB.translation() = truth.p_WB_m;
+      const bool propellers = !sc.robot.propeller_mesh.empty();
       for (const std::string& part : airframe_parts) {
         Eigen::Vector3f rgb(0.78f, 0.76f, 0.72f);  // airframe grey
-        if (part.rfind("rotor", 0) == 0) rgb = {0.15f, 0.15f, 0.17f};
+        float alpha = 1.0f;
+        if (part.rfind("rotor", 0) == 0) {
+          rgb = {0.15f, 0.15f, 0.17f};
+          if (propellers) alpha = 0.22f;  // the disc the spinning propeller sweeps, as a camera blurs it
+        }
         if (part.rfind("duct", 0) == 0) rgb = {0.20f, 0.35f, 0.65f};
         if (part == "cutter_arm" || part == "saw_motor") rgb = {0.85f, 0.45f, 0.10f};
         if (part.rfind("leg", 0) == 0 || part.rfind("skid", 0) == 0) rgb = {0.25f, 0.25f, 0.25f};
-        snap.objects.push_back({sc.robot.mesh, part, T_WB, rgb});
+        snap.objects.push_back({sc.robot.mesh, part, T_WB, rgb, alpha});
+      }
+      if (propellers) {
+        // Each propeller at its rotor's simulated angle: at 30 frames per second a rotor turning
+        // ~400 rad/s moves ~13 rad a frame, so it strobes as it would on a real camera.
+        for (std::size_t i = 0; i < 4; ++i) {
+          Eigen::Isometry3d T_BR = Eigen::Isometry3d::Identity();
+          T_BR.translation() = propeller_hub_B_m[i];
+          T_BR.linear() = Eigen::AngleAxisd(rotor_angle_rad[i], Eigen::Vector3d::UnitZ()).toRotationMatrix();
+          snap.objects.push_back({sc.robot.propeller_mesh, "", T_WB * T_BR, {0.10f, 0.10f, 0.11f}});
+        }
       }
       if (scene) {
-        snap.objects.push_back({sc.robot.saw.blade_mesh, "", scene->saw->pose_W(), {0.85f, 0.85f, 0.90f}});
+        const Eigen::Isometry3d T_W_blade = scene->saw->pose_W();  // the hinge's angle: Bullet integrates the spin
+        snap.objects.push_back({sc.robot.saw.blade_mesh, "", T_W_blade, {0.85f, 0.85f, 0.90f}});
+        if (!sc.robot.saw.blade_marks_mesh.empty()) {
+          snap.objects.push_back({sc.robot.saw.blade_marks_mesh, "teeth", T_W_blade, {0.30f, 0.30f, 0.32f}});
+          snap.objects.push_back({sc.robot.saw.blade_marks_mesh, "stripe", T_W_blade, {0.90f, 0.55f, 0.05f}});
+          snap.objects.push_back({sc.robot.saw.blade_marks_mesh, "nut", T_W_blade, {0.20f, 0.20f, 0.22f}});
+        }
         snap.objects.push_back({scene->tree->staticMeshPath(), "", Eigen::Isometry3d::Identity(), {0.40f, 0.28f, 0.18f}});
         for (const physics::BranchPiece& piece : scene->tree->pieces()) {
           snap.objects.push_back({piece.mesh_path, "", piece.mesh_pose_W, {0.45f, 0.33f, 0.20f}});
@@ -527,6 +564,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       } else {
         ov.checks_status = "exit: " + result.exit_status;
       }
+      if (options.on_frame) options.on_frame(snap);
       video->frame(snap, ov);
     }
 
@@ -539,6 +577,12 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       rotors.setEffectiveness(effectiveness);
     }
     rotors.step(rotor_cmd_radps, dt_s);
+    if (video) {
+      for (std::size_t i = 0; i < 4; ++i) {
+        rotor_angle_rad[i] = std::remainder(rotor_angle_rad[i] + physics::kRotorSpin[i] * rotors.speeds_radps()[static_cast<Eigen::Index>(i)] * dt_s,
+                                            2.0 * M_PI);
+      }
+    }
     ducts.step(duct_left_cmd_N, duct_right_cmd_N, dt_s);
     const physics::RotorWrench rw = rotors.wrench(truth.w_WB_B_radps);
     const physics::RotorWrench dw = ducts.wrench();

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "cutting/cut_engine.h"
+#include "render/snapshot.h"
 #include "sim/config.h"
 #include "sim/telemetry.h"
 #include "sim/video_recorder.h"
@@ -26,6 +27,8 @@ struct RunOptions {
   std::function<void(double fraction)> progress;        ///< called about every 1 % of the run
   std::function<void(const TelemetryRow&)> on_sample;   ///< every control tick (tests, plots)
   std::optional<VideoOptions> video;                    ///< render, annotate and encode a video
+  /// With a video, every frame's snapshot just before it is rendered (tests; what the renderer sees).
+  std::function<void(const render::Snapshot&)> on_frame;
 };
 
 /// Per-axis statistics of a run (degrees at this edge only).

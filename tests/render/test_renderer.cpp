@@ -117,3 +117,53 @@ TEST(EglContext, BadDeviceIndexFromEnvironmentIsAClearError) {
     unsetenv("SKYPRUNE_EGL_DEVICE");
   }
 }
+
+TEST_F(RendererTest, TranslucentMeshBlendsOverWhatIsBehindIt) {
+  // A rotor disc drawn at alpha 0.3 over the ground: each pixel it covers lies between the ground
+  // alone and the disc drawn opaque, at ~0.3 of the way (8-bit rounding and the sky's and ground's
+  // own gradients aside: within 4 levels per channel), and a closed disc blends once, not once per face.
+  Snapshot s = airframeScene();
+  s.objects[0].part = "rotor1";
+  s.objects[0].rgb = {0.9f, 0.1f, 0.1f};
+  const CameraPose cam = cameraFor("chase", s);
+  Snapshot empty = s;
+  empty.objects.clear();
+  Snapshot translucent = s;
+  translucent.objects[0].alpha = 0.3f;
+  Renderer r(kW, kH, 4, 0);  // no sun map: the opaque disc's shadow on the ground would count as cover
+  const cv::Mat bg = r.render(empty, cam), solid = r.render(s, cam);
+  const cv::Mat blended = r.render(translucent, cam);
+  int covered = 0;
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      const cv::Vec3b b = bg.at<cv::Vec3b>(y, x), o = solid.at<cv::Vec3b>(y, x), m = blended.at<cv::Vec3b>(y, x);
+      if (cv::norm(cv::Vec3d(o) - cv::Vec3d(b)) < 60) continue;  // not (fully) covered by the disc
+      ++covered;
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(m[c], b[c] + 0.3 * (o[c] - b[c]), 4.0) << "pixel " << x << "," << y;
+    }
+  }
+  EXPECT_GT(covered, 20);
+}
+
+TEST_F(RendererTest, PropellerAngleMovesItsPixelsAndAlphaOutOfRangeIsAnError) {
+  const std::string propeller = std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/propeller.obj";
+  Snapshot s;
+  s.focus_W_m = {0.0, 0.0, 1.0};
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translate(s.focus_W_m);
+  s.objects.push_back({propeller, "", T, {0.1f, 0.1f, 0.1f}});
+  CameraPose top;  // straight down onto the hub from 1.5 m
+  top.eye = s.focus_W_m + Eigen::Vector3d(0.0, 0.001, 1.5);
+  top.target = s.focus_W_m;
+  top.fov_y_rad = 0.6;
+  Snapshot turned = s;
+  turned.objects[0].pose_W.rotate(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
+  const cv::Mat a = renderer_->render(s, top), b = renderer_->render(turned, top);
+  const cv::Mat a2 = renderer_->render(s, top);
+  EXPECT_EQ(cv::norm(a, a2, cv::NORM_INF), 0.0);
+  cv::Mat diff;
+  cv::absdiff(a, b, diff);
+  EXPECT_GT(cv::countNonZero(diff.reshape(1) > 40), 40) << "a quarter turn must move the blades";
+  s.objects[0].alpha = 0.0f;
+  EXPECT_THROW(renderer_->render(s, top), RenderError);
+}

@@ -56,3 +56,49 @@ TEST(RunVideoTest, WithoutAVideoNothingTouchesEgl) {
   EXPECT_NO_THROW(runScenario(s));
   ::unsetenv("SKYPRUNE_EGL_DEVICE");
 }
+
+TEST(RunVideoTest, PropellersTurnByTheIntegralOfTheSimulatedRotorSpeeds) {
+  // Between two frames each propeller turns, about z_B, by spin_i * integral of w_i dt. The rows
+  // give w at the 500 Hz control ticks; the sim integrates it at 1 kHz: a left-point sum over
+  // 2 ms of a first-order lag in hover differs by well under 0.05 rad per 1/30 s frame.
+  const std::filesystem::path root = SKYPRUNE_SOURCE_DIR;
+  const Scenario s = loadScenario(root / "scenarios/paper_cut_45mm.yaml", {"duration_s=0.5"});
+  RunOptions o;
+  VideoOptions v;
+  v.width = 64;
+  v.height = 36;
+  v.fps = 30.0;
+  o.video = v;
+  std::vector<std::pair<double, std::array<double, 4>>> angles;  // (t, propeller angle in B)
+  o.on_frame = [&](const skyprune::render::Snapshot& snap) {
+    Eigen::Matrix3d R_WB = Eigen::Matrix3d::Identity();
+    std::array<double, 4> a{};
+    int k = 0;
+    for (const auto& obj : snap.objects) {
+      if (obj.mesh_path == s.robot.mesh && obj.part == "hull") R_WB = obj.pose_W.linear();
+      if (obj.mesh_path == s.robot.propeller_mesh && k < 4) {
+        const Eigen::Matrix3d R_BP = R_WB.transpose() * obj.pose_W.linear();
+        a[static_cast<std::size_t>(k++)] = std::atan2(R_BP(1, 0), R_BP(0, 0));
+      }
+    }
+    ASSERT_EQ(k, 4) << "four propellers in every frame";
+    angles.emplace_back(snap.t_s, a);
+  };
+  std::vector<std::pair<double, Eigen::Vector4d>> speeds;
+  o.on_sample = [&](const TelemetryRow& row) { speeds.emplace_back(row.t_s, row.rotor_radps); };
+  runScenario(s, o);
+  ASSERT_GE(angles.size(), 10u);
+  const double dt_ctrl = 1.0 / s.controller.rate_hz;
+  const std::array<double, 4> spin{+1.0, -1.0, +1.0, -1.0};
+  for (std::size_t f = 1; f < angles.size(); ++f) {
+    for (std::size_t i = 0; i < 4; ++i) {
+      double expected = 0.0;
+      for (const auto& [t, w] : speeds) {
+        if (t >= angles[f - 1].first - 1e-9 && t < angles[f].first - 1e-9) expected += spin[i] * w[static_cast<Eigen::Index>(i)] * dt_ctrl;
+      }
+      const double moved = std::remainder(angles[f].second[i] - angles[f - 1].second[i], 2.0 * M_PI);
+      EXPECT_NEAR(moved, std::remainder(expected, 2.0 * M_PI), 0.05) << "rotor " << i + 1 << " frame " << f;
+      EXPECT_GT(std::abs(expected), 5.0) << "a hovering rotor turns ~13 rad between frames";
+    }
+  }
+}

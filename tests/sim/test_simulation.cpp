@@ -44,7 +44,7 @@ constexpr const char* kShortStep =
 
 TEST(SimulationTest, WritesTheContractFilesAndNoTemporaries) {
   const auto dir = freshDir("files");
-  const RunResult r = runScenario(inlineScenario(kShortStep), {dir, {}, {}, {}});
+  const RunResult r = runScenario(inlineScenario(kShortStep), {dir, {}, {}, {}, {}});
   EXPECT_EQ(r.exit_status, "completed");
   for (const char* f : {"telemetry.csv", "summary.json", "scenario.yaml"}) {
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
@@ -66,8 +66,8 @@ TEST(SimulationTest, WritesTheContractFilesAndNoTemporaries) {
 TEST(SimulationTest, SameScenarioAndSeedGiveTheSameBytes) {
   const auto a = freshDir("det_a"), b = freshDir("det_b");
   const Scenario s = inlineScenario(kShortStep);
-  runScenario(s, {a, {}, {}, {}});
-  runScenario(s, {b, {}, {}, {}});
+  runScenario(s, {a, {}, {}, {}, {}});
+  runScenario(s, {b, {}, {}, {}, {}});
   EXPECT_EQ(slurp(a / "telemetry.csv"), slurp(b / "telemetry.csv"));
   EXPECT_EQ(slurp(a / "scenario.yaml"), slurp(b / "scenario.yaml"));
   auto ja = nlohmann::json::parse(slurp(a / "summary.json"));
@@ -82,9 +82,9 @@ TEST(SimulationTest, SameScenarioAndSeedGiveTheSameBytes) {
 TEST(SimulationTest, AnotherSeedGivesOtherNoise) {
   const auto a = freshDir("seed_a"), b = freshDir("seed_b");
   Scenario s = inlineScenario(kShortStep);
-  runScenario(s, {a, {}, {}, {}});
+  runScenario(s, {a, {}, {}, {}, {}});
   s.seed = 8;
-  runScenario(s, {b, {}, {}, {}});
+  runScenario(s, {b, {}, {}, {}, {}});
   EXPECT_NE(slurp(a / "telemetry.csv"), slurp(b / "telemetry.csv"));
 }
 
@@ -131,7 +131,7 @@ TEST(SimulationTest, MissingMeshIsAnAssetErrorBeforeAnyOutput) {
   Scenario s = inlineScenario("name: nomesh\nduration_s: 0.1\n");
   s.robot.mesh = (kRoot / "assets/meshes/missing.obj").string();
   const auto dir = freshDir("nomesh");
-  EXPECT_ANY_THROW(runScenario(s, {dir, {}, {}, {}}));
+  EXPECT_ANY_THROW(runScenario(s, {dir, {}, {}, {}, {}}));
   EXPECT_FALSE(std::filesystem::exists(dir / "summary.json"));
 }
 
