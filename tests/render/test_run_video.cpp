@@ -59,15 +59,16 @@ TEST(RunVideoTest, WithoutAVideoNothingTouchesEgl) {
 
 TEST(RunVideoTest, PropellersTurnByTheIntegralOfTheSimulatedRotorSpeeds) {
   // Between two frames each propeller turns, about z_B, by spin_i * integral of w_i dt. The rows
-  // give w at the 500 Hz control ticks; the sim integrates it at 1 kHz: a left-point sum over
-  // 2 ms of a first-order lag in hover differs by well under 0.05 rad per 1/30 s frame.
+  // give w at the 500 Hz control ticks; the sim integrates it at 1 kHz. At 25 fps a frame spans 20
+  // whole control ticks, and holding w over 2 ms of a 40 ms first-order lag in hover is off by
+  // well under 0.05 rad per frame (a wrong sign or rate would be off by ~10 rad).
   const std::filesystem::path root = SKYPRUNE_SOURCE_DIR;
   const Scenario s = loadScenario(root / "scenarios/paper_cut_45mm.yaml", {"duration_s=0.5"});
   RunOptions o;
   VideoOptions v;
   v.width = 64;
   v.height = 36;
-  v.fps = 30.0;
+  v.fps = 25.0;
   o.video = v;
   std::vector<std::pair<double, std::array<double, 4>>> angles;  // (t, propeller angle in B)
   o.on_frame = [&](const skyprune::render::Snapshot& snap) {
@@ -94,11 +95,13 @@ TEST(RunVideoTest, PropellersTurnByTheIntegralOfTheSimulatedRotorSpeeds) {
     for (std::size_t i = 0; i < 4; ++i) {
       double expected = 0.0;
       for (const auto& [t, w] : speeds) {
-        if (t >= angles[f - 1].first - 1e-9 && t < angles[f].first - 1e-9) expected += spin[i] * w[static_cast<Eigen::Index>(i)] * dt_ctrl;
+        // A row holds the speed the tick starts from, i.e. the one the previous tick ended with and
+        // turned the propeller by: the rows after the earlier frame up to the later one.
+        if (t > angles[f - 1].first + 1e-9 && t < angles[f].first + 1e-9) expected += spin[i] * w[static_cast<Eigen::Index>(i)] * dt_ctrl;
       }
       const double moved = std::remainder(angles[f].second[i] - angles[f - 1].second[i], 2.0 * M_PI);
       EXPECT_NEAR(moved, std::remainder(expected, 2.0 * M_PI), 0.05) << "rotor " << i + 1 << " frame " << f;
-      EXPECT_GT(std::abs(expected), 5.0) << "a hovering rotor turns ~13 rad between frames";
+      EXPECT_GT(std::abs(expected), 5.0) << "a hovering rotor turns ~16 rad between frames";
     }
   }
 }
