@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   const std::string airframe = root + "/assets/meshes/airframe.obj";
   std::vector<std::string> airframe_parts;
   for (const auto& part : physics::loadMeshFile(airframe)) airframe_parts.push_back(part.name);
-  double draw_s = 0, read_s = 0, annotate_s = 0, encode_s = 0;
+  double draw_s = 0, read_s = 0, annotate_s = 0;
   const auto start = Clock::now();
   for (int i = 0; i < frames; ++i) {
     const double t = i / 30.0;
@@ -78,19 +78,20 @@ int main(int argc, char** argv) {
     ov.checks_status = "cut: in progress";
     render::annotate(frame, ov);
     annotate_s += since(a);
-    a = Clock::now();
-    writer.write(frame);
-    encode_s += since(a);
+    writer.write(frame);  // queued: the encoder thread compresses it while the next frame renders
   }
   auto a = Clock::now();
   writer.close();
-  encode_s += since(a);
+  const double drain_s = since(a);
   const double total_s = since(start);
   std::filesystem::remove_all(dir);
   const double per = 1000.0 / frames;
   std::printf("bench_render: %dx%d, %d frames on %s\n", width, height, frames, renderer.description().c_str());
-  std::printf("  render %.1f ms  readback %.1f ms  annotate %.1f ms  encode %.1f ms  per frame\n", draw_s * per,
-              read_s * per, annotate_s * per, encode_s * per);
+  std::printf("  render %.1f ms  readback %.1f ms  annotate %.1f ms  per frame on the main thread\n", draw_s * per,
+              read_s * per, annotate_s * per);
+  std::printf("  encode %.1f ms per frame on the encoder thread; the main thread waited %.1f ms per frame for it,\n"
+              "  and %.0f ms at the end for the last frames\n",
+              writer.encodeSeconds() * per, writer.waitSeconds() * per, drain_s * 1000.0);
   std::printf("  %.1f frames per second (target at 1280x720 on this machine: 30)\n", frames / total_s);
   return 0;
 }

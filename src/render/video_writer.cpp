@@ -1,5 +1,6 @@
 #include "render/video_writer.h"
 
+#include <chrono>
 #include <filesystem>
 #include <system_error>
 
@@ -21,10 +22,41 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
                       "check that the directory is writable and that OpenCV's videoio has FFmpeg with an "
                       "H.264 encoder (Debian: libopencv-videoio-dev, which brings libavcodec with libx264)");
   }
+  encoder_ = std::thread([this] { encodeLoop(); });
 }
 
 VideoWriter::~VideoWriter() {
+  stopEncoder();
   if (!closed_) writer_.release();
+}
+
+void VideoWriter::encodeLoop() {
+  using Clock = std::chrono::steady_clock;
+  for (;;) {
+    cv::Mat frame;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stopping, and everything queued is written
+      frame = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    changed_.notify_all();  // room for the producer
+    const Clock::time_point t0 = Clock::now();
+    writer_.write(frame);
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::lock_guard<std::mutex> lock(mutex_);
+    encode_s_ += s;
+  }
+}
+
+void VideoWriter::stopEncoder() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  changed_.notify_all();
+  if (encoder_.joinable()) encoder_.join();
 }
 
 void VideoWriter::write(const cv::Mat& bgr) {
@@ -34,13 +66,23 @@ void VideoWriter::write(const cv::Mat& bgr) {
                       " CV_8UC3 BGR, got " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) +
                       " type " + std::to_string(bgr.type()));
   }
-  writer_.write(bgr);
+  cv::Mat copy = bgr.clone();  // the caller reuses its buffer for the next frame
+  {
+    using Clock = std::chrono::steady_clock;
+    const Clock::time_point t0 = Clock::now();
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [this] { return queue_.size() < kQueueFrames; });
+    wait_s_ += std::chrono::duration<double>(Clock::now() - t0).count();
+    queue_.push_back(std::move(copy));
+  }
+  changed_.notify_all();
   ++frames_;
 }
 
 void VideoWriter::close() {
   if (closed_) return;
   closed_ = true;
+  stopEncoder();  // drains the queue first
   writer_.release();
   std::error_code ec;
   std::filesystem::rename(tmp_path_, path_, ec);

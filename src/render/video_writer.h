@@ -1,6 +1,11 @@
 // H.264 MP4 output of rendered frames through OpenCV's FFmpeg backend.
 // Frames go to PATH.tmp.mp4 and are renamed to PATH by close(): a killed run leaves no file at PATH
 // that looks complete.
+//
+// Encoding runs on a thread of its own, up to kQueueFrames frames behind write(): the caller renders
+// and annotates the next frame while the encoder compresses the last one (the work of both is
+// CPU-bound on a machine without a GPU, and the two overlap where one of them waits). Frames are
+// encoded in the order written, so the file does not depend on the timing.
 #pragma once
 
 #include "render/render_error.h"
@@ -8,33 +13,56 @@
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <condition_variable>
+#include <deque>
+#include <mutex>
 #include <string>
+#include <thread>
 
 namespace skyprune::render {
 
 class VideoWriter {
  public:
+  static constexpr std::size_t kQueueFrames = 2;
+
   /// Opens the encoder (fourcc avc1, CAP_FFMPEG). width, height in pixels; fps > 0.
   /// Throws RenderError if OpenCV has no FFmpeg H.264 encoder or the file cannot be created.
   VideoWriter(const std::string& path, int width, int height, double fps);
-  /// Without close(), the temporary file is left under its temporary name (never renamed).
+  /// Without close(), the encoder stops after the frames already queued and the temporary file is
+  /// left under its temporary name (never renamed).
   ~VideoWriter();
   VideoWriter(const VideoWriter&) = delete;
   VideoWriter& operator=(const VideoWriter&) = delete;
 
-  /// Appends one frame: CV_8UC3 BGR of exactly width x height. Throws RenderError otherwise or after close().
+  /// Queues one frame (copied): CV_8UC3 BGR of exactly width x height. Waits while kQueueFrames are
+  /// queued. Throws RenderError for a wrong frame or after close().
   void write(const cv::Mat& bgr);
-  /// Finishes the file and renames it to the final path. Idempotent. Throws RenderError if the rename fails.
+  /// Encodes what is queued, finishes the file and renames it to the final path. Idempotent.
+  /// Throws RenderError if the rename fails.
   void close();
   int frames() const { return frames_; }
   const std::string& path() const { return path_; }
+  /// Wall time the encoder thread spent in OpenCV's write (colour conversion + H.264), and the time
+  /// write() waited for room in the queue; for benchmarks. Read after close().
+  double encodeSeconds() const { return encode_s_; }
+  double waitSeconds() const { return wait_s_; }
 
  private:
+  void encodeLoop();
+  void stopEncoder();
+
   std::string path_, tmp_path_;
   int width_, height_;
   int frames_ = 0;
   bool closed_ = false;
   cv::VideoWriter writer_;
+
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<cv::Mat> queue_;
+  bool stopping_ = false;
+  double encode_s_ = 0.0, wait_s_ = 0.0;
+  std::thread encoder_;
 };
 
 }  // namespace skyprune::render
