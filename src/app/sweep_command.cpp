@@ -312,6 +312,11 @@ int sweepCommand(const SweepOptions& o) {
     }
   });
   if (tty) std::fprintf(stderr, "\n");
+  if (!tasks.empty()) {
+    const double ran_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "skyprune: sweep: %zu runs in %.2f s, %.2f runs per second with -j %d\n", tasks.size(), ran_s,
+                 static_cast<double>(tasks.size()) / ran_s, o.jobs);
+  }
 
   // ---- results.csv in index order, whatever order the runs finished in
   std::string csv = header(runs);
