@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
   std::string scenario_path, out_dir;
   std::vector<std::string> sets;
   bool no_progress = false;
-  std::string video, camera, size;
+  std::string video, camera, size, quality;
   int fps = 0;
   CLI::App* run = app.add_subcommand("run", "run one scenario headless and write its output folder");
   run->add_option("scenario", scenario_path, "scenario YAML file")->required();
@@ -120,6 +120,9 @@ int main(int argc, char** argv) {
   run->add_option("--camera", camera, "camera for --video: chase (default), side, saw, composite");
   run->add_option("--size", size, "video size WxH (default 1280x720)");
   run->add_option("--fps", fps, "video frame rate (default 30)");
+  run->add_option("--quality", quality,
+                  "video quality: full (default: 4x multisampling, sun shadows) or preview (neither; about twice as fast "
+                  "on a CPU renderer)");
   std::string frames_dir;
   run->add_option("--frames", frames_dir, "also write every video frame as PNG into this folder");
 
@@ -158,6 +161,13 @@ int main(int argc, char** argv) {
       vo->file = video;
       vo->frames_dir = frames_dir;
       if (!camera.empty()) vo->camera = camera;
+      if (!quality.empty()) {
+        if (quality != "full" && quality != "preview") {
+          std::cerr << "skyprune: --quality " << quality << ": expected full or preview\n";
+          return 2;
+        }
+        vo->quality = quality;
+      }
       if (fps != 0) {
         if (fps < 1 || fps > 240) {
           std::cerr << "skyprune: --fps " << fps << ": expected 1 to 240\n";
@@ -177,8 +187,8 @@ int main(int argc, char** argv) {
         vo->height = h;
       }
       vo->mp4 = video_opt->count() > 0;
-    } else if (!camera.empty() || !size.empty() || fps != 0) {
-      std::cerr << "skyprune: --camera, --size and --fps go with --video or --frames\n";
+    } else if (!camera.empty() || !size.empty() || fps != 0 || !quality.empty()) {
+      std::cerr << "skyprune: --camera, --size, --fps and --quality go with --video or --frames\n";
       return 2;
     }
     return runCommand(scenario_path, out_dir, sets, no_progress, vo);

@@ -19,6 +19,9 @@ struct VideoOptions {
   std::string camera = "chase";      ///< chase | side | saw
   int width = 1280, height = 720;
   double fps = 30.0;                 ///< rounded to a whole number of physics ticks per frame
+  /// full: 4x multisampling and a 2048 px sun shadow map; preview: neither (about twice the frames
+  /// per second on a CPU renderer, for quick looks and CI artifacts).
+  std::string quality = "full";
 };
 
 class FrameSink {

@@ -31,7 +31,13 @@ class VideoSink final : public FrameSink {
       throw std::invalid_argument("--camera composite: expected a size whose sides divide by 4");
     }
     // The composite tiles chase, side and saw views at half size; the fourth quarter carries the chart.
-    renderer_ = composite_ ? std::make_unique<Renderer>(o.width / 2, o.height / 2) : std::make_unique<Renderer>(o.width, o.height);
+    if (o.quality != "full" && o.quality != "preview") {
+      throw std::invalid_argument("video quality " + o.quality + ": expected full or preview");
+    }
+    const bool full = o.quality == "full";
+    const int msaa = full ? 4 : 0, shadow_px = full ? 2048 : 0;
+    renderer_ = composite_ ? std::make_unique<Renderer>(o.width / 2, o.height / 2, msaa, shadow_px)
+                           : std::make_unique<Renderer>(o.width, o.height, msaa, shadow_px);
     if (!o.file.empty()) writer_ = std::make_unique<VideoWriter>(o.file.string(), o.width, o.height, frame_rate_hz);
     if (!o.frames_dir.empty()) std::filesystem::create_directories(o.frames_dir);
   }

@@ -4,6 +4,8 @@
 #include "sim/simulation.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <array>
 #include <cstdio>
@@ -104,4 +106,47 @@ TEST(RunVideoTest, PropellersTurnByTheIntegralOfTheSimulatedRotorSpeeds) {
       EXPECT_GT(std::abs(expected), 5.0) << "a hovering rotor turns ~16 rad between frames";
     }
   }
+}
+
+TEST(RunVideoTest, PreviewQualityDropsShadowsAndAnUnknownQualityIsNamed) {
+  // The same first frame at both qualities: where the full frame is much darker than the preview is
+  // the robot's shadow on the ground (full only); the other way round only multisampled edges differ.
+  const std::filesystem::path root = SKYPRUNE_SOURCE_DIR;
+  const auto dir = std::filesystem::temp_directory_path() / "skyprune_test_video_quality";
+  std::filesystem::remove_all(dir);
+  const Scenario s = loadScenario(root / "scenarios/takeoff_hover.yaml", {"duration_s=0.02"});
+  std::array<cv::Mat, 2> gray;
+  for (int q = 0; q < 2; ++q) {
+    RunOptions o;
+    VideoOptions v;
+    v.mp4 = false;
+    v.frames_dir = dir / (q == 0 ? "full" : "preview");
+    v.width = 640;
+    v.height = 360;
+    v.quality = q == 0 ? "full" : "preview";
+    o.video = v;
+    runScenario(s, o);
+    const cv::Mat f = cv::imread((v.frames_dir / "frame_000000.png").string());
+    ASSERT_FALSE(f.empty());
+    cv::cvtColor(f, gray[static_cast<std::size_t>(q)], cv::COLOR_BGR2GRAY);
+  }
+  cv::Mat full_darker, preview_darker;
+  cv::subtract(gray[1], gray[0], full_darker);
+  cv::subtract(gray[0], gray[1], preview_darker);
+  const int shadow_px = cv::countNonZero(full_darker > 25), edge_px = cv::countNonZero(preview_darker > 25);
+  EXPECT_GT(shadow_px, 1000) << "the full frame has a shadow the preview has not";
+  EXPECT_GT(shadow_px, 4 * edge_px);
+  RunOptions o;
+  VideoOptions v;
+  v.mp4 = false;
+  v.frames_dir = dir / "bad";
+  v.quality = "draft";
+  o.video = v;
+  try {
+    runScenario(s, o);
+    FAIL() << "expected an error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("draft"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
