@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
     Eigen::Isometry3d B = Eigen::Isometry3d::Identity();
     B.translation() = Eigen::Vector3d(1.5, 0.0, 2.0);
     snap.objects.push_back({branch, "", B, {0.45f, 0.33f, 0.2f}});
-    snap.objects.push_back({tree, "", Eigen::Isometry3d::Identity(), {0.4f, 0.28f, 0.18f}});
+    snap.objects.push_back({tree, "", Eigen::Isometry3d::Identity(), {0.4f, 0.28f, 0.18f}, 1.0f, true});
     snap.focus_W_m = T.translation();
     snap.cut_point_W_m = Eigen::Vector3d(1.5, 0.0, 2.5);
     cv::Mat frame = renderer.render(snap, render::cameraFor("chase", snap));

@@ -124,11 +124,15 @@ void main() {
   vec2 px = max(fwidth(g), vec2(1e-6));  // metres per pixel along x and y
   vec2 d1 = abs(fract(g - 0.5) - 0.5) / px;                 // pixels to the nearest 1 m line
   vec2 d5 = abs(fract(0.2 * g - 0.5) - 0.5) / (0.2 * px);   // pixels to the nearest 5 m line
-  float dist = length(u_eye_W - v_pos_W);
+  float dist = 1.0 / gl_FragCoord.w;  // depth along the view axis: close enough for the fades
   float minor = (1.0 - clamp(min(d1.x, d1.y), 0.0, 1.0)) * (1.0 - smoothstep(15.0, 40.0, dist));
   float major = 1.0 - clamp(min(d5.x, d5.y) / 1.5, 0.0, 1.0);
   float line = max(0.55 * minor, 0.8 * major);
+#if SHADOWED
   float vis = sunVisibility();
+#else
+  float vis = 1.0;
+#endif
   vec3 col = mix(mix(u_grass_shade, u_grass_lit, vis), mix(u_line_shade, u_line_lit, vis), line);
   o_color = vec4(mix(col, u_horizon, smoothstep(40.0, 160.0, dist)), 1.0);
 }
@@ -166,8 +170,30 @@ uniform vec3 u_horizon;
 out vec4 o_color;
 void main() {
   vec3 zenith = vec3(0.33, 0.52, 0.80);
-  float t = pow(clamp(v_ray_W.z * inversesqrt(dot(v_ray_W, v_ray_W)), 0.0, 1.0), 0.55);
+  float t = sqrt(clamp(v_ray_W.z * inversesqrt(dot(v_ray_W, v_ray_W)), 0.0, 1.0));
   o_color = vec4(mix(u_horizon, zenith, t), 1.0);
+}
+)";
+
+// Composite of the multisampled object layer: the mean of a pixel's samples is its colour
+// premultiplied by coverage (the layer is cleared to transparent black), so blending ONE,
+// ONE_MINUS_SRC_ALPHA lays it over the background with antialiased edges.
+constexpr const char* kCompositeVs = R"(#version 330 core
+void main() {
+  vec2 p = vec2((gl_VertexID == 1) ? 3.0 : -1.0, (gl_VertexID == 2) ? 3.0 : -1.0);
+  gl_Position = vec4(p, 0.0, 1.0);
+}
+)";
+
+constexpr const char* kCompositeFs = R"(#version 330 core
+uniform sampler2DMS u_layer;
+uniform int u_samples;
+out vec4 o_color;
+void main() {  // resolves the samples here: one pass instead of a resolve blit and a copy
+  ivec2 p = ivec2(gl_FragCoord.xy);
+  vec4 sum = vec4(0.0);
+  for (int i = 0; i < u_samples; ++i) sum += texelFetch(u_layer, p, i);
+  o_color = sum / float(u_samples);
 }
 )";
 
@@ -277,26 +303,30 @@ Renderer::Renderer(int width, int height, int msaa_samples, int shadow_map_px)
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   samples_ = msaa_samples <= 1 ? 0 : std::min(msaa_samples, static_cast<int>(max_samples));
 
-  // Multisampled target (colour + depth), resolved into a single-sample colour target for readback.
-  glGenFramebuffers(1, &msaa_fbo_);
-  glGenRenderbuffers(1, &msaa_color_);
-  glGenRenderbuffers(1, &msaa_depth_);
-  glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo_);
-  glBindRenderbuffer(GL_RENDERBUFFER, msaa_color_);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_RGBA8, width_, height_);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msaa_color_);
-  glBindRenderbuffer(GL_RENDERBUFFER, msaa_depth_);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_DEPTH_COMPONENT24, width_, height_);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, msaa_depth_);
-  requireComplete("multisampled scene");
-
-  glGenFramebuffers(1, &resolve_fbo_);
-  glGenRenderbuffers(1, &resolve_color_);
-  glBindFramebuffer(GL_FRAMEBUFFER, resolve_fbo_);
-  glBindRenderbuffer(GL_RENDERBUFFER, resolve_color_);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width_, height_);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_color_);
-  requireComplete("resolve");
+  // The frame: single-sample colour + depth, read back at the end. The background (ground, sky,
+  // scenery) is drawn straight into it; the other meshes go to a multisampled layer of the same size,
+  // used only inside their bounding rectangle on screen, resolved into a texture and composited.
+  const auto renderbuffer = [&](unsigned& rb, int samples, GLenum format, GLenum attachment) {
+    glGenRenderbuffers(1, &rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, format, width_, height_);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, attachment, GL_RENDERBUFFER, rb);
+  };
+  glGenFramebuffers(1, &frame_fbo_);
+  glBindFramebuffer(GL_FRAMEBUFFER, frame_fbo_);
+  renderbuffer(frame_color_, 0, GL_RGBA8, GL_COLOR_ATTACHMENT0);
+  renderbuffer(frame_depth_, 0, GL_DEPTH24_STENCIL8, GL_DEPTH_STENCIL_ATTACHMENT);
+  requireComplete("frame");
+  if (samples_ > 0) {
+    glGenFramebuffers(1, &msaa_fbo_);
+    glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo_);
+    glGenTextures(1, &msaa_color_tex_);
+    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, msaa_color_tex_);
+    glTexImage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, samples_, GL_RGBA8, width_, height_, GL_TRUE);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D_MULTISAMPLE, msaa_color_tex_, 0);
+    renderbuffer(msaa_depth_, samples_, GL_DEPTH_COMPONENT24, GL_DEPTH_ATTACHMENT);
+    requireComplete("multisampled layer");
+  }
 
   if (shadow_px_ > 0) {
     glGenTextures(1, &shadow_tex_);
@@ -319,21 +349,27 @@ Renderer::Renderer(int width, int height, int msaa_samples, int shadow_map_px)
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   checkGl("framebuffer setup");
 
-  std::string scene_fs = kSceneFsHead, ground_fs = kGroundFsHead;
+  std::string scene_fs = kSceneFsHead, ground_fs = kGroundFsHead, ground_lit_fs = kGroundFsHead;
   scene_fs += kShadowFn;
   scene_fs += kSceneFsMain;
   ground_fs += kShadowFn;
+  ground_fs += "#define SHADOWED 1\n";
   ground_fs += kGroundFsMain;
+  ground_lit_fs += "#define SHADOWED 0\n";
+  ground_lit_fs += kGroundFsMain;
   scene_prog_ = link(kSceneVs, scene_fs.c_str(), "scene");
   ground_prog_ = link(kGroundVs, ground_fs.c_str(), "ground");
+  ground_lit_prog_ = link(kGroundVs, ground_lit_fs.c_str(), "ground in full sun");
   depth_prog_ = link(kDepthVs, kDepthFs, "shadow depth");
   sky_prog_ = link(kSkyVs, kSkyFs, "sky");
+  composite_prog_ = link(kCompositeVs, kCompositeFs, "composite");
 
   glGenVertexArrays(1, &empty_vao_);
   const auto g = static_cast<float>(kGroundHalf_m);
   const std::vector<float> ground{-g, -g, 0, 0, 0, 1, g, -g, 0, 0, 0, 1, g, g, 0, 0, 0, 1,
                                   -g, -g, 0, 0, 0, 1, g, g, 0, 0, 0, 1, -g, g, 0, 0, 0, 1};
   uploadInterleaved(ground, ground_vao_, ground_vbo_);
+  uploadInterleaved(ground, footprint_vao_, footprint_vbo_);  // rewritten every frame (drawGround)
   checkGl("renderer setup");
 }
 
@@ -357,13 +393,18 @@ Renderer::~Renderer() {
   glDeleteProgram(depth_prog_);
   glDeleteProgram(scene_prog_);
   glDeleteProgram(ground_prog_);
+  glDeleteProgram(ground_lit_prog_);
+  glDeleteBuffers(1, &footprint_vbo_);
+  glDeleteVertexArrays(1, &footprint_vao_);
   glDeleteFramebuffers(1, &shadow_fbo_);
   glDeleteTextures(1, &shadow_tex_);
-  glDeleteRenderbuffers(1, &resolve_color_);
-  glDeleteFramebuffers(1, &resolve_fbo_);
+  glDeleteProgram(composite_prog_);
   glDeleteRenderbuffers(1, &msaa_depth_);
-  glDeleteRenderbuffers(1, &msaa_color_);
+  glDeleteTextures(1, &msaa_color_tex_);
   glDeleteFramebuffers(1, &msaa_fbo_);
+  glDeleteRenderbuffers(1, &frame_depth_);
+  glDeleteRenderbuffers(1, &frame_color_);
+  glDeleteFramebuffers(1, &frame_fbo_);
 }
 
 const std::vector<Renderer::GpuPart>& Renderer::mesh(const std::string& path) {
@@ -375,6 +416,10 @@ const std::vector<Renderer::GpuPart>& Renderer::mesh(const std::string& path) {
     g.name = part.name;
     const std::vector<float> data = flatTriangles(part);
     g.vertex_count = static_cast<int>(data.size() / 6);
+    for (const Eigen::Vector3d& v : part.vertices_m) {
+      g.lo = g.lo.cwiseMin(v);
+      g.hi = g.hi.cwiseMax(v);
+    }
     uploadInterleaved(data, g.vao, g.vbo);
     gpu.push_back(g);
   }
@@ -382,18 +427,20 @@ const std::vector<Renderer::GpuPart>& Renderer::mesh(const std::string& path) {
   return meshes_.emplace(path, std::move(gpu)).first->second;
 }
 
-void Renderer::drawObjects(const Snapshot& snapshot, Pass pass) {
-  const GLuint prog = pass == Pass::Shadow ? depth_prog_ : scene_prog_;
+void Renderer::drawObjects(const Snapshot& snapshot, Pass pass, Layer layer) {
+  const GLuint prog = pass == Pass::Shadow || pass == Pass::DepthOnly ? depth_prog_ : scene_prog_;
   for (const MeshInstance& obj : snapshot.objects) {
+    if (layer == Layer::Scenery && !obj.scenery) continue;
+    if (layer == Layer::Objects && obj.scenery) continue;
     if (!(obj.alpha > 0.0f && obj.alpha <= 1.0f)) {
       throw RenderError(obj.mesh_path + ": alpha " + std::to_string(obj.alpha) + " is outside (0, 1]");
     }
     const bool translucent = obj.alpha < 1.0f;
-    if (translucent != (pass == Pass::Translucent)) continue;
+    if (translucent != (pass == Pass::Translucent)) continue;  // shadows and depth: opaque meshes only
     const std::vector<GpuPart>& parts = mesh(obj.mesh_path);
     const Eigen::Matrix4d model = obj.pose_W.matrix();
     setMat4(prog, "u_model", model);
-    if (pass != Pass::Shadow) {
+    if (prog == scene_prog_) {
       const Eigen::Matrix3f normal_mat = obj.pose_W.linear().inverse().transpose().cast<float>();
       glUniformMatrix3fv(loc(prog, "u_normal_mat"), 1, GL_FALSE, normal_mat.data());
       setVec3(prog, "u_rgb", obj.rgb);
@@ -412,6 +459,152 @@ void Renderer::drawObjects(const Snapshot& snapshot, Pass pass) {
       throw RenderError(obj.mesh_path + ": no part named '" + obj.part + "' (parts: " + names + ")");
     }
   }
+}
+
+void Renderer::drawGround(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj,
+                          const Eigen::Matrix4d& light_view_proj, const Eigen::Vector3f& eye) {
+  // The z = 0 plane. Its lighting is uniform (normal +z, fixed sun), computed here once.
+  const auto display = [](const Eigen::Vector3f& linear) {
+    return Eigen::Vector3f(std::pow(std::clamp(linear.x(), 0.0f, 1.0f), 1.0f / 2.2f),
+                           std::pow(std::clamp(linear.y(), 0.0f, 1.0f), 1.0f / 2.2f),
+                           std::pow(std::clamp(linear.z(), 0.0f, 1.0f), 1.0f / 2.2f));
+  };
+  const Eigen::Vector3d sun = sunDirection_W();
+  const Eigen::Vector3f sky_ambient(0.32f, 0.36f, 0.42f);  // the scene shader's ambient for a +z normal
+  const auto sun_gain = static_cast<float>(0.85 * std::max(sun.z(), 0.0));
+  const Eigen::Vector3f line_rgb(0.20f, 0.24f, 0.20f);
+  const auto setUp = [&](GLuint prog) {
+    glUseProgram(prog);
+    setMat4(prog, "u_view_proj", view_proj);
+    setMat4(prog, "u_light_view_proj", light_view_proj);
+    setVec3(prog, "u_eye_W", eye);
+    setVec3(prog, "u_horizon", kHorizon);
+    setVec3(prog, "u_grass_lit", display(kGroundRgb.cwiseProduct(sky_ambient) + sun_gain * kGroundRgb));
+    setVec3(prog, "u_grass_shade", display(kGroundRgb.cwiseProduct(sky_ambient)));
+    setVec3(prog, "u_line_lit", display(line_rgb.cwiseProduct(sky_ambient) + sun_gain * line_rgb));
+    setVec3(prog, "u_line_shade", display(line_rgb.cwiseProduct(sky_ambient)));
+  };
+
+  // Shadows fall on the ground only inside the footprint of the casters' boxes swept along the sun
+  // down to z = 0. That rectangle (a little wider, for the filter) is drawn first with the shadow
+  // lookup and marks the stencil; the rest of the plane is drawn in full sun, without a lookup.
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  if (shadow_px_ > 0 && sun.z() > 0.05) {
+    for (const MeshInstance& obj : snapshot.objects) {
+      if (obj.alpha < 1.0f) continue;  // translucent meshes cast no shadow
+      for (const GpuPart& p : meshes_.at(obj.mesh_path)) {
+        if (!obj.part.empty() && p.name != obj.part) continue;
+        for (int corner = 0; corner < 8; ++corner) {
+          const Eigen::Vector3d b_m((corner & 1) ? p.hi.x() : p.lo.x(), (corner & 2) ? p.hi.y() : p.lo.y(),
+                                    (corner & 4) ? p.hi.z() : p.lo.z());
+          const Eigen::Vector3d w = obj.pose_W * b_m;
+          const Eigen::Vector3d on_ground = w - std::max(w.z(), 0.0) / sun.z() * sun;
+          for (const Eigen::Vector3d* q : {&w, &on_ground}) {
+            x0 = std::min(x0, q->x());
+            x1 = std::max(x1, q->x());
+            y0 = std::min(y0, q->y());
+            y1 = std::max(y1, q->y());
+          }
+        }
+      }
+    }
+  }
+  if (x0 <= x1) {
+    const double m = 0.05;
+    const auto X0 = static_cast<float>(x0 - m), X1 = static_cast<float>(x1 + m);
+    const auto Y0 = static_cast<float>(y0 - m), Y1 = static_cast<float>(y1 + m);
+    const std::array<float, 36> quad{X0, Y0, 0, 0, 0, 1, X1, Y0, 0, 0, 0, 1, X1, Y1, 0, 0, 0, 1,
+                                     X0, Y0, 0, 0, 0, 1, X1, Y1, 0, 0, 0, 1, X0, Y1, 0, 0, 0, 1};
+    glBindBuffer(GL_ARRAY_BUFFER, footprint_vbo_);
+    glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(sizeof(quad)), quad.data());
+    glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_ALWAYS, 1, 0xFF);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+    setUp(ground_prog_);
+    glUniform1i(loc(ground_prog_, "u_shadows"), 1);
+    glUniform1i(loc(ground_prog_, "u_shadow_map"), 0);
+    glBindVertexArray(footprint_vao_);
+    glDrawArrays(GL_TRIANGLES, 0, 6);
+    glStencilFunc(GL_NOTEQUAL, 1, 0xFF);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+  }
+  setUp(ground_lit_prog_);
+  glBindVertexArray(ground_vao_);
+  glDrawArrays(GL_TRIANGLES, 0, 6);
+  glDisable(GL_STENCIL_TEST);
+}
+
+void Renderer::drawSky(const Eigen::Matrix4d& view_proj, const Eigen::Vector3f& eye) {
+  glDepthFunc(GL_LEQUAL);  // the sky sits exactly at the far plane (depth 1), where the clear left it
+  glDepthMask(GL_FALSE);
+  glUseProgram(sky_prog_);
+  setMat4(sky_prog_, "u_inv_view_proj", view_proj.inverse());
+  setVec3(sky_prog_, "u_eye_W", eye);
+  setVec3(sky_prog_, "u_horizon", kHorizon);
+  glBindVertexArray(empty_vao_);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDepthMask(GL_TRUE);
+  glDepthFunc(GL_LESS);
+}
+
+void Renderer::drawTranslucent(const Snapshot& snapshot, Layer layer, bool premultiplied_target) {
+  // Over everything opaque. First their depth alone, then their colour where the depth is theirs:
+  // each pixel blends only the nearest translucent surface once, so a closed disc does not stack
+  // its top and bottom faces. Both draws go through the same program, so the second meets exactly
+  // the depths of the first. Into the object layer, which holds colour premultiplied by coverage,
+  // the alpha channel accumulates coverage as well.
+  glUseProgram(scene_prog_);
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  drawObjects(snapshot, Pass::Translucent, layer);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glDepthMask(GL_FALSE);
+  glDepthFunc(GL_EQUAL);
+  glEnable(GL_BLEND);
+  if (premultiplied_target) {
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  } else {
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  }
+  drawObjects(snapshot, Pass::Translucent, layer);
+  glDisable(GL_BLEND);
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
+  checkGl("translucent pass");
+}
+
+Renderer::Rect Renderer::objectRect(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj) {
+  // The union of the screen boxes of the non-scenery meshes' bounding boxes, 2 px wider for the
+  // antialiased edge; the whole frame when a box reaches behind the near plane.
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  bool any = false, whole = false;
+  for (const MeshInstance& obj : snapshot.objects) {
+    if (obj.scenery) continue;
+    for (const GpuPart& p : meshes_.at(obj.mesh_path)) {
+      if (!obj.part.empty() && p.name != obj.part) continue;
+      for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3d b_m((corner & 1) ? p.hi.x() : p.lo.x(), (corner & 2) ? p.hi.y() : p.lo.y(),
+                                  (corner & 4) ? p.hi.z() : p.lo.z());
+        const Eigen::Vector4d clip = view_proj * (obj.pose_W * b_m).homogeneous();
+        if (clip.w() < 0.03) {
+          whole = true;
+          continue;
+        }
+        const double x = (clip.x() / clip.w() * 0.5 + 0.5) * width_, y = (clip.y() / clip.w() * 0.5 + 0.5) * height_;
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+        any = true;
+      }
+    }
+  }
+  if (whole) return {0, 0, width_, height_};
+  if (!any) return {};
+  const int ix0 = std::clamp(static_cast<int>(std::floor(x0)) - 2, 0, width_);
+  const int iy0 = std::clamp(static_cast<int>(std::floor(y0)) - 2, 0, height_);
+  const int ix1 = std::clamp(static_cast<int>(std::ceil(x1)) + 2, 0, width_);
+  const int iy1 = std::clamp(static_cast<int>(std::ceil(y1)) + 2, 0, height_);
+  return {ix0, iy0, ix1 - ix0, iy1 - iy0};
 }
 
 cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
@@ -440,7 +633,7 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
     glPolygonOffset(2.0f, 4.0f);  // slope-scaled bias against shadow acne on lit faces
     glUseProgram(depth_prog_);
     setMat4(depth_prog_, "u_light_view_proj", light_view_proj);
-    drawObjects(snapshot, Pass::Shadow);
+    drawObjects(snapshot, Pass::Shadow, Layer::All);
     glDisable(GL_POLYGON_OFFSET_FILL);
     checkGl("shadow pass");
   }
@@ -451,13 +644,12 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   const Eigen::Matrix4d view_proj = proj * view;
   const Eigen::Vector3f eye = camera.eye.cast<float>();
 
-  glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo_);
+  // ---- background, single-sampled, into the frame: scenery, the ground, the sky where nothing is
+  glBindFramebuffer(GL_FRAMEBUFFER, frame_fbo_);
   glViewport(0, 0, width_, height_);
   glClearColor(kHorizon.x(), kHorizon.y(), kHorizon.z(), 1.0f);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-
-  // Opaque meshes first, then the ground, then the sky behind everything: with the depth test
-  // before shading, each covered pixel is shaded about once.
+  glClearStencil(0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glUseProgram(scene_prog_);
@@ -470,75 +662,61 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, shadow_tex_);
   glUniform1i(loc(scene_prog_, "u_shadow_map"), 0);
-  drawObjects(snapshot, Pass::Opaque);
+  const Layer background = samples_ > 0 ? Layer::Scenery : Layer::All;
+  drawObjects(snapshot, Pass::Opaque, background);
+  drawGround(snapshot, view_proj, light_view_proj, eye);
+  drawSky(view_proj, eye);
+  checkGl("background");
 
-  // Ground: the z = 0 plane. Its lighting is uniform (normal +z, fixed sun), computed here once.
-  const auto display = [](const Eigen::Vector3f& linear) {
-    return Eigen::Vector3f(std::pow(std::clamp(linear.x(), 0.0f, 1.0f), 1.0f / 2.2f),
-                           std::pow(std::clamp(linear.y(), 0.0f, 1.0f), 1.0f / 2.2f),
-                           std::pow(std::clamp(linear.z(), 0.0f, 1.0f), 1.0f / 2.2f));
-  };
-  const Eigen::Vector3f sky_ambient(0.32f, 0.36f, 0.42f);  // the scene shader's ambient for a +z normal
-  const auto sun_gain = static_cast<float>(0.85 * std::max(sun.z(), 0.0));
-  const Eigen::Vector3f line_rgb(0.20f, 0.24f, 0.20f);
-  glUseProgram(ground_prog_);
-  setMat4(ground_prog_, "u_view_proj", view_proj);
-  setMat4(ground_prog_, "u_light_view_proj", light_view_proj);
-  setVec3(ground_prog_, "u_eye_W", eye);
-  setVec3(ground_prog_, "u_horizon", kHorizon);
-  setVec3(ground_prog_, "u_grass_lit", display(kGroundRgb.cwiseProduct(sky_ambient) + sun_gain * kGroundRgb));
-  setVec3(ground_prog_, "u_grass_shade", display(kGroundRgb.cwiseProduct(sky_ambient)));
-  setVec3(ground_prog_, "u_line_lit", display(line_rgb.cwiseProduct(sky_ambient) + sun_gain * line_rgb));
-  setVec3(ground_prog_, "u_line_shade", display(line_rgb.cwiseProduct(sky_ambient)));
-  glUniform1i(loc(ground_prog_, "u_shadows"), shadow_px_ > 0 ? 1 : 0);
-  glUniform1i(loc(ground_prog_, "u_shadow_map"), 0);
-  glBindVertexArray(ground_vao_);
-  glDrawArrays(GL_TRIANGLES, 0, 6);
-  checkGl("scene pass");
+  if (samples_ == 0) {
+    drawTranslucent(snapshot, Layer::All, false);
+  } else if (const Rect r = objectRect(snapshot, view_proj); r.w > 0 && r.h > 0) {
+    // ---- the other meshes, multisampled, inside their rectangle: the scenery's depth first
+    // (depth only, so they hide behind the tree as they should), then the meshes
+    // over transparent black, laid over the frame by their coverage.
+    glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo_);
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(r.x, r.y, r.w, r.h);
+    glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    glUseProgram(depth_prog_);
+    setMat4(depth_prog_, "u_light_view_proj", view_proj);  // the depth program, with the camera's matrix
+    drawObjects(snapshot, Pass::DepthOnly, Layer::Scenery);  // not the ground: nothing goes below it
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glUseProgram(scene_prog_);
+    drawObjects(snapshot, Pass::Opaque, Layer::Objects);
+    drawTranslucent(snapshot, Layer::Objects, true);
+    checkGl("object layer");
 
-  glDepthFunc(GL_LEQUAL);  // the sky sits exactly at the far plane (depth 1), where the clear left it
-  glDepthMask(GL_FALSE);
-  glUseProgram(sky_prog_);
-  setMat4(sky_prog_, "u_inv_view_proj", view_proj.inverse());
-  setVec3(sky_prog_, "u_eye_W", eye);
-  setVec3(sky_prog_, "u_horizon", kHorizon);
-  glBindVertexArray(empty_vao_);
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-  glDepthFunc(GL_LESS);
-  checkGl("sky pass");
-
-  // Translucent meshes last, over everything opaque. First their depth alone, then their colour
-  // where the depth is theirs: each pixel blends only the nearest translucent surface once, so a
-  // closed disc does not stack its top and bottom faces. Both draws go through the same program,
-  // so the second meets exactly the depths of the first.
-  glUseProgram(scene_prog_);
-  glDepthMask(GL_TRUE);
-  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-  drawObjects(snapshot, Pass::Translucent);
-  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  glDepthMask(GL_FALSE);
-  glDepthFunc(GL_EQUAL);
-  glEnable(GL_BLEND);
-  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-  drawObjects(snapshot, Pass::Translucent);
-  glDisable(GL_BLEND);
-  glDepthFunc(GL_LESS);
-  glDepthMask(GL_TRUE);
-  checkGl("translucent pass");
+    glBindFramebuffer(GL_FRAMEBUFFER, frame_fbo_);
+    glDisable(GL_DEPTH_TEST);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    glUseProgram(composite_prog_);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, msaa_color_tex_);
+    glUniform1i(loc(composite_prog_, "u_layer"), 1);
+    glUniform1i(loc(composite_prog_, "u_samples"), samples_);
+    glBindVertexArray(empty_vao_);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glDisable(GL_BLEND);
+    glActiveTexture(GL_TEXTURE0);
+    glDisable(GL_SCISSOR_TEST);
+    glEnable(GL_DEPTH_TEST);
+    checkGl("composite");
+  }
   glFinish();  // the readback would wait for this anyway; finishing here only splits the timing
   const Clock::time_point t1 = Clock::now();
 
-  // Resolve the samples, then read back. GL rows start at the bottom: flip to top-first.
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo_);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fbo_);
-  glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, resolve_fbo_);
+  // Read back. GL rows start at the bottom: flip to top-first.
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, frame_fbo_);
   cv::Mat bottom_up(height_, width_, CV_8UC3);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, width_, height_, GL_BGR, GL_UNSIGNED_BYTE, bottom_up.data);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   glBindVertexArray(0);
-  checkGl("resolve and readback");
+  checkGl("readback");
   cv::Mat frame;
   cv::flip(bottom_up, frame, 0);
   const Clock::time_point t2 = Clock::now();

@@ -3,10 +3,14 @@
 // last, multisampled, read back into an OpenCV BGR image. Owns its own headless EGL context (see
 // egl_context.h).
 //
-// Pass order, chosen for CPU GLs (llvmpipe), which are bound by fragment shading: the sun's depth
-// map, opaque meshes, the ground (its own short shader), the sky at the far plane (only where
-// nothing else is), translucent meshes. With the depth test ahead of shading, each pixel is shaded
-// about once.
+// Pass order, chosen for CPU GLs (llvmpipe), which are bound by per-pixel work: the sun's depth map;
+// the background single-sampled (scenery meshes such as the tree, the ground on its own short
+// shader, the sky at the far plane only where nothing else is); then the other meshes (robot,
+// branch pieces) multisampled, but only inside the rectangle of the screen they can cover, and
+// composited over the background by their coverage (the composite resolves the samples). With the depth test ahead of shading, each
+// pixel is shaded about once, and multisampling costs in proportion to the robot's share of the
+// frame rather than to the frame. The background's own edges (ground grid, horizon) are smooth by
+// construction; the scenery's silhouettes are the only single-sampled mesh edges.
 //
 // GL entry points: the core functions are called directly (GL_GLEXT_PROTOTYPES) and resolved at link
 // time against glvnd's libOpenGL, which exports every core entry point up to GL 4.5; no loader needed.
@@ -63,19 +67,32 @@ class Renderer {
     std::string name;
     unsigned vao = 0, vbo = 0;
     int vertex_count = 0;
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);  ///< file frame
   };
+  /// A rectangle of the frame in GL pixels (origin bottom left).
+  struct Rect {
+    int x = 0, y = 0, w = 0, h = 0;
+  };
+  enum class Pass { Shadow, DepthOnly, Opaque, Translucent };
+  enum class Layer { All, Scenery, Objects };
   const std::vector<GpuPart>& mesh(const std::string& path);
-  enum class Pass { Shadow, Opaque, Translucent };
-  /// Shadow: opaque meshes into the sun's depth map; Opaque and Translucent: the lit meshes of that kind.
-  void drawObjects(const Snapshot& snapshot, Pass pass);
+  /// Shadow: opaque meshes into the sun's depth map; DepthOnly: opaque meshes' depth for the bound
+  /// depth program's matrix; Opaque and Translucent: the lit meshes of that kind. Only the meshes of
+  /// the layer (scenery, the others, or all).
+  void drawObjects(const Snapshot& snapshot, Pass pass, Layer layer);
+  void drawGround(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, const Eigen::Matrix4d& light_view_proj,
+                  const Eigen::Vector3f& eye);
+  void drawSky(const Eigen::Matrix4d& view_proj, const Eigen::Vector3f& eye);
+  void drawTranslucent(const Snapshot& snapshot, Layer layer, bool premultiplied_target);
+  Rect objectRect(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj);
 
   std::unique_ptr<EglContext> context_;
   int width_, height_, samples_ = 0, shadow_px_;
-  unsigned msaa_fbo_ = 0, msaa_color_ = 0, msaa_depth_ = 0;
-  unsigned resolve_fbo_ = 0, resolve_color_ = 0;
+  unsigned frame_fbo_ = 0, frame_color_ = 0, frame_depth_ = 0;
+  unsigned msaa_fbo_ = 0, msaa_color_tex_ = 0, msaa_depth_ = 0;
   unsigned shadow_fbo_ = 0, shadow_tex_ = 0;
-  unsigned scene_prog_ = 0, ground_prog_ = 0, depth_prog_ = 0, sky_prog_ = 0;
-  unsigned empty_vao_ = 0, ground_vao_ = 0, ground_vbo_ = 0;
+  unsigned scene_prog_ = 0, ground_prog_ = 0, ground_lit_prog_ = 0, depth_prog_ = 0, sky_prog_ = 0, composite_prog_ = 0;
+  unsigned empty_vao_ = 0, ground_vao_ = 0, ground_vbo_ = 0, footprint_vao_ = 0, footprint_vbo_ = 0;
   std::map<std::string, std::vector<GpuPart>> meshes_;
   Timings timings_;
 };

@@ -19,6 +19,9 @@ struct MeshInstance {
   /// Opacity in (0, 1]. Below 1 the mesh is blended over the finished opaque scene (after the sky)
   /// and casts no shadow: the blur disc a spinning rotor sweeps.
   float alpha = 1.0f;
+  /// Large static scenery (the tree): drawn with the ground, single-sampled, so that multisampling
+  /// is paid only over the screen rectangle of the other meshes.
+  bool scenery = false;
 };
 
 struct Snapshot {

@@ -533,7 +533,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
           snap.objects.push_back({sc.robot.saw.blade_marks_mesh, "stripe", T_W_blade, {0.90f, 0.55f, 0.05f}});
           snap.objects.push_back({sc.robot.saw.blade_marks_mesh, "nut", T_W_blade, {0.20f, 0.20f, 0.22f}});
         }
-        snap.objects.push_back({scene->tree->staticMeshPath(), "", Eigen::Isometry3d::Identity(), {0.40f, 0.28f, 0.18f}});
+        snap.objects.push_back({scene->tree->staticMeshPath(), "", Eigen::Isometry3d::Identity(), {0.40f, 0.28f, 0.18f}, 1.0f, true});
         for (const physics::BranchPiece& piece : scene->tree->pieces()) {
           snap.objects.push_back({piece.mesh_path, "", piece.mesh_pose_W, {0.45f, 0.33f, 0.20f}});
         }
