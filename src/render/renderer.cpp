@@ -345,6 +345,7 @@ Renderer::Renderer(int width, int height, int msaa_samples, int shadow_map_px)
     glDrawBuffer(GL_NONE);
     glReadBuffer(GL_NONE);
     requireComplete("shadow map");
+    shadow_dirty_ = {0, 0, shadow_px_, shadow_px_};  // never cleared yet
   }
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   checkGl("framebuffer setup");
@@ -572,13 +573,15 @@ void Renderer::drawTranslucent(const Snapshot& snapshot, Layer layer, bool premu
   checkGl("translucent pass");
 }
 
-Renderer::Rect Renderer::objectRect(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj) {
-  // The union of the screen boxes of the non-scenery meshes' bounding boxes, 2 px wider for the
-  // antialiased edge; the whole frame when a box reaches behind the near plane.
+Renderer::Rect Renderer::boundsRect(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, int width, int height,
+                                    Layer layer, bool opaque_only) {
+  // The union of the pixel boxes of the meshes' bounding boxes, 2 px wider (antialiased edges,
+  // filtered lookups); the whole target when a box reaches behind the near plane.
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
   bool any = false, whole = false;
   for (const MeshInstance& obj : snapshot.objects) {
-    if (obj.scenery) continue;
+    if ((layer == Layer::Objects && obj.scenery) || (layer == Layer::Scenery && !obj.scenery)) continue;
+    if (opaque_only && obj.alpha < 1.0f) continue;
     for (const GpuPart& p : meshes_.at(obj.mesh_path)) {
       if (!obj.part.empty() && p.name != obj.part) continue;
       for (int corner = 0; corner < 8; ++corner) {
@@ -589,7 +592,7 @@ Renderer::Rect Renderer::objectRect(const Snapshot& snapshot, const Eigen::Matri
           whole = true;
           continue;
         }
-        const double x = (clip.x() / clip.w() * 0.5 + 0.5) * width_, y = (clip.y() / clip.w() * 0.5 + 0.5) * height_;
+        const double x = (clip.x() / clip.w() * 0.5 + 0.5) * width, y = (clip.y() / clip.w() * 0.5 + 0.5) * height;
         x0 = std::min(x0, x);
         x1 = std::max(x1, x);
         y0 = std::min(y0, y);
@@ -598,12 +601,12 @@ Renderer::Rect Renderer::objectRect(const Snapshot& snapshot, const Eigen::Matri
       }
     }
   }
-  if (whole) return {0, 0, width_, height_};
+  if (whole) return {0, 0, width, height};
   if (!any) return {};
-  const int ix0 = std::clamp(static_cast<int>(std::floor(x0)) - 2, 0, width_);
-  const int iy0 = std::clamp(static_cast<int>(std::floor(y0)) - 2, 0, height_);
-  const int ix1 = std::clamp(static_cast<int>(std::ceil(x1)) + 2, 0, width_);
-  const int iy1 = std::clamp(static_cast<int>(std::ceil(y1)) + 2, 0, height_);
+  // Clamped in double first: a box far off screen must not overflow int.
+  const auto px = [](double v, int hi) { return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(hi))); };
+  const int ix0 = px(std::floor(x0) - 2, width), iy0 = px(std::floor(y0) - 2, height);
+  const int ix1 = px(std::ceil(x1) + 2, width), iy1 = px(std::ceil(y1) + 2, height);
   return {ix0, iy0, ix1 - ix0, iy1 - iy0};
 }
 
@@ -624,9 +627,21 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   glDisable(GL_CULL_FACE);
   glDisable(GL_BLEND);
   if (shadow_px_ > 0) {
+    // Only the texels the casters cover change, so only those of this frame and the last are
+    // cleared: outside them the map already holds the far plane.
+    const Rect cur = boundsRect(snapshot, light_view_proj, shadow_px_, shadow_px_, Layer::All, true);
+    const Rect& prev = shadow_dirty_;
+    const int cx0 = std::min(cur.w > 0 ? cur.x : prev.x, prev.w > 0 ? prev.x : cur.x);
+    const int cy0 = std::min(cur.w > 0 ? cur.y : prev.y, prev.w > 0 ? prev.y : cur.y);
+    const int cx1 = std::max(cur.w > 0 ? cur.x + cur.w : 0, prev.w > 0 ? prev.x + prev.w : 0);
+    const int cy1 = std::max(cur.w > 0 ? cur.y + cur.h : 0, prev.w > 0 ? prev.y + prev.h : 0);
     glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo_);
     glViewport(0, 0, shadow_px_, shadow_px_);
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(cx0, cy0, std::max(cx1 - cx0, 0), std::max(cy1 - cy0, 0));
     glClear(GL_DEPTH_BUFFER_BIT);
+    glDisable(GL_SCISSOR_TEST);
+    shadow_dirty_ = cur;
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     glEnable(GL_POLYGON_OFFSET_FILL);
@@ -670,7 +685,7 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
 
   if (samples_ == 0) {
     drawTranslucent(snapshot, Layer::All, false);
-  } else if (const Rect r = objectRect(snapshot, view_proj); r.w > 0 && r.h > 0) {
+  } else if (const Rect r = boundsRect(snapshot, view_proj, width_, height_, Layer::Objects, false); r.w > 0 && r.h > 0) {
     // ---- the other meshes, multisampled, inside their rectangle: the scenery's depth first
     // (depth only, so they hide behind the tree as they should), then the meshes
     // over transparent black, laid over the frame by their coverage.

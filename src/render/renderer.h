@@ -84,7 +84,9 @@ class Renderer {
                   const Eigen::Vector3f& eye);
   void drawSky(const Eigen::Matrix4d& view_proj, const Eigen::Vector3f& eye);
   void drawTranslucent(const Snapshot& snapshot, Layer layer, bool premultiplied_target);
-  Rect objectRect(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj);
+  /// Pixel rectangle of a width x height target that the layer's meshes (opaque only, if asked) can cover.
+  Rect boundsRect(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, int width, int height, Layer layer,
+                  bool opaque_only);
 
   std::unique_ptr<EglContext> context_;
   int width_, height_, samples_ = 0, shadow_px_;
@@ -95,6 +97,7 @@ class Renderer {
   unsigned empty_vao_ = 0, ground_vao_ = 0, ground_vbo_ = 0, footprint_vao_ = 0, footprint_vbo_ = 0;
   std::map<std::string, std::vector<GpuPart>> meshes_;
   Timings timings_;
+  Rect shadow_dirty_;  ///< texels of the sun's map not at the far plane (set in the constructor: all)
 };
 
 }  // namespace skyprune::render
