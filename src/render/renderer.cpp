@@ -36,6 +36,7 @@ uniform mat4 u_light_view_proj;
 out vec3 v_pos_W;
 out vec3 v_normal_W;
 out vec4 v_pos_L;
+invariant gl_Position;  // the depth program computes the same position the same way (translucent pass)
 void main() {
   vec4 p = u_model * vec4(a_pos, 1.0);
   v_pos_W = p.xyz;
@@ -121,9 +122,9 @@ out vec4 o_color;
 constexpr const char* kGroundFsMain = R"(
 void main() {
   vec2 g = v_pos_W.xy;
-  vec2 px = max(fwidth(g), vec2(1e-6));  // metres per pixel along x and y
-  vec2 d1 = abs(fract(g - 0.5) - 0.5) / px;                 // pixels to the nearest 1 m line
-  vec2 d5 = abs(fract(0.2 * g - 0.5) - 0.5) / (0.2 * px);   // pixels to the nearest 5 m line
+  vec2 per_m = 1.0 / max(fwidth(g), vec2(1e-6));  // pixels per metre along x and y
+  vec2 d1 = abs(fract(g - 0.5) - 0.5) * per_m;                    // pixels to the nearest 1 m line
+  vec2 d5 = abs(fract(0.2 * g - 0.5) - 0.5) * (5.0 * per_m);      // pixels to the nearest 5 m line
   float dist = 1.0 / gl_FragCoord.w;  // depth along the view axis: close enough for the fades
   float minor = (1.0 - clamp(min(d1.x, d1.y), 0.0, 1.0)) * (1.0 - smoothstep(15.0, 40.0, dist));
   float major = 1.0 - clamp(min(d5.x, d5.y) / 1.5, 0.0, 1.0);
@@ -142,7 +143,11 @@ constexpr const char* kDepthVs = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 uniform mat4 u_model;
 uniform mat4 u_light_view_proj;
-void main() { gl_Position = u_light_view_proj * u_model * vec4(a_pos, 1.0); }
+invariant gl_Position;
+void main() {
+  vec4 p = u_model * vec4(a_pos, 1.0);
+  gl_Position = u_light_view_proj * p;
+}
 )";
 
 constexpr const char* kDepthFs = R"(#version 330 core
@@ -429,7 +434,8 @@ const std::vector<Renderer::GpuPart>& Renderer::mesh(const std::string& path) {
 }
 
 void Renderer::drawObjects(const Snapshot& snapshot, Pass pass, Layer layer) {
-  const GLuint prog = pass == Pass::Shadow || pass == Pass::DepthOnly ? depth_prog_ : scene_prog_;
+  const bool depth_only = pass == Pass::Shadow || pass == Pass::DepthOnly || pass == Pass::TranslucentDepth;
+  const GLuint prog = depth_only ? depth_prog_ : scene_prog_;
   for (const MeshInstance& obj : snapshot.objects) {
     if (layer == Layer::Scenery && !obj.scenery) continue;
     if (layer == Layer::Objects && obj.scenery) continue;
@@ -437,7 +443,7 @@ void Renderer::drawObjects(const Snapshot& snapshot, Pass pass, Layer layer) {
       throw RenderError(obj.mesh_path + ": alpha " + std::to_string(obj.alpha) + " is outside (0, 1]");
     }
     const bool translucent = obj.alpha < 1.0f;
-    if (translucent != (pass == Pass::Translucent)) continue;  // shadows and depth: opaque meshes only
+    if (translucent != (pass == Pass::Translucent || pass == Pass::TranslucentDepth)) continue;  // shadows and depth: opaque meshes only
     const std::vector<GpuPart>& parts = mesh(obj.mesh_path);
     const Eigen::Matrix4d model = obj.pose_W.matrix();
     setMat4(prog, "u_model", model);
@@ -548,16 +554,19 @@ void Renderer::drawSky(const Eigen::Matrix4d& view_proj, const Eigen::Vector3f& 
   glDepthFunc(GL_LESS);
 }
 
-void Renderer::drawTranslucent(const Snapshot& snapshot, Layer layer, bool premultiplied_target) {
+void Renderer::drawTranslucent(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, Layer layer,
+                               bool premultiplied_target) {
   // Over everything opaque. First their depth alone, then their colour where the depth is theirs:
   // each pixel blends only the nearest translucent surface once, so a closed disc does not stack
-  // its top and bottom faces. Both draws go through the same program, so the second meets exactly
-  // the depths of the first. Into the object layer, which holds colour premultiplied by coverage,
+  // its top and bottom faces. The second draw meets exactly the depths of the first. Into the object layer, which holds colour premultiplied by coverage,
   // the alpha channel accumulates coverage as well.
-  glUseProgram(scene_prog_);
+  glUseProgram(depth_prog_);  // computes gl_Position exactly as the scene program (both invariant)
+  setMat4(depth_prog_, "u_light_view_proj", view_proj);
   glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-  drawObjects(snapshot, Pass::Translucent, layer);
+  drawObjects(snapshot, Pass::TranslucentDepth, layer);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glUseProgram(scene_prog_);
+  glUniform1i(loc(scene_prog_, "u_shadows"), 0);  // a faint blur disc needs no shadow lookups
   glDepthMask(GL_FALSE);
   glDepthFunc(GL_EQUAL);
   glEnable(GL_BLEND);
@@ -567,6 +576,7 @@ void Renderer::drawTranslucent(const Snapshot& snapshot, Layer layer, bool premu
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   }
   drawObjects(snapshot, Pass::Translucent, layer);
+  glUniform1i(loc(scene_prog_, "u_shadows"), shadow_px_ > 0 ? 1 : 0);
   glDisable(GL_BLEND);
   glDepthFunc(GL_LESS);
   glDepthMask(GL_TRUE);
@@ -684,7 +694,7 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   checkGl("background");
 
   if (samples_ == 0) {
-    drawTranslucent(snapshot, Layer::All, false);
+    drawTranslucent(snapshot, view_proj, Layer::All, false);
   } else if (const Rect r = boundsRect(snapshot, view_proj, width_, height_, Layer::Objects, false); r.w > 0 && r.h > 0) {
     // ---- the other meshes, multisampled, inside their rectangle: the scenery's depth first
     // (depth only, so they hide behind the tree as they should), then the meshes
@@ -701,7 +711,7 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     glUseProgram(scene_prog_);
     drawObjects(snapshot, Pass::Opaque, Layer::Objects);
-    drawTranslucent(snapshot, Layer::Objects, true);
+    drawTranslucent(snapshot, view_proj, Layer::Objects, true);
     checkGl("object layer");
 
     glBindFramebuffer(GL_FRAMEBUFFER, frame_fbo_);

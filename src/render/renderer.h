@@ -73,17 +73,17 @@ class Renderer {
   struct Rect {
     int x = 0, y = 0, w = 0, h = 0;
   };
-  enum class Pass { Shadow, DepthOnly, Opaque, Translucent };
+  enum class Pass { Shadow, DepthOnly, Opaque, Translucent, TranslucentDepth };
   enum class Layer { All, Scenery, Objects };
   const std::vector<GpuPart>& mesh(const std::string& path);
-  /// Shadow: opaque meshes into the sun's depth map; DepthOnly: opaque meshes' depth for the bound
-  /// depth program's matrix; Opaque and Translucent: the lit meshes of that kind. Only the meshes of
-  /// the layer (scenery, the others, or all).
+  /// Shadow: opaque meshes into the sun's depth map; DepthOnly and TranslucentDepth: the opaque or
+  /// translucent meshes' depth for the depth program's matrix; Opaque and Translucent: the lit meshes
+  /// of that kind. Only the meshes of the layer (scenery, the others, or all).
   void drawObjects(const Snapshot& snapshot, Pass pass, Layer layer);
   void drawGround(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, const Eigen::Matrix4d& light_view_proj,
                   const Eigen::Vector3f& eye);
   void drawSky(const Eigen::Matrix4d& view_proj, const Eigen::Vector3f& eye);
-  void drawTranslucent(const Snapshot& snapshot, Layer layer, bool premultiplied_target);
+  void drawTranslucent(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, Layer layer, bool premultiplied_target);
   /// Pixel rectangle of a width x height target that the layer's meshes (opaque only, if asked) can cover.
   Rect boundsRect(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, int width, int height, Layer layer,
                   bool opaque_only);
