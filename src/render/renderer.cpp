@@ -94,10 +94,10 @@ void main() {
 }
 )";
 
-// The ground, most of the pixels of a frame, gets its own short program: a flat plane under a fixed
-// sun has the same lighting everywhere, so the host passes its lit and shadowed colours (already in
-// display space) for the grass and for the grid lines, and the fragment only blends them by the
-// grid's analytic coverage, the sun's visibility and the haze; no normalisation, no pow.
+// The patch of ground where shadows can fall: a flat plane under a fixed sun has the same lighting
+// everywhere, so the host passes its lit and shadowed colours (already in display space) for the
+// grass and the grid lines, and the fragment blends them by the grid's coverage, the sun's
+// visibility and the haze; no normalisation, no pow.
 constexpr const char* kGroundVs = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 uniform mat4 u_view_proj;
@@ -114,29 +114,11 @@ void main() {
 constexpr const char* kGroundFsHead = R"(#version 330 core
 in vec3 v_pos_W;
 uniform vec3 u_eye_W;
-uniform vec3 u_horizon;
-uniform vec3 u_grass_lit, u_grass_shade, u_line_lit, u_line_shade;
 out vec4 o_color;
 )";
 
 constexpr const char* kGroundFsMain = R"(
-void main() {
-  vec2 g = v_pos_W.xy;
-  vec2 per_m = 1.0 / max(fwidth(g), vec2(1e-6));  // pixels per metre along x and y
-  vec2 d1 = abs(fract(g - 0.5) - 0.5) * per_m;                    // pixels to the nearest 1 m line
-  vec2 d5 = abs(fract(0.2 * g - 0.5) - 0.5) * (5.0 * per_m);      // pixels to the nearest 5 m line
-  float dist = 1.0 / gl_FragCoord.w;  // depth along the view axis: close enough for the fades
-  float minor = (1.0 - clamp(min(d1.x, d1.y), 0.0, 1.0)) * (1.0 - smoothstep(15.0, 40.0, dist));
-  float major = 1.0 - clamp(min(d5.x, d5.y) / 1.5, 0.0, 1.0);
-  float line = max(0.55 * minor, 0.8 * major);
-#if SHADOWED
-  float vis = sunVisibility();
-#else
-  float vis = 1.0;
-#endif
-  vec3 col = mix(mix(u_grass_shade, u_grass_lit, vis), mix(u_line_shade, u_line_lit, vis), line);
-  o_color = vec4(mix(col, u_horizon, smoothstep(40.0, 160.0, dist)), 1.0);
-}
+void main() { o_color = vec4(groundColour(v_pos_W.xy, length(u_eye_W - v_pos_W), sunVisibility()), 1.0); }
 )";
 
 constexpr const char* kDepthVs = R"(#version 330 core
@@ -154,10 +136,13 @@ constexpr const char* kDepthFs = R"(#version 330 core
 void main() {}
 )";
 
-// Full-screen triangle at the far plane, drawn last so only pixels nothing else covered are shaded.
+// The backdrop: one full-screen triangle at the far plane, drawn after every mesh wherever nothing
+// covers the pixel (depth still at the clear). It is the sky above the horizon and the ground below
+// it, found where the pixel's view ray meets z = 0, so the ground costs no geometry and no depth.
 // The view ray is affine in NDC at a fixed depth, so the vertex stage computes it and the
-// interpolated ray is exact; the gradient meets the real horizon.
-constexpr const char* kSkyVs = R"(#version 330 core
+// interpolated ray is exact. The ground here is in full sun; where shadows can fall, a rasterised
+// patch of ground with the shadow lookup was drawn first and marked in the stencil.
+constexpr const char* kBackdropVs = R"(#version 330 core
 uniform mat4 u_inv_view_proj;
 uniform vec3 u_eye_W;
 out vec3 v_ray_W;
@@ -169,14 +154,38 @@ void main() {
 }
 )";
 
-constexpr const char* kSkyFs = R"(#version 330 core
-in vec3 v_ray_W;
+// Shared by the backdrop and the shadowed patch: the grid's analytic coverage (1 m lines fading out
+// by 40 m, 5 m lines) and the haze toward the horizon colour, from the ground point and its distance.
+constexpr const char* kGridFn = R"(
 uniform vec3 u_horizon;
+uniform vec3 u_grass_lit, u_grass_shade, u_line_lit, u_line_shade;
+float gridLine(vec2 g, float dist) {
+  vec2 per_m = 1.0 / max(fwidth(g), vec2(1e-6));                 // pixels per metre along x and y
+  vec2 d1 = abs(fract(g - 0.5) - 0.5) * per_m;                    // pixels to the nearest 1 m line
+  vec2 d5 = abs(fract(0.2 * g - 0.5) - 0.5) * (5.0 * per_m);      // pixels to the nearest 5 m line
+  float minor = (1.0 - clamp(min(d1.x, d1.y), 0.0, 1.0)) * (1.0 - smoothstep(15.0, 40.0, dist));
+  float major = 1.0 - clamp(min(d5.x, d5.y) / 1.5, 0.0, 1.0);
+  return max(0.55 * minor, 0.8 * major);
+}
+vec3 groundColour(vec2 g, float dist, float sun_visibility) {
+  vec3 col = mix(mix(u_grass_shade, u_grass_lit, sun_visibility), mix(u_line_shade, u_line_lit, sun_visibility),
+                 gridLine(g, dist));
+  return mix(col, u_horizon, smoothstep(40.0, 160.0, dist));
+}
+)";
+
+constexpr const char* kBackdropFsMain = R"(
+in vec3 v_ray_W;
+uniform vec3 u_eye_W;
 out vec4 o_color;
 void main() {
-  vec3 zenith = vec3(0.33, 0.52, 0.80);
-  float t = sqrt(clamp(v_ray_W.z * inversesqrt(dot(v_ray_W, v_ray_W)), 0.0, 1.0));
-  o_color = vec4(mix(u_horizon, zenith, t), 1.0);
+  float inv_len = inversesqrt(dot(v_ray_W, v_ray_W));
+  float up = v_ray_W.z * inv_len;  // sine of the ray's elevation
+  // Rays that never meet the ground get a far point: the haze is complete long before.
+  float t = v_ray_W.z < 0.0 ? min(max(u_eye_W.z, 1e-3) / -v_ray_W.z, 1e4) : 1e4;
+  vec3 ground = groundColour(u_eye_W.xy + t * v_ray_W.xy, t / inv_len, 1.0);
+  vec3 sky = mix(u_horizon, vec3(0.33, 0.52, 0.80), sqrt(max(up, 0.0)));
+  o_color = vec4(up < 0.0 ? ground : sky, 1.0);
 }
 )";
 
@@ -204,7 +213,6 @@ void main() {  // resolves the samples here: one pass instead of a resolve blit 
 
 const Eigen::Vector3f kHorizon(0.80f, 0.86f, 0.92f);
 const Eigen::Vector3f kGroundRgb(0.36f, 0.46f, 0.30f);
-constexpr double kGroundHalf_m = 400.0;
 constexpr double kShadowHalf_m = 6.0;  // the sun's map covers +-6 m around the robot
 
 GLuint compile(GLenum type, const char* src, const char* name) {
@@ -355,27 +363,23 @@ Renderer::Renderer(int width, int height, int msaa_samples, int shadow_map_px)
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   checkGl("framebuffer setup");
 
-  std::string scene_fs = kSceneFsHead, ground_fs = kGroundFsHead, ground_lit_fs = kGroundFsHead;
+  std::string scene_fs = kSceneFsHead, ground_fs = kGroundFsHead, backdrop_fs = "#version 330 core\n";
   scene_fs += kShadowFn;
   scene_fs += kSceneFsMain;
   ground_fs += kShadowFn;
-  ground_fs += "#define SHADOWED 1\n";
+  ground_fs += kGridFn;
   ground_fs += kGroundFsMain;
-  ground_lit_fs += "#define SHADOWED 0\n";
-  ground_lit_fs += kGroundFsMain;
+  backdrop_fs += kGridFn;
+  backdrop_fs += kBackdropFsMain;
   scene_prog_ = link(kSceneVs, scene_fs.c_str(), "scene");
-  ground_prog_ = link(kGroundVs, ground_fs.c_str(), "ground");
-  ground_lit_prog_ = link(kGroundVs, ground_lit_fs.c_str(), "ground in full sun");
+  ground_prog_ = link(kGroundVs, ground_fs.c_str(), "ground with shadows");
   depth_prog_ = link(kDepthVs, kDepthFs, "shadow depth");
-  sky_prog_ = link(kSkyVs, kSkyFs, "sky");
+  backdrop_prog_ = link(kBackdropVs, backdrop_fs.c_str(), "backdrop");
   composite_prog_ = link(kCompositeVs, kCompositeFs, "composite");
 
   glGenVertexArrays(1, &empty_vao_);
-  const auto g = static_cast<float>(kGroundHalf_m);
-  const std::vector<float> ground{-g, -g, 0, 0, 0, 1, g, -g, 0, 0, 0, 1, g, g, 0, 0, 0, 1,
-                                  -g, -g, 0, 0, 0, 1, g, g, 0, 0, 0, 1, -g, g, 0, 0, 0, 1};
-  uploadInterleaved(ground, ground_vao_, ground_vbo_);
-  uploadInterleaved(ground, footprint_vao_, footprint_vbo_);  // rewritten every frame (drawGround)
+  // Six vertices of the patch of ground where shadows can fall, rewritten every frame (drawBackdrop).
+  uploadInterleaved(std::vector<float>(36, 0.0f), footprint_vao_, footprint_vbo_);
   checkGl("renderer setup");
 }
 
@@ -392,14 +396,11 @@ Renderer::~Renderer() {
       glDeleteVertexArrays(1, &p.vao);
     }
   }
-  glDeleteBuffers(1, &ground_vbo_);
-  glDeleteVertexArrays(1, &ground_vao_);
   glDeleteVertexArrays(1, &empty_vao_);
-  glDeleteProgram(sky_prog_);
+  glDeleteProgram(backdrop_prog_);
   glDeleteProgram(depth_prog_);
   glDeleteProgram(scene_prog_);
   glDeleteProgram(ground_prog_);
-  glDeleteProgram(ground_lit_prog_);
   glDeleteBuffers(1, &footprint_vbo_);
   glDeleteVertexArrays(1, &footprint_vao_);
   glDeleteFramebuffers(1, &shadow_fbo_);
@@ -468,9 +469,9 @@ void Renderer::drawObjects(const Snapshot& snapshot, Pass pass, Layer layer) {
   }
 }
 
-void Renderer::drawGround(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj,
-                          const Eigen::Matrix4d& light_view_proj, const Eigen::Vector3f& eye) {
-  // The z = 0 plane. Its lighting is uniform (normal +z, fixed sun), computed here once.
+void Renderer::drawBackdrop(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj,
+                            const Eigen::Matrix4d& light_view_proj, const Eigen::Vector3f& eye) {
+  // The ground's lighting is uniform (normal +z, fixed sun), computed here once.
   const auto display = [](const Eigen::Vector3f& linear) {
     return Eigen::Vector3f(std::pow(std::clamp(linear.x(), 0.0f, 1.0f), 1.0f / 2.2f),
                            std::pow(std::clamp(linear.y(), 0.0f, 1.0f), 1.0f / 2.2f),
@@ -482,8 +483,6 @@ void Renderer::drawGround(const Snapshot& snapshot, const Eigen::Matrix4d& view_
   const Eigen::Vector3f line_rgb(0.20f, 0.24f, 0.20f);
   const auto setUp = [&](GLuint prog) {
     glUseProgram(prog);
-    setMat4(prog, "u_view_proj", view_proj);
-    setMat4(prog, "u_light_view_proj", light_view_proj);
     setVec3(prog, "u_eye_W", eye);
     setVec3(prog, "u_horizon", kHorizon);
     setVec3(prog, "u_grass_lit", display(kGroundRgb.cwiseProduct(sky_ambient) + sun_gain * kGroundRgb));
@@ -494,7 +493,7 @@ void Renderer::drawGround(const Snapshot& snapshot, const Eigen::Matrix4d& view_
 
   // Shadows fall on the ground only inside the footprint of the casters' boxes swept along the sun
   // down to z = 0. That rectangle (a little wider, for the filter) is drawn first with the shadow
-  // lookup and marks the stencil; the rest of the plane is drawn in full sun, without a lookup.
+  // lookup and marks the stencil; the backdrop draws the rest of the plane in full sun.
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
   if (shadow_px_ > 0 && sun.z() > 0.05) {
     for (const MeshInstance& obj : snapshot.objects) {
@@ -528,6 +527,8 @@ void Renderer::drawGround(const Snapshot& snapshot, const Eigen::Matrix4d& view_
     glStencilFunc(GL_ALWAYS, 1, 0xFF);
     glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
     setUp(ground_prog_);
+    setMat4(ground_prog_, "u_view_proj", view_proj);
+    setMat4(ground_prog_, "u_light_view_proj", light_view_proj);
     glUniform1i(loc(ground_prog_, "u_shadows"), 1);
     glUniform1i(loc(ground_prog_, "u_shadow_map"), 0);
     glBindVertexArray(footprint_vao_);
@@ -535,23 +536,15 @@ void Renderer::drawGround(const Snapshot& snapshot, const Eigen::Matrix4d& view_
     glStencilFunc(GL_NOTEQUAL, 1, 0xFF);
     glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
   }
-  setUp(ground_lit_prog_);
-  glBindVertexArray(ground_vao_);
-  glDrawArrays(GL_TRIANGLES, 0, 6);
-  glDisable(GL_STENCIL_TEST);
-}
-
-void Renderer::drawSky(const Eigen::Matrix4d& view_proj, const Eigen::Vector3f& eye) {
-  glDepthFunc(GL_LEQUAL);  // the sky sits exactly at the far plane (depth 1), where the clear left it
+  glDepthFunc(GL_LEQUAL);  // the backdrop sits exactly at the far plane (depth 1), where the clear left it
   glDepthMask(GL_FALSE);
-  glUseProgram(sky_prog_);
-  setMat4(sky_prog_, "u_inv_view_proj", view_proj.inverse());
-  setVec3(sky_prog_, "u_eye_W", eye);
-  setVec3(sky_prog_, "u_horizon", kHorizon);
+  setUp(backdrop_prog_);
+  setMat4(backdrop_prog_, "u_inv_view_proj", view_proj.inverse());
   glBindVertexArray(empty_vao_);
   glDrawArrays(GL_TRIANGLES, 0, 3);
   glDepthMask(GL_TRUE);
   glDepthFunc(GL_LESS);
+  glDisable(GL_STENCIL_TEST);
 }
 
 void Renderer::drawTranslucent(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, Layer layer,
@@ -689,8 +682,7 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   glUniform1i(loc(scene_prog_, "u_shadow_map"), 0);
   const Layer background = samples_ > 0 ? Layer::Scenery : Layer::All;
   drawObjects(snapshot, Pass::Opaque, background);
-  drawGround(snapshot, view_proj, light_view_proj, eye);
-  drawSky(view_proj, eye);
+  drawBackdrop(snapshot, view_proj, light_view_proj, eye);
   checkGl("background");
 
   if (samples_ == 0) {

@@ -80,9 +80,9 @@ class Renderer {
   /// translucent meshes' depth for the depth program's matrix; Opaque and Translucent: the lit meshes
   /// of that kind. Only the meshes of the layer (scenery, the others, or all).
   void drawObjects(const Snapshot& snapshot, Pass pass, Layer layer);
-  void drawGround(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, const Eigen::Matrix4d& light_view_proj,
-                  const Eigen::Vector3f& eye);
-  void drawSky(const Eigen::Matrix4d& view_proj, const Eigen::Vector3f& eye);
+  /// Ground and sky behind everything drawn so far (see kBackdropVs in the source).
+  void drawBackdrop(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, const Eigen::Matrix4d& light_view_proj,
+                    const Eigen::Vector3f& eye);
   void drawTranslucent(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, Layer layer, bool premultiplied_target);
   /// Pixel rectangle of a width x height target that the layer's meshes (opaque only, if asked) can cover.
   Rect boundsRect(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, int width, int height, Layer layer,
@@ -93,8 +93,8 @@ class Renderer {
   unsigned frame_fbo_ = 0, frame_color_ = 0, frame_depth_ = 0;
   unsigned msaa_fbo_ = 0, msaa_color_tex_ = 0, msaa_depth_ = 0;
   unsigned shadow_fbo_ = 0, shadow_tex_ = 0;
-  unsigned scene_prog_ = 0, ground_prog_ = 0, ground_lit_prog_ = 0, depth_prog_ = 0, sky_prog_ = 0, composite_prog_ = 0;
-  unsigned empty_vao_ = 0, ground_vao_ = 0, ground_vbo_ = 0, footprint_vao_ = 0, footprint_vbo_ = 0;
+  unsigned scene_prog_ = 0, ground_prog_ = 0, depth_prog_ = 0, backdrop_prog_ = 0, composite_prog_ = 0;
+  unsigned empty_vao_ = 0, footprint_vao_ = 0, footprint_vbo_ = 0;
   std::map<std::string, std::vector<GpuPart>> meshes_;
   Timings timings_;
   Rect shadow_dirty_;  ///< texels of the sun's map not at the far plane (set in the constructor: all)
