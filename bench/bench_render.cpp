@@ -98,7 +98,6 @@ int main(int argc, char** argv) {
       cv::Mat frame = renderer.render(snap, render::cameraFor("chase", snap));
       r.draw_s += renderer.lastTimings().draw_s;
       r.read_s += renderer.lastTimings().readback_s;
-      auto a = Clock::now();
       render::Overlay ov;
       ov.t_s = t;
       ov.phase = "cut";
@@ -109,9 +108,12 @@ int main(int argc, char** argv) {
       ov.cut_diameter_m = 0.04;
       for (int k = 0; k < 200; ++k) ov.eso_history.emplace_back(std::sin(0.05 * k), std::sin(0.05 * k + 0.1));
       ov.checks_status = "cut: in progress";
-      render::annotate(frame, ov);
-      r.annotate_s += since(a);
-      writer.write(frame);  // queued: the encoder thread compresses it while the next frame renders
+      // As the video does it: annotated on the encoder thread while the next frame renders.
+      writer.write(frame, [ov, &r](cv::Mat& f) {
+        const auto a = Clock::now();
+        render::annotate(f, ov);
+        r.annotate_s += since(a);
+      });
     }
     const auto a = Clock::now();
     writer.close();
@@ -130,11 +132,10 @@ int main(int argc, char** argv) {
   const double per = 1000.0 / frames;
   std::printf("bench_render: %dx%d, %d frames, MSAA %d, shadow map %d, best of %d, on %s\n", width, height, frames,
               renderer.msaaSamples(), shadow, repeat, renderer.description().c_str());
-  std::printf("  render %.1f ms  readback %.1f ms  annotate %.1f ms  per frame on the main thread\n", b.draw_s * per,
-              b.read_s * per, b.annotate_s * per);
-  std::printf("  encode %.1f ms per frame on the encoder thread; the main thread waited %.1f ms per frame for it,\n"
-              "  and %.0f ms at the end for the last frames\n",
-              b.encode_s * per, b.wait_s * per, b.drain_s * 1000.0);
+  std::printf("  render %.1f ms  readback %.1f ms  per frame on the main thread\n", b.draw_s * per, b.read_s * per);
+  std::printf("  annotate %.1f ms  encode %.1f ms  per frame on the encoder thread; the main thread waited %.1f ms\n"
+              "  per frame for it, and %.0f ms at the end for the last frames\n",
+              b.annotate_s * per, b.encode_s * per, b.wait_s * per, b.drain_s * 1000.0);
   std::printf("  %.1f frames per second, median of %d %.1f (target at 1280x720 on this machine: 30)\n", b.fps, repeat,
               rates[rates.size() / 2]);
   return 0;

@@ -53,14 +53,21 @@ class VideoSink final : public FrameSink {
     } else {
       image = renderer_->render(snapshot, cameraFor(o_.camera, snapshot));
     }
-    annotate(image, overlay);
-    if (writer_) writer_->write(image);
-    if (!o_.frames_dir.empty()) {
+    // Annotation and the PNG go with the frame to the encoder's thread, which does them while the
+    // next frame renders; without an MP4 they are done here.
+    VideoWriter::Finish finish = [frames_dir = o_.frames_dir, overlay, index = frames_](cv::Mat& f) {
+      annotate(f, overlay);
+      if (frames_dir.empty()) return;
       char name[32];
-      std::snprintf(name, sizeof name, "frame_%06d.png", frames_);
-      const std::filesystem::path tmp = o_.frames_dir / (std::string(name) + ".tmp.png");
-      if (!cv::imwrite(tmp.string(), image)) throw std::runtime_error(tmp.string() + ": cannot write frame");
-      std::filesystem::rename(tmp, o_.frames_dir / name);
+      std::snprintf(name, sizeof name, "frame_%06d.png", index);
+      const std::filesystem::path tmp = frames_dir / (std::string(name) + ".tmp.png");
+      if (!cv::imwrite(tmp.string(), f)) throw std::runtime_error(tmp.string() + ": cannot write frame");
+      std::filesystem::rename(tmp, frames_dir / name);
+    };
+    if (writer_) {
+      writer_->write(image, std::move(finish));
+    } else {
+      finish(image);
     }
     ++frames_;
   }

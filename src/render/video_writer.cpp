@@ -33,20 +33,36 @@ VideoWriter::~VideoWriter() {
 void VideoWriter::encodeLoop() {
   using Clock = std::chrono::steady_clock;
   for (;;) {
-    cv::Mat frame;
+    Job job;
     {
       std::unique_lock<std::mutex> lock(mutex_);
       changed_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
       if (queue_.empty()) return;  // stopping, and everything queued is written
-      frame = std::move(queue_.front());
+      job = std::move(queue_.front());
       queue_.pop_front();
     }
     changed_.notify_all();  // room for the producer
     const Clock::time_point t0 = Clock::now();
-    writer_.write(frame);
-    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    bool failed = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      failed = static_cast<bool>(error_);
+    }
+    if (!failed && job.finish) {
+      try {
+        job.finish(job.frame);
+      } catch (...) {
+        failed = true;
+        std::lock_guard<std::mutex> lock(mutex_);
+        error_ = std::current_exception();
+      }
+    }
+    const Clock::time_point t1 = Clock::now();
+    if (!failed) writer_.write(job.frame);
+    const Clock::time_point t2 = Clock::now();
     std::lock_guard<std::mutex> lock(mutex_);
-    encode_s_ += s;
+    finish_s_ += std::chrono::duration<double>(t1 - t0).count();
+    encode_s_ += std::chrono::duration<double>(t2 - t1).count();
   }
 }
 
@@ -59,8 +75,12 @@ void VideoWriter::stopEncoder() {
   if (encoder_.joinable()) encoder_.join();
 }
 
-void VideoWriter::write(const cv::Mat& bgr) {
+void VideoWriter::write(const cv::Mat& bgr, Finish finish) {
   if (closed_) throw RenderError(path_ + ": write after close");
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (error_) std::rethrow_exception(error_);
+  }
   if (bgr.type() != CV_8UC3 || bgr.cols != width_ || bgr.rows != height_) {
     throw RenderError(path_ + ": frame must be " + std::to_string(width_) + "x" + std::to_string(height_) +
                       " CV_8UC3 BGR, got " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) +
@@ -73,7 +93,7 @@ void VideoWriter::write(const cv::Mat& bgr) {
     std::unique_lock<std::mutex> lock(mutex_);
     changed_.wait(lock, [this] { return queue_.size() < kQueueFrames; });
     wait_s_ += std::chrono::duration<double>(Clock::now() - t0).count();
-    queue_.push_back(std::move(copy));
+    queue_.push_back({std::move(copy), std::move(finish)});
   }
   changed_.notify_all();
   ++frames_;
@@ -84,6 +104,7 @@ void VideoWriter::close() {
   closed_ = true;
   stopEncoder();  // drains the queue first
   writer_.release();
+  if (error_) std::rethrow_exception(error_);
   std::error_code ec;
   std::filesystem::rename(tmp_path_, path_, ec);
   if (ec) throw RenderError(path_ + ": cannot rename " + tmp_path_ + ": " + ec.message());

@@ -3,9 +3,10 @@
 // that looks complete.
 //
 // Encoding runs on a thread of its own, up to kQueueFrames frames behind write(): the caller renders
-// and annotates the next frame while the encoder compresses the last one (the work of both is
-// CPU-bound on a machine without a GPU, and the two overlap where one of them waits). Frames are
-// encoded in the order written, so the file does not depend on the timing.
+// the next frame while this thread finishes the last one (an optional step given with the frame,
+// such as drawing the annotation) and compresses it. Both are CPU-bound on a machine without a GPU,
+// and they overlap where one of them waits. Frames are finished and encoded in the order written,
+// so the file does not depend on the timing.
 #pragma once
 
 #include "render/render_error.h"
@@ -15,6 +16,8 @@
 
 #include <condition_variable>
 #include <deque>
+#include <exception>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -34,16 +37,22 @@ class VideoWriter {
   VideoWriter(const VideoWriter&) = delete;
   VideoWriter& operator=(const VideoWriter&) = delete;
 
-  /// Queues one frame (copied): CV_8UC3 BGR of exactly width x height. Waits while kQueueFrames are
-  /// queued. Throws RenderError for a wrong frame or after close().
-  void write(const cv::Mat& bgr);
+  /// Run on the encoder thread on each frame before it is encoded (it may draw on it).
+  using Finish = std::function<void(cv::Mat& bgr)>;
+
+  /// Queues one frame (copied): CV_8UC3 BGR of exactly width x height, and what to do to it before
+  /// encoding. Waits while kQueueFrames are queued. Throws RenderError for a wrong frame or after
+  /// close(), and rethrows what a Finish of an earlier frame threw (no frame is encoded after it).
+  void write(const cv::Mat& bgr, Finish finish = {});
   /// Encodes what is queued, finishes the file and renames it to the final path. Idempotent.
-  /// Throws RenderError if the rename fails.
+  /// Throws RenderError if the rename fails, or what a Finish threw (then the file keeps its
+  /// temporary name).
   void close();
   int frames() const { return frames_; }
   const std::string& path() const { return path_; }
-  /// Wall time the encoder thread spent in OpenCV's write (colour conversion + H.264), and the time
-  /// write() waited for room in the queue; for benchmarks. Read after close().
+  /// Wall time the encoder thread spent in the Finish steps and in OpenCV's write (colour conversion
+  /// + H.264), and the time write() waited for room in the queue; for benchmarks. Read after close().
+  double finishSeconds() const { return finish_s_; }
   double encodeSeconds() const { return encode_s_; }
   double waitSeconds() const { return wait_s_; }
 
@@ -59,9 +68,14 @@ class VideoWriter {
 
   std::mutex mutex_;
   std::condition_variable changed_;
-  std::deque<cv::Mat> queue_;
+  struct Job {
+    cv::Mat frame;
+    Finish finish;
+  };
+  std::deque<Job> queue_;
   bool stopping_ = false;
-  double encode_s_ = 0.0, wait_s_ = 0.0;
+  std::exception_ptr error_;  ///< the first Finish that threw; later frames are dropped
+  double finish_s_ = 0.0, encode_s_ = 0.0, wait_s_ = 0.0;
   std::thread encoder_;
 };
 

@@ -75,3 +75,33 @@ TEST(VideoWriter, OddSizeAndBadDirectoryAreClearErrors) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/clip.mp4"), std::string::npos) << e.what();
   }
 }
+
+TEST(VideoWriter, FinishRunsOnEveryFrameInOrderAndItsErrorReachesTheCaller) {
+  const fs::path dir = fs::temp_directory_path() / ("skyprune_video_finish_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  {
+    VideoWriter w((dir / "ok.mp4").string(), 64, 48, 30.0);
+    std::vector<int> seen;  // written by the encoder thread, read after close() joined it
+    for (int i = 0; i < 12; ++i) w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i, i, i)), [&seen, i](cv::Mat&) { seen.push_back(i); });
+    w.close();
+    ASSERT_EQ(seen.size(), 12u);
+    for (int i = 0; i < 12; ++i) EXPECT_EQ(seen[static_cast<std::size_t>(i)], i);
+    EXPECT_TRUE(fs::exists(dir / "ok.mp4"));
+  }
+  {
+    VideoWriter w((dir / "bad.mp4").string(), 64, 48, 30.0);
+    w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(0, 0, 0)), [](cv::Mat&) { throw std::runtime_error("frame 0: disk full"); });
+    // The error surfaces at a later write or at close, and the file never gets its final name.
+    bool thrown = false;
+    try {
+      for (int i = 0; i < 50; ++i) w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(0, 0, 0)));
+      w.close();
+    } catch (const std::runtime_error& e) {
+      thrown = true;
+      EXPECT_NE(std::string(e.what()).find("disk full"), std::string::npos) << e.what();
+    }
+    EXPECT_TRUE(thrown);
+    EXPECT_FALSE(fs::exists(dir / "bad.mp4"));
+  }
+  fs::remove_all(dir);
+}
