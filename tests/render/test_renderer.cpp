@@ -1,12 +1,16 @@
 #include "render/renderer.h"
 
 #include "physics/mesh_loader.h"
+#include "physics/procedural_mesh.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
+#include <vector>
 
 using namespace skyprune::render;
 
@@ -166,4 +170,93 @@ TEST_F(RendererTest, PropellerAngleMovesItsPixelsAndAlphaOutOfRangeIsAnError) {
   EXPECT_GT(cv::countNonZero(diff.reshape(1) > 40), 40) << "a quarter turn must move the blades";
   s.objects[0].alpha = 0.0f;
   EXPECT_THROW(renderer_->render(s, top), RenderError);
+}
+
+namespace {
+
+// A 0.3 m radius post, 3 m tall, at the origin: scenery for the layer tests.
+std::string postMesh() {
+  const std::string path = (std::filesystem::temp_directory_path() / "skyprune_test_post.obj").string();
+  skyprune::physics::writeObj(path, {skyprune::physics::frustumMesh("post", {0, 0, 0}, {0, 0, 3}, 0.3, 0.3, 24)}, "test");
+  return path;
+}
+
+CameraPose lookingAlongX(double height_m) {
+  CameraPose c;
+  c.eye = {-3.0, 0.0, height_m};
+  c.target = {3.0, 0.0, height_m};
+  c.fov_y_rad = 0.5;
+  return c;
+}
+
+}  // namespace
+
+TEST_F(RendererTest, MeshBehindSceneryStaysHidden) {
+  // The robot's layer is multisampled apart from the scenery: behind the post it must not show.
+  Snapshot s;
+  s.focus_W_m = {1.5, 0.0, 1.5};
+  s.objects.push_back({postMesh(), "", Eigen::Isometry3d::Identity(), {0.4f, 0.3f, 0.2f}, 1.0f, true});
+  Snapshot with = s;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(1.5, 0.0, 1.5);
+  with.objects.push_back({kAirframe, "hull", T, {0.9f, 0.1f, 0.1f}});
+  const CameraPose cam = lookingAlongX(1.5);
+  const cv::Mat a = renderer_->render(s, cam), b = renderer_->render(with, cam);
+  // The post covers the middle columns of the frame; the hull (0.42 m long, 0.3 m wide) hides behind it.
+  const cv::Rect middle(kW / 2 - 4, kH / 2 - 4, 8, 8);
+  EXPECT_EQ(cv::norm(a(middle), b(middle), cv::NORM_INF), 0.0);
+  // Seen from the side instead, the hull is there.
+  CameraPose side;
+  side.eye = {1.5, -3.0, 1.5};
+  side.target = {1.5, 0.0, 1.5};
+  side.fov_y_rad = 0.5;
+  EXPECT_GT(cv::norm(renderer_->render(s, side)(middle), renderer_->render(with, side)(middle), cv::NORM_INF), 50.0);
+}
+
+TEST(RendererLayers, MultisamplingChangesOnlyTheEdges) {
+  // Shading runs once per pixel either way, so with and without multisampling the frames agree
+  // except where an edge crosses a pixel: every pixel that differs (by more than 2 levels) has a
+  // neighbour of another colour in the single-sampled frame (a step of more than 8 levels), and
+  // there are such pixels (the edges are antialiased).
+  Snapshot s = airframeScene();
+  const CameraPose cam = cameraFor("chase", s);
+  Renderer ms(kW, kH, 4, 0), ss(kW, kH, 0, 0);
+  const cv::Mat a = ms.render(s, cam), b = ss.render(s, cam);
+  cv::Mat hi, lo, step, diff;
+  cv::dilate(b, hi, cv::Mat());
+  cv::erode(b, lo, cv::Mat());
+  cv::subtract(hi, lo, step);
+  std::vector<cv::Mat> ch;
+  cv::split(step, ch);
+  const cv::Mat edge = cv::max(cv::max(ch[0], ch[1]), ch[2]) > 8;
+  cv::absdiff(a, b, diff);
+  cv::split(diff, ch);
+  const cv::Mat differs = cv::max(cv::max(ch[0], ch[1]), ch[2]) > 2;
+  EXPECT_GT(cv::countNonZero(differs), 10) << "multisampling must change the edge pixels";
+  EXPECT_EQ(cv::countNonZero(differs & ~edge), 0) << "and nothing else";
+}
+
+TEST(RendererLayers, ShadowedPatchOfGroundJoinsTheRestWithoutASeam) {
+  // With the sun's map, shadows fall on a patch of ground drawn apart from the backdrop. Against
+  // the same frame without shadows, every pixel that changes by more than 2 levels is darker (a
+  // shadow), and fewer than 1 % change by 1 or 2 levels (rounding where the two meet).
+  Snapshot s = airframeScene();
+  const CameraPose cam = cameraFor("side", s);
+  Renderer lit(kW, kH, 0, 1024), flat(kW, kH, 0, 0);
+  cv::Mat a, b;
+  cv::cvtColor(lit.render(s, cam), a, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(flat.render(s, cam), b, cv::COLOR_BGR2GRAY);
+  cv::Mat darker, lighter;
+  cv::subtract(b, a, darker);
+  cv::subtract(a, b, lighter);
+  Snapshot empty = s;
+  empty.objects.clear();
+  cv::Mat mesh_mask;
+  cv::cvtColor(flat.render(empty, cam), mesh_mask, cv::COLOR_BGR2GRAY);
+  cv::absdiff(mesh_mask, b, mesh_mask);
+  const cv::Mat ground = mesh_mask == 0;  // pixels the airframe does not cover
+  EXPECT_GT(cv::countNonZero((darker > 20) & ground), 5) << "a shadow on the ground";
+  EXPECT_EQ(cv::countNonZero((lighter > 2) & ground), 0);
+  const int small = cv::countNonZero(((darker > 0) & (darker <= 2)) & ground) + cv::countNonZero(((lighter > 0) & (lighter <= 2)) & ground);
+  EXPECT_LT(small, kW * kH / 100);
 }
