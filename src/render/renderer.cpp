@@ -136,21 +136,35 @@ constexpr const char* kDepthFs = R"(#version 330 core
 void main() {}
 )";
 
-// The backdrop: one full-screen triangle at the far plane, drawn after every mesh wherever nothing
-// covers the pixel (depth still at the clear). It is the sky above the horizon and the ground below
-// it, found where the pixel's view ray meets z = 0, so the ground costs no geometry and no depth.
-// The view ray is affine in NDC at a fixed depth, so the vertex stage computes it and the
-// interpolated ray is exact. The ground here is in full sun; where shadows can fall, a rasterised
-// patch of ground with the shadow lookup was drawn first and marked in the stencil.
+// The backdrop: a full-screen triangle at the far plane, drawn after every mesh wherever nothing
+// covers the pixel (depth still at the clear). The view ray is affine in NDC at a fixed depth, so
+// the vertex stage computes it and the interpolated ray is exact; and so is its height, which as a
+// clip distance cuts the triangle along the horizon: drawn twice, once for the sky (u_side = +1)
+// and once for the ground (u_side = -1), each pixel runs only the shader of its side. The ground is
+// found where the pixel's ray meets z = 0, so it costs no geometry and no depth. It is in full sun
+// here; where shadows can fall, a rasterised patch of ground with the shadow lookup was drawn first
+// and marked in the stencil.
 constexpr const char* kBackdropVs = R"(#version 330 core
 uniform mat4 u_inv_view_proj;
 uniform vec3 u_eye_W;
+uniform float u_side;
 out vec3 v_ray_W;
 void main() {
   vec2 p = vec2((gl_VertexID == 1) ? 3.0 : -1.0, (gl_VertexID == 2) ? 3.0 : -1.0);
   vec4 far_W = u_inv_view_proj * vec4(p, 1.0, 1.0);
   v_ray_W = far_W.xyz / far_W.w - u_eye_W;
+  gl_ClipDistance[0] = u_side * v_ray_W.z;
   gl_Position = vec4(p, 1.0, 1.0);
+}
+)";
+
+constexpr const char* kSkyFs = R"(#version 330 core
+in vec3 v_ray_W;
+uniform vec3 u_horizon;
+out vec4 o_color;
+void main() {
+  float up = max(v_ray_W.z, 0.0) * inversesqrt(dot(v_ray_W, v_ray_W));  // sine of the elevation
+  o_color = vec4(mix(u_horizon, vec3(0.33, 0.52, 0.80), sqrt(up)), 1.0);
 }
 )";
 
@@ -174,18 +188,15 @@ vec3 groundColour(vec2 g, float dist, float sun_visibility) {
 }
 )";
 
-constexpr const char* kBackdropFsMain = R"(
+constexpr const char* kBackdropGroundFsMain = R"(
 in vec3 v_ray_W;
 uniform vec3 u_eye_W;
 out vec4 o_color;
 void main() {
-  float inv_len = inversesqrt(dot(v_ray_W, v_ray_W));
-  float up = v_ray_W.z * inv_len;  // sine of the ray's elevation
-  // Rays that never meet the ground get a far point: the haze is complete long before.
-  float t = v_ray_W.z < 0.0 ? min(max(u_eye_W.z, 1e-3) / -v_ray_W.z, 1e4) : 1e4;
-  vec3 ground = groundColour(u_eye_W.xy + t * v_ray_W.xy, t / inv_len, 1.0);
-  vec3 sky = mix(u_horizon, vec3(0.33, 0.52, 0.80), sqrt(max(up, 0.0)));
-  o_color = vec4(up < 0.0 ? ground : sky, 1.0);
+  // Where the ray meets z = 0, in units of the ray; rays at the horizon get a far point, where
+  // the haze is complete long before.
+  float t = min(max(u_eye_W.z, 1e-3) / max(-v_ray_W.z, 1e-9), 1e4);
+  o_color = vec4(groundColour(u_eye_W.xy + t * v_ray_W.xy, t * length(v_ray_W), 1.0), 1.0);
 }
 )";
 
@@ -370,11 +381,12 @@ Renderer::Renderer(int width, int height, int msaa_samples, int shadow_map_px)
   ground_fs += kGridFn;
   ground_fs += kGroundFsMain;
   backdrop_fs += kGridFn;
-  backdrop_fs += kBackdropFsMain;
+  backdrop_fs += kBackdropGroundFsMain;
   scene_prog_ = link(kSceneVs, scene_fs.c_str(), "scene");
   ground_prog_ = link(kGroundVs, ground_fs.c_str(), "ground with shadows");
   depth_prog_ = link(kDepthVs, kDepthFs, "shadow depth");
-  backdrop_prog_ = link(kBackdropVs, backdrop_fs.c_str(), "backdrop");
+  backdrop_prog_ = link(kBackdropVs, backdrop_fs.c_str(), "backdrop ground");
+  sky_prog_ = link(kBackdropVs, kSkyFs, "sky");
   composite_prog_ = link(kCompositeVs, kCompositeFs, "composite");
 
   glGenVertexArrays(1, &empty_vao_);
@@ -398,6 +410,7 @@ Renderer::~Renderer() {
   }
   glDeleteVertexArrays(1, &empty_vao_);
   glDeleteProgram(backdrop_prog_);
+  glDeleteProgram(sky_prog_);
   glDeleteProgram(depth_prog_);
   glDeleteProgram(scene_prog_);
   glDeleteProgram(ground_prog_);
@@ -538,10 +551,21 @@ void Renderer::drawBackdrop(const Snapshot& snapshot, const Eigen::Matrix4d& vie
   }
   glDepthFunc(GL_LEQUAL);  // the backdrop sits exactly at the far plane (depth 1), where the clear left it
   glDepthMask(GL_FALSE);
-  setUp(backdrop_prog_);
-  setMat4(backdrop_prog_, "u_inv_view_proj", view_proj.inverse());
+  glEnable(GL_CLIP_DISTANCE0);
   glBindVertexArray(empty_vao_);
+  const Eigen::Matrix4d inv_view_proj = view_proj.inverse();
+  setUp(backdrop_prog_);
+  setMat4(backdrop_prog_, "u_inv_view_proj", inv_view_proj);
+  glUniform1f(loc(backdrop_prog_, "u_side"), -1.0f);
   glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDisable(GL_STENCIL_TEST);  // the shadowed patch is ground: the sky needs no test
+  glUseProgram(sky_prog_);
+  setMat4(sky_prog_, "u_inv_view_proj", inv_view_proj);
+  setVec3(sky_prog_, "u_eye_W", eye);
+  setVec3(sky_prog_, "u_horizon", kHorizon);
+  glUniform1f(loc(sky_prog_, "u_side"), 1.0f);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDisable(GL_CLIP_DISTANCE0);
   glDepthMask(GL_TRUE);
   glDepthFunc(GL_LESS);
   glDisable(GL_STENCIL_TEST);

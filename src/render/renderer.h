@@ -93,7 +93,7 @@ class Renderer {
   unsigned frame_fbo_ = 0, frame_color_ = 0, frame_depth_ = 0;
   unsigned msaa_fbo_ = 0, msaa_color_tex_ = 0, msaa_depth_ = 0;
   unsigned shadow_fbo_ = 0, shadow_tex_ = 0;
-  unsigned scene_prog_ = 0, ground_prog_ = 0, depth_prog_ = 0, backdrop_prog_ = 0, composite_prog_ = 0;
+  unsigned scene_prog_ = 0, ground_prog_ = 0, depth_prog_ = 0, backdrop_prog_ = 0, sky_prog_ = 0, composite_prog_ = 0;
   unsigned empty_vao_ = 0, footprint_vao_ = 0, footprint_vbo_ = 0;
   std::map<std::string, std::vector<GpuPart>> meshes_;
   Timings timings_;
