@@ -71,9 +71,10 @@ int main(int argc, char** argv) {
       T.translation() = Eigen::Vector3d(0.8 + 0.03 * t, 0.0, 2.6);
       T.linear() = quaternionFromEulerZyx({0.01 * std::sin(t), 0.01 * std::cos(t), 0.0}).toRotationMatrix();
       for (const physics::MeshPart& part : airframe_parts) {
-        const bool disc = part.name.rfind("rotor", 0) == 0;
-        snap.objects.push_back({airframe, part.name, T, {0.7f, 0.7f, 0.7f}, disc ? 0.22f : 1.0f});
-        if (!disc) continue;
+        if (part.name.rfind("rotor", 0) != 0) {
+          snap.objects.push_back({airframe, part.name, T, {0.7f, 0.7f, 0.7f}});
+          continue;
+        }
         Eigen::Vector3d lo = part.vertices_m.front(), hi = lo;
         for (const Eigen::Vector3d& v : part.vertices_m) {
           lo = lo.cwiseMin(v);
@@ -82,7 +83,8 @@ int main(int argc, char** argv) {
         Eigen::Isometry3d P = Eigen::Isometry3d::Identity();
         P.translation() = 0.5 * (lo + hi);
         P.linear() = Eigen::AngleAxisd(400.0 * t, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-        snap.objects.push_back({propeller, "", T * P, {0.1f, 0.1f, 0.11f}});
+        snap.objects.push_back({propeller, "propeller", T * P, {0.1f, 0.1f, 0.11f}});
+        snap.objects.push_back({propeller, "blur_disc", T * P, {0.15f, 0.15f, 0.17f}, 0.22f});
       }
       Eigen::Isometry3d S = Eigen::Isometry3d::Identity();
       S.translation() = Eigen::Vector3d(0.625, 0.0, -0.12);

@@ -9,8 +9,8 @@ The saw blade is its own body (it spins on a hinge at the arm tip), so it goes t
 saw_blade.obj, in the blade frame: origin at the blade centre, z along the spin axis.
 
 Two files are for the renderer only, so that the video shows the rotors and the blade turning
-without changing any collision shape: propeller.obj (a two-bladed propeller in the rotor frame:
-origin at the hub, z along the spin axis) and saw_blade_marks.obj (teeth, a painted stripe and the
+without changing any collision shape: propeller.obj (a two-bladed propeller and the flat disc it
+sweeps, in the rotor frame: origin at the hub, z along the spin axis) and saw_blade_marks.obj (teeth, a painted stripe and the
 arbor nut, in the blade frame, standing 0.3 mm proud of the plate's faces).
 
 Usage: scripts/make_airframe_mesh.py [OUT_DIR]   (default: assets/meshes)
@@ -100,10 +100,18 @@ def merge(pieces):
     return verts, faces
 
 
+def flat_disc(radius, z):
+    """A flat disc (one polygon) at height z: the blur a spinning propeller sweeps."""
+    verts = [(radius * math.cos(2.0 * math.pi * k / SEGMENTS), radius * math.sin(2.0 * math.pi * k / SEGMENTS), z)
+             for k in range(SEGMENTS)]
+    return verts, [tuple(range(SEGMENTS))]
+
+
 def propeller_parts():
-    """A 0.60 m two-bladed propeller (the rotor disc of airframe.obj is its swept area)."""
+    """A 0.60 m two-bladed propeller and the flat disc it sweeps (the rotor disc of airframe.obj)."""
     blades = [blade_box(0.02, 0.29, 0.045, 0.025, 0.006, math.radians(12.0), yaw, 0.0) for yaw in (0.0, math.pi)]
-    return [("propeller", merge(blades + [cylinder(0.0, 0.0, 0.0, 0.022, 0.024, "z")]))]
+    return [("propeller", merge(blades + [cylinder(0.0, 0.0, 0.0, 0.022, 0.024, "z")])),
+            ("blur_disc", flat_disc(0.30, 0.0))]
 
 
 def blade_mark_parts():

@@ -440,6 +440,7 @@ const std::vector<Renderer::GpuPart>& Renderer::mesh(const std::string& path) {
       g.lo = g.lo.cwiseMin(v);
       g.hi = g.hi.cwiseMax(v);
     }
+    g.flat = !part.vertices_m.empty() && (g.hi - g.lo).minCoeff() < 1e-7;
     uploadInterleaved(data, g.vao, g.vbo);
     gpu.push_back(g);
   }
@@ -447,7 +448,7 @@ const std::vector<Renderer::GpuPart>& Renderer::mesh(const std::string& path) {
   return meshes_.emplace(path, std::move(gpu)).first->second;
 }
 
-void Renderer::drawObjects(const Snapshot& snapshot, Pass pass, Layer layer) {
+void Renderer::drawObjects(const Snapshot& snapshot, Pass pass, Layer layer, Flat flat) {
   const bool depth_only = pass == Pass::Shadow || pass == Pass::DepthOnly || pass == Pass::TranslucentDepth;
   const GLuint prog = depth_only ? depth_prog_ : scene_prog_;
   for (const MeshInstance& obj : snapshot.objects) {
@@ -470,9 +471,12 @@ void Renderer::drawObjects(const Snapshot& snapshot, Pass pass, Layer layer) {
     bool drawn = false;
     for (const GpuPart& p : parts) {
       if (!obj.part.empty() && p.name != obj.part) continue;
+      drawn = true;
+      // A flat translucent part is one layer from any side: it needs no depth pass of its own.
+      if (pass == Pass::TranslucentDepth && p.flat) continue;
+      if (pass == Pass::Translucent && flat != Flat::Any && p.flat != (flat == Flat::Only)) continue;
       glBindVertexArray(p.vao);
       glDrawArrays(GL_TRIANGLES, 0, p.vertex_count);
-      drawn = true;
     }
     if (!drawn) {
       std::string names;
@@ -573,9 +577,10 @@ void Renderer::drawBackdrop(const Snapshot& snapshot, const Eigen::Matrix4d& vie
 
 void Renderer::drawTranslucent(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, Layer layer,
                                bool premultiplied_target) {
-  // Over everything opaque. First their depth alone, then their colour where the depth is theirs:
-  // each pixel blends only the nearest translucent surface once, so a closed disc does not stack
-  // its top and bottom faces. The second draw meets exactly the depths of the first. Into the object layer, which holds colour premultiplied by coverage,
+  // Over everything opaque. Closed meshes: first their depth alone, then their colour where the
+  // depth is theirs: each pixel blends only the nearest translucent surface once, so a closed disc
+  // does not stack its top and bottom faces. Flat ones (a blur disc) are one layer anyway and are
+  // blended straight. The second draw meets exactly the depths of the first. Into the object layer, which holds colour premultiplied by coverage,
   // the alpha channel accumulates coverage as well.
   glUseProgram(depth_prog_);  // computes gl_Position exactly as the scene program (both invariant)
   setMat4(depth_prog_, "u_light_view_proj", view_proj);
@@ -592,10 +597,11 @@ void Renderer::drawTranslucent(const Snapshot& snapshot, const Eigen::Matrix4d& 
   } else {
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   }
-  drawObjects(snapshot, Pass::Translucent, layer);
+  drawObjects(snapshot, Pass::Translucent, layer, Flat::Not);
+  glDepthFunc(GL_LESS);  // flat ones: one layer each, tested against the depth, writing none
+  drawObjects(snapshot, Pass::Translucent, layer, Flat::Only);
   glUniform1i(loc(scene_prog_, "u_shadows"), shadow_px_ > 0 ? 1 : 0);
   glDisable(GL_BLEND);
-  glDepthFunc(GL_LESS);
   glDepthMask(GL_TRUE);
   checkGl("translucent pass");
 }

@@ -68,6 +68,7 @@ class Renderer {
     unsigned vao = 0, vbo = 0;
     int vertex_count = 0;
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);  ///< file frame
+    bool flat = false;  ///< all vertices in one axis plane of the file frame
   };
   /// A rectangle of the frame in GL pixels (origin bottom left).
   struct Rect {
@@ -75,11 +76,12 @@ class Renderer {
   };
   enum class Pass { Shadow, DepthOnly, Opaque, Translucent, TranslucentDepth };
   enum class Layer { All, Scenery, Objects };
+  enum class Flat { Any, Not, Only };  ///< which translucent parts a Translucent pass draws
   const std::vector<GpuPart>& mesh(const std::string& path);
   /// Shadow: opaque meshes into the sun's depth map; DepthOnly and TranslucentDepth: the opaque or
   /// translucent meshes' depth for the depth program's matrix; Opaque and Translucent: the lit meshes
   /// of that kind. Only the meshes of the layer (scenery, the others, or all).
-  void drawObjects(const Snapshot& snapshot, Pass pass, Layer layer);
+  void drawObjects(const Snapshot& snapshot, Pass pass, Layer layer, Flat flat = Flat::Any);
   /// Ground and sky behind everything drawn so far (see kBackdropVs in the source).
   void drawBackdrop(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, const Eigen::Matrix4d& light_view_proj,
                     const Eigen::Vector3f& eye);

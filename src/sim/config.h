@@ -114,8 +114,9 @@ struct RobotConfig {
   double mass_kg = 9.0;
   Eigen::Vector3d inertia_kgm2{0.45, 0.80, 1.20};  ///< principal, about the CoM, body axes
   std::string mesh;  ///< collision mesh file (required); relative to the file that names it
-  /// Optional, video only: one propeller in its rotor frame (hub at the origin, z = spin axis). With
-  /// it, the video draws each rotor's propeller at its simulated angle inside a translucent disc.
+  /// Optional, video only: one propeller in its rotor frame (hub at the origin, z = spin axis), parts
+  /// "propeller" and "blur_disc". With it, the video draws each rotor's propeller at its simulated
+  /// angle inside its translucent disc, in place of the airframe's rotor parts.
   std::string propeller_mesh;
   Eigen::Vector3d contact_point_m{0.70, 0.0, -0.12};  ///< r_T, saw contact point in B
   RotorsConfig rotors;

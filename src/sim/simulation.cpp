@@ -505,15 +505,14 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       const bool propellers = !sc.robot.propeller_mesh.empty();
       for (const std::string& part : airframe_parts) {
         Eigen::Vector3f rgb(0.78f, 0.76f, 0.72f);  // airframe grey
-        float alpha = 1.0f;
         if (part.rfind("rotor", 0) == 0) {
+          if (propellers) continue;  // the propeller file brings its own blur disc
           rgb = {0.15f, 0.15f, 0.17f};
-          if (propellers) alpha = 0.22f;  // the disc the spinning propeller sweeps, as a camera blurs it
         }
         if (part.rfind("duct", 0) == 0) rgb = {0.20f, 0.35f, 0.65f};
         if (part == "cutter_arm" || part == "saw_motor") rgb = {0.85f, 0.45f, 0.10f};
         if (part.rfind("leg", 0) == 0 || part.rfind("skid", 0) == 0) rgb = {0.25f, 0.25f, 0.25f};
-        snap.objects.push_back({sc.robot.mesh, part, T_WB, rgb, alpha});
+        snap.objects.push_back({sc.robot.mesh, part, T_WB, rgb});
       }
       if (propellers) {
         // Each propeller at its rotor's simulated angle: at 30 frames per second a rotor turning
@@ -522,7 +521,9 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
           Eigen::Isometry3d T_BR = Eigen::Isometry3d::Identity();
           T_BR.translation() = propeller_hub_B_m[i];
           T_BR.linear() = Eigen::AngleAxisd(rotor_angle_rad[i], Eigen::Vector3d::UnitZ()).toRotationMatrix();
-          snap.objects.push_back({sc.robot.propeller_mesh, "", T_WB * T_BR, {0.10f, 0.10f, 0.11f}});
+          snap.objects.push_back({sc.robot.propeller_mesh, "propeller", T_WB * T_BR, {0.10f, 0.10f, 0.11f}});
+          // The disc the spinning propeller sweeps, as a camera blurs it.
+          snap.objects.push_back({sc.robot.propeller_mesh, "blur_disc", T_WB * T_BR, {0.15f, 0.15f, 0.17f}, 0.22f});
         }
       }
       if (scene) {

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <utility>
 #include <vector>
 
 using namespace skyprune::render;
@@ -123,30 +124,37 @@ TEST(EglContext, BadDeviceIndexFromEnvironmentIsAClearError) {
 }
 
 TEST_F(RendererTest, TranslucentMeshBlendsOverWhatIsBehindIt) {
-  // A rotor disc drawn at alpha 0.3 over the ground: each pixel it covers lies between the ground
-  // alone and the disc drawn opaque, at ~0.3 of the way (8-bit rounding and the sky's and ground's
-  // own gradients aside: within 4 levels per channel), and a closed disc blends once, not once per face.
-  Snapshot s = airframeScene();
-  s.objects[0].part = "rotor1";
-  s.objects[0].rgb = {0.9f, 0.1f, 0.1f};
-  const CameraPose cam = cameraFor("chase", s);
-  Snapshot empty = s;
-  empty.objects.clear();
-  Snapshot translucent = s;
-  translucent.objects[0].alpha = 0.3f;
+  // A disc drawn at alpha 0.3 over the ground: each pixel it covers lies between the ground alone
+  // and the disc drawn opaque, at ~0.3 of the way (8-bit rounding and the sky's and ground's own
+  // gradients aside: within 4 levels per channel). Both kinds: a closed disc (the airframe's rotor
+  // part, through the depth pass, so it blends once and not once per face) and a flat one (the
+  // propeller's blur disc, blended straight).
+  const std::string propeller = std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/propeller.obj";
   Renderer r(kW, kH, 4, 0);  // no sun map: the opaque disc's shadow on the ground would count as cover
-  const cv::Mat bg = r.render(empty, cam), solid = r.render(s, cam);
-  const cv::Mat blended = r.render(translucent, cam);
-  int covered = 0;
-  for (int y = 0; y < kH; ++y) {
-    for (int x = 0; x < kW; ++x) {
-      const cv::Vec3b b = bg.at<cv::Vec3b>(y, x), o = solid.at<cv::Vec3b>(y, x), m = blended.at<cv::Vec3b>(y, x);
-      if (cv::norm(cv::Vec3d(o) - cv::Vec3d(b)) < 60) continue;  // not (fully) covered by the disc
-      ++covered;
-      for (int c = 0; c < 3; ++c) EXPECT_NEAR(m[c], b[c] + 0.3 * (o[c] - b[c]), 4.0) << "pixel " << x << "," << y;
+  for (const auto& [mesh, part] : {std::pair<std::string, std::string>{kAirframe, "rotor1"}, {propeller, "blur_disc"}}) {
+    Snapshot s = airframeScene();
+    s.objects[0].mesh_path = mesh;
+    s.objects[0].part = part;
+    s.objects[0].rgb = {0.9f, 0.1f, 0.1f};
+    const CameraPose cam = cameraFor("chase", s);
+    Snapshot empty = s;
+    empty.objects.clear();
+    Snapshot translucent = s;
+    translucent.objects[0].alpha = 0.3f;
+    const cv::Mat bg = r.render(empty, cam), solid = r.render(s, cam);
+    const cv::Mat blended = r.render(translucent, cam);
+    int covered = 0, off = 0;
+    for (int y = 0; y < kH; ++y) {
+      for (int x = 0; x < kW; ++x) {
+        const cv::Vec3b b = bg.at<cv::Vec3b>(y, x), o = solid.at<cv::Vec3b>(y, x), m = blended.at<cv::Vec3b>(y, x);
+        if (cv::norm(cv::Vec3d(o) - cv::Vec3d(b)) < 60) continue;  // not (fully) covered by the disc
+        ++covered;
+        for (int c = 0; c < 3; ++c) off += std::abs(m[c] - (b[c] + 0.3 * (o[c] - b[c]))) > 4.0 ? 1 : 0;
+      }
     }
+    EXPECT_GT(covered, 20) << part;
+    EXPECT_EQ(off, 0) << part << ": channels off the blend by more than 4 levels";
   }
-  EXPECT_GT(covered, 20);
 }
 
 TEST_F(RendererTest, PropellerAngleMovesItsPixelsAndAlphaOutOfRangeIsAnError) {

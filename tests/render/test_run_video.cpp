@@ -79,7 +79,7 @@ TEST(RunVideoTest, PropellersTurnByTheIntegralOfTheSimulatedRotorSpeeds) {
     int k = 0;
     for (const auto& obj : snap.objects) {
       if (obj.mesh_path == s.robot.mesh && obj.part == "hull") R_WB = obj.pose_W.linear();
-      if (obj.mesh_path == s.robot.propeller_mesh && k < 4) {
+      if (obj.mesh_path == s.robot.propeller_mesh && obj.part == "propeller" && k < 4) {
         const Eigen::Matrix3d R_BP = R_WB.transpose() * obj.pose_W.linear();
         a[static_cast<std::size_t>(k++)] = std::atan2(R_BP(1, 0), R_BP(0, 0));
       }
