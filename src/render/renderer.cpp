@@ -298,6 +298,37 @@ std::vector<float> flatTriangles(const physics::MeshPart& part) {
   return out;
 }
 
+// Boxes around pieces of a part, for the screen rectangles of the multisampled layer. A long part
+// (a branch) seen at a slant has a screen box far larger than itself; cut along its long axis into
+// up to 8 pieces (triangles binned by centroid), its boxes hug it.
+std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> boundingChunks(const physics::MeshPart& part,
+                                                                        const Eigen::Vector3d& lo,
+                                                                        const Eigen::Vector3d& hi) {
+  const Eigen::Vector3d extent = hi - lo;
+  Eigen::Index axis = 0;
+  extent.maxCoeff(&axis);
+  std::array<double, 3> sorted{extent.x(), extent.y(), extent.z()};
+  std::sort(sorted.begin(), sorted.end());
+  const int pieces = sorted[1] > 0 ? std::clamp(static_cast<int>(sorted[2] / (2.0 * sorted[1])), 1, 8) : 1;
+  if (pieces == 1 || part.indices.size() < 3) return {{lo, hi}};
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> boxes(
+      static_cast<std::size_t>(pieces), {Eigen::Vector3d::Constant(1e300), Eigen::Vector3d::Constant(-1e300)});
+  for (std::size_t t = 0; t + 2 < part.indices.size(); t += 3) {
+    const Eigen::Vector3d& a = part.vertices_m[part.indices[t]];
+    const Eigen::Vector3d& b = part.vertices_m[part.indices[t + 1]];
+    const Eigen::Vector3d& c = part.vertices_m[part.indices[t + 2]];
+    const double u = ((a + b + c)[axis] / 3.0 - lo[axis]) / extent[axis];
+    auto& box = boxes[static_cast<std::size_t>(std::clamp(static_cast<int>(u * pieces), 0, pieces - 1))];
+    for (const Eigen::Vector3d* v : {&a, &b, &c}) {
+      box.first = box.first.cwiseMin(*v);
+      box.second = box.second.cwiseMax(*v);
+    }
+  }
+  boxes.erase(std::remove_if(boxes.begin(), boxes.end(), [](const auto& bx) { return bx.first.x() > bx.second.x(); }),
+              boxes.end());
+  return boxes;
+}
+
 void uploadInterleaved(const std::vector<float>& data, GLuint& vao, GLuint& vbo) {
   glGenVertexArrays(1, &vao);
   glGenBuffers(1, &vbo);
@@ -441,6 +472,7 @@ const std::vector<Renderer::GpuPart>& Renderer::mesh(const std::string& path) {
       g.hi = g.hi.cwiseMax(v);
     }
     g.flat = !part.vertices_m.empty() && (g.hi - g.lo).minCoeff() < 1e-7;
+    g.chunks = boundingChunks(part, g.lo, g.hi);
     uploadInterleaved(data, g.vao, g.vbo);
     gpu.push_back(g);
   }
@@ -643,6 +675,68 @@ Renderer::Rect Renderer::boundsRect(const Snapshot& snapshot, const Eigen::Matri
   return {ix0, iy0, ix1 - ix0, iy1 - iy0};
 }
 
+std::vector<Renderer::Rect> Renderer::objectRects(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj) {
+  // One screen rectangle per piece of every non-scenery part, 2 px wider for the antialiased edge;
+  // then rectangles are merged, cheapest first, while a merge adds little area (under a tenth of
+  // the union) or more than three are left: each costs a pass over every mesh, and on a CPU GL a
+  // pass's draw calls cost about what a tenth of the frame's pixels do. The whole frame when any
+  // box reaches behind the eye.
+  constexpr std::size_t kMaxRects = 3;
+  std::vector<Rect> rects;
+  const auto px = [](double v, int hi) { return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(hi))); };
+  for (const MeshInstance& obj : snapshot.objects) {
+    if (obj.scenery) continue;
+    for (const GpuPart& p : meshes_.at(obj.mesh_path)) {
+      if (!obj.part.empty() && p.name != obj.part) continue;
+      for (const auto& [lo, hi] : p.chunks) {
+        double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+        for (int corner = 0; corner < 8; ++corner) {
+          const Eigen::Vector3d b_m((corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y(), (corner & 4) ? hi.z() : lo.z());
+          const Eigen::Vector4d clip = view_proj * (obj.pose_W * b_m).homogeneous();
+          if (clip.w() < 0.03) return {Rect{0, 0, width_, height_}};
+          const double x = (clip.x() / clip.w() * 0.5 + 0.5) * width_, y = (clip.y() / clip.w() * 0.5 + 0.5) * height_;
+          x0 = std::min(x0, x);
+          x1 = std::max(x1, x);
+          y0 = std::min(y0, y);
+          y1 = std::max(y1, y);
+        }
+        const int ix0 = px(std::floor(x0) - 2, width_), iy0 = px(std::floor(y0) - 2, height_);
+        const int ix1 = px(std::ceil(x1) + 2, width_), iy1 = px(std::ceil(y1) + 2, height_);
+        if (ix1 > ix0 && iy1 > iy0) rects.push_back({ix0, iy0, ix1 - ix0, iy1 - iy0});
+      }
+    }
+  }
+  const auto area = [](const Rect& r) { return static_cast<double>(r.w) * r.h; };
+  const auto unite = [](const Rect& a, const Rect& b) {
+    const int x0 = std::min(a.x, b.x), y0 = std::min(a.y, b.y);
+    const int x1 = std::max(a.x + a.w, b.x + b.w), y1 = std::max(a.y + a.h, b.y + b.h);
+    return Rect{x0, y0, x1 - x0, y1 - y0};
+  };
+  const auto overlap = [](const Rect& a, const Rect& b) {
+    const int w = std::min(a.x + a.w, b.x + b.w) - std::max(a.x, b.x), h = std::min(a.y + a.h, b.y + b.h) - std::max(a.y, b.y);
+    return w > 0 && h > 0 ? static_cast<double>(w) * h : 0.0;
+  };
+  for (;;) {
+    double best = 1e300;
+    std::size_t bi = 0, bj = 0;
+    for (std::size_t i = 0; i < rects.size(); ++i) {
+      for (std::size_t j = i + 1; j < rects.size(); ++j) {
+        const Rect u = unite(rects[i], rects[j]);
+        const double added = area(u) - (area(rects[i]) + area(rects[j]) - overlap(rects[i], rects[j]));
+        if (added < best) {
+          best = added;
+          bi = i;
+          bj = j;
+        }
+      }
+    }
+    if (rects.size() < 2 || (best > 0.1 * area(unite(rects[bi], rects[bj])) && rects.size() <= kMaxRects)) break;
+    rects[bi] = unite(rects[bi], rects[bj]);
+    rects.erase(rects.begin() + static_cast<std::ptrdiff_t>(bj));
+  }
+  return rects;
+}
+
 cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   using Clock = std::chrono::steady_clock;
   const Clock::time_point t0 = Clock::now();
@@ -717,41 +811,53 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
 
   if (samples_ == 0) {
     drawTranslucent(snapshot, view_proj, Layer::All, false);
-  } else if (const Rect r = boundsRect(snapshot, view_proj, width_, height_, Layer::Objects, false); r.w > 0 && r.h > 0) {
-    // ---- the other meshes, multisampled, inside their rectangle: the scenery's depth first
-    // (depth only, so they hide behind the tree as they should), then the meshes
-    // over transparent black, laid over the frame by their coverage.
-    glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo_);
+  } else {
+    // ---- the other meshes, multisampled, inside their rectangles, one at a time: the scenery's
+    // depth first (depth only, so they hide behind the tree as they should), then the meshes over
+    // transparent black, laid over the frame by their coverage. Rectangles may overlap: bit 2 of
+    // the frame's stencil marks what is laid already, so nothing is laid twice.
     glEnable(GL_SCISSOR_TEST);
-    glScissor(r.x, r.y, r.w, r.h);
-    glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-    glUseProgram(depth_prog_);
-    setMat4(depth_prog_, "u_light_view_proj", view_proj);  // the depth program, with the camera's matrix
-    drawObjects(snapshot, Pass::DepthOnly, Layer::Scenery);  // not the ground: nothing goes below it
-    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-    glUseProgram(scene_prog_);
-    drawObjects(snapshot, Pass::Opaque, Layer::Objects);
-    drawTranslucent(snapshot, view_proj, Layer::Objects, true);
-    checkGl("object layer");
+    glEnable(GL_STENCIL_TEST);
+    glStencilMask(2);
+    for (const Rect& r : objectRects(snapshot, view_proj)) {
+      glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo_);
+      glEnable(GL_DEPTH_TEST);
+      glStencilFunc(GL_ALWAYS, 0, 0);
+      glScissor(r.x, r.y, r.w, r.h);
+      glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+      glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+      glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+      glUseProgram(depth_prog_);
+      setMat4(depth_prog_, "u_light_view_proj", view_proj);  // the depth program, with the camera's matrix
+      drawObjects(snapshot, Pass::DepthOnly, Layer::Scenery);  // not the ground: nothing goes below it
+      glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+      glUseProgram(scene_prog_);
+      drawObjects(snapshot, Pass::Opaque, Layer::Objects);
+      drawTranslucent(snapshot, view_proj, Layer::Objects, true);
+      checkGl("object layer");
 
-    glBindFramebuffer(GL_FRAMEBUFFER, frame_fbo_);
-    glDisable(GL_DEPTH_TEST);
-    glEnable(GL_BLEND);
-    glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    glUseProgram(composite_prog_);
-    glActiveTexture(GL_TEXTURE1);
-    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, msaa_color_tex_);
-    glUniform1i(loc(composite_prog_, "u_layer"), 1);
-    glUniform1i(loc(composite_prog_, "u_samples"), samples_);
-    glBindVertexArray(empty_vao_);
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-    glDisable(GL_BLEND);
-    glActiveTexture(GL_TEXTURE0);
+      glBindFramebuffer(GL_FRAMEBUFFER, frame_fbo_);
+      glDisable(GL_DEPTH_TEST);
+      glStencilFunc(GL_NOTEQUAL, 2, 2);
+      glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+      glEnable(GL_BLEND);
+      glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+      glUseProgram(composite_prog_);
+      glActiveTexture(GL_TEXTURE1);
+      glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, msaa_color_tex_);
+      glUniform1i(loc(composite_prog_, "u_layer"), 1);
+      glUniform1i(loc(composite_prog_, "u_samples"), samples_);
+      glBindVertexArray(empty_vao_);
+      glDrawArrays(GL_TRIANGLES, 0, 3);
+      glDisable(GL_BLEND);
+      glActiveTexture(GL_TEXTURE0);
+      glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+      checkGl("composite");
+    }
+    glStencilMask(0xFF);
+    glDisable(GL_STENCIL_TEST);
     glDisable(GL_SCISSOR_TEST);
     glEnable(GL_DEPTH_TEST);
-    checkGl("composite");
   }
   glFinish();  // the readback would wait for this anyway; finishing here only splits the timing
   const Clock::time_point t1 = Clock::now();

@@ -6,8 +6,8 @@
 // Pass order, chosen for CPU GLs (llvmpipe), which are bound by per-pixel work: the sun's depth map;
 // the background single-sampled (scenery meshes such as the tree, the ground on its own short
 // shader, the sky at the far plane only where nothing else is); then the other meshes (robot,
-// branch pieces) multisampled, but only inside the rectangle of the screen they can cover, and
-// composited over the background by their coverage (the composite resolves the samples). With the depth test ahead of shading, each
+// branch pieces) multisampled, but only inside up to three rectangles of the screen that cover
+// them, and composited over the background by their coverage (the composite resolves the samples). With the depth test ahead of shading, each
 // pixel is shaded about once, and multisampling costs in proportion to the robot's share of the
 // frame rather than to the frame. The background's own edges (ground grid, horizon) are smooth by
 // construction; the scenery's silhouettes are the only single-sampled mesh edges.
@@ -26,6 +26,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace skyprune::render {
@@ -69,6 +70,7 @@ class Renderer {
     int vertex_count = 0;
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);  ///< file frame
     bool flat = false;  ///< all vertices in one axis plane of the file frame
+    std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> chunks;  ///< boxes of its pieces (long parts: several)
   };
   /// A rectangle of the frame in GL pixels (origin bottom left).
   struct Rect {
@@ -86,6 +88,8 @@ class Renderer {
   void drawBackdrop(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, const Eigen::Matrix4d& light_view_proj,
                     const Eigen::Vector3f& eye);
   void drawTranslucent(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, Layer layer, bool premultiplied_target);
+  /// Rectangles of the frame that cover the non-scenery meshes, for the multisampled layer.
+  std::vector<Rect> objectRects(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj);
   /// Pixel rectangle of a width x height target that the layer's meshes (opaque only, if asked) can cover.
   Rect boundsRect(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, int width, int height, Layer layer,
                   bool opaque_only);
