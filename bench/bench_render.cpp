@@ -21,7 +21,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 using namespace skyprune;
@@ -55,7 +57,16 @@ int main(int argc, char** argv) {
   const std::string meshes = root + "/assets/meshes/";
   const std::string airframe = meshes + "airframe.obj", propeller = meshes + "propeller.obj";
   const std::string blade = meshes + "saw_blade.obj", marks = meshes + "saw_blade_marks.obj";
-  std::vector<physics::MeshPart> airframe_parts = physics::loadMeshFile(airframe);
+  // Airframe part names, and for the rotor discs the hub (disc centre) each propeller turns about.
+  std::vector<std::pair<std::string, std::optional<Eigen::Vector3d>>> airframe_parts;
+  for (const physics::MeshPart& part : physics::loadMeshFile(airframe)) {
+    std::optional<Eigen::Vector3d> hub;
+    if (part.name.rfind("rotor", 0) == 0) {
+      const auto [lo, hi] = physics::partBounds(part);
+      hub = 0.5 * (lo + hi);
+    }
+    airframe_parts.emplace_back(part.name, hub);
+  }
 
   render::Renderer renderer(width, height, msaa, shadow);
   std::vector<Repetition> reps;
@@ -70,18 +81,13 @@ int main(int argc, char** argv) {
       Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
       T.translation() = Eigen::Vector3d(0.8 + 0.03 * t, 0.0, 2.6);
       T.linear() = quaternionFromEulerZyx({0.01 * std::sin(t), 0.01 * std::cos(t), 0.0}).toRotationMatrix();
-      for (const physics::MeshPart& part : airframe_parts) {
-        if (part.name.rfind("rotor", 0) != 0) {
-          snap.objects.push_back({airframe, part.name, T, {0.7f, 0.7f, 0.7f}});
+      for (const auto& [name, hub] : airframe_parts) {
+        if (!hub) {
+          snap.objects.push_back({airframe, name, T, {0.7f, 0.7f, 0.7f}});
           continue;
         }
-        Eigen::Vector3d lo = part.vertices_m.front(), hi = lo;
-        for (const Eigen::Vector3d& v : part.vertices_m) {
-          lo = lo.cwiseMin(v);
-          hi = hi.cwiseMax(v);
-        }
         Eigen::Isometry3d P = Eigen::Isometry3d::Identity();
-        P.translation() = 0.5 * (lo + hi);
+        P.translation() = *hub;
         P.linear() = Eigen::AngleAxisd(400.0 * t, Eigen::Vector3d::UnitZ()).toRotationMatrix();
         snap.objects.push_back({propeller, "propeller", T * P, {0.1f, 0.1f, 0.11f}});
         snap.objects.push_back({propeller, "blur_disc", T * P, {0.15f, 0.15f, 0.17f}, 0.22f});

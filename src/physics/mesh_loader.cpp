@@ -49,14 +49,23 @@ std::vector<MeshPart> loadMeshFile(const std::string& path) {
   return parts;
 }
 
+std::pair<Eigen::Vector3d, Eigen::Vector3d> partBounds(const MeshPart& part) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300);
+  Eigen::Vector3d hi = Eigen::Vector3d::Constant(-1e300);
+  for (const Eigen::Vector3d& v : part.vertices_m) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  return {lo, hi};
+}
+
 std::pair<Eigen::Vector3d, Eigen::Vector3d> meshBounds(const std::vector<MeshPart>& parts) {
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300);
   Eigen::Vector3d hi = Eigen::Vector3d::Constant(-1e300);
   for (const MeshPart& p : parts) {
-    for (const Eigen::Vector3d& v : p.vertices_m) {
-      lo = lo.cwiseMin(v);
-      hi = hi.cwiseMax(v);
-    }
+    const auto [plo, phi] = partBounds(p);
+    lo = lo.cwiseMin(plo);
+    hi = hi.cwiseMax(phi);
   }
   return {lo, hi};
 }

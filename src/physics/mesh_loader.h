@@ -32,6 +32,8 @@ std::vector<MeshPart> loadMeshFile(const std::string& path);
 
 /// Axis-aligned bounds of all parts: {min, max}.
 std::pair<Eigen::Vector3d, Eigen::Vector3d> meshBounds(const std::vector<MeshPart>& parts);
+/// Axis-aligned bounds of one part's vertices (lo > hi when it has none).
+std::pair<Eigen::Vector3d, Eigen::Vector3d> partBounds(const MeshPart& part);
 
 /// Collision shape: one convex hull per part, gathered in a compound (a part per hull keeps concave
 /// assemblies such as an airframe with arms honest). Children are owned by the returned holder.

@@ -11,6 +11,8 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <optional>
+#include <tuple>
 #include <cmath>
 
 namespace skyprune::render {
@@ -298,6 +300,11 @@ std::vector<float> flatTriangles(const physics::MeshPart& part) {
   return out;
 }
 
+// Corner k (0..7) of the box [lo, hi]: bit 0 picks x, bit 1 y, bit 2 z.
+Eigen::Vector3d boxCorner(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int k) {
+  return {(k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z()};
+}
+
 // Boxes around pieces of a part, for the screen rectangles of the multisampled layer. A long part
 // (a branch) seen at a slant has a screen box far larger than itself; cut along its long axis into
 // up to 8 pieces (triangles binned by centroid), its boxes hug it.
@@ -467,10 +474,7 @@ const std::vector<Renderer::GpuPart>& Renderer::mesh(const std::string& path) {
     g.name = part.name;
     const std::vector<float> data = flatTriangles(part);
     g.vertex_count = static_cast<int>(data.size() / 6);
-    for (const Eigen::Vector3d& v : part.vertices_m) {
-      g.lo = g.lo.cwiseMin(v);
-      g.hi = g.hi.cwiseMax(v);
-    }
+    std::tie(g.lo, g.hi) = physics::partBounds(part);
     g.flat = !part.vertices_m.empty() && (g.hi - g.lo).minCoeff() < 1e-7;
     g.chunks = boundingChunks(part, g.lo, g.hi);
     uploadInterleaved(data, g.vao, g.vbo);
@@ -550,9 +554,7 @@ void Renderer::drawBackdrop(const Snapshot& snapshot, const Eigen::Matrix4d& vie
       for (const GpuPart& p : meshes_.at(obj.mesh_path)) {
         if (!obj.part.empty() && p.name != obj.part) continue;
         for (int corner = 0; corner < 8; ++corner) {
-          const Eigen::Vector3d b_m((corner & 1) ? p.hi.x() : p.lo.x(), (corner & 2) ? p.hi.y() : p.lo.y(),
-                                    (corner & 4) ? p.hi.z() : p.lo.z());
-          const Eigen::Vector3d w = obj.pose_W * b_m;
+          const Eigen::Vector3d w = obj.pose_W * boxCorner(p.lo, p.hi, corner);
           const Eigen::Vector3d on_ground = w - std::max(w.z(), 0.0) / sun.z() * sun;
           for (const Eigen::Vector3d* q : {&w, &on_ground}) {
             x0 = std::min(x0, q->x());
@@ -638,41 +640,46 @@ void Renderer::drawTranslucent(const Snapshot& snapshot, const Eigen::Matrix4d& 
   checkGl("translucent pass");
 }
 
-Renderer::Rect Renderer::boundsRect(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, int width, int height,
-                                    Layer layer, bool opaque_only) {
-  // The union of the pixel boxes of the meshes' bounding boxes, 2 px wider (antialiased edges,
-  // filtered lookups); the whole target when a box reaches behind the near plane.
+std::optional<Renderer::Rect> Renderer::pixelBox(const Eigen::Isometry3d& pose_W, const Eigen::Vector3d& lo,
+                                                const Eigen::Vector3d& hi, const Eigen::Matrix4d& view_proj, int width,
+                                                int height) {
+  // The pixel rectangle of the box's eight corners, 2 px wider (antialiased edges, filtered
+  // lookups), clamped to the target (empty when off it); none when a corner is behind the near plane.
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  bool any = false, whole = false;
-  for (const MeshInstance& obj : snapshot.objects) {
-    if ((layer == Layer::Objects && obj.scenery) || (layer == Layer::Scenery && !obj.scenery)) continue;
-    if (opaque_only && obj.alpha < 1.0f) continue;
-    for (const GpuPart& p : meshes_.at(obj.mesh_path)) {
-      if (!obj.part.empty() && p.name != obj.part) continue;
-      for (int corner = 0; corner < 8; ++corner) {
-        const Eigen::Vector3d b_m((corner & 1) ? p.hi.x() : p.lo.x(), (corner & 2) ? p.hi.y() : p.lo.y(),
-                                  (corner & 4) ? p.hi.z() : p.lo.z());
-        const Eigen::Vector4d clip = view_proj * (obj.pose_W * b_m).homogeneous();
-        if (clip.w() < 0.03) {
-          whole = true;
-          continue;
-        }
-        const double x = (clip.x() / clip.w() * 0.5 + 0.5) * width, y = (clip.y() / clip.w() * 0.5 + 0.5) * height;
-        x0 = std::min(x0, x);
-        x1 = std::max(x1, x);
-        y0 = std::min(y0, y);
-        y1 = std::max(y1, y);
-        any = true;
-      }
-    }
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector4d clip = view_proj * (pose_W * boxCorner(lo, hi, corner)).homogeneous();
+    if (clip.w() < 0.03) return std::nullopt;
+    const double x = (clip.x() / clip.w() * 0.5 + 0.5) * width, y = (clip.y() / clip.w() * 0.5 + 0.5) * height;
+    x0 = std::min(x0, x);
+    x1 = std::max(x1, x);
+    y0 = std::min(y0, y);
+    y1 = std::max(y1, y);
   }
-  if (whole) return {0, 0, width, height};
-  if (!any) return {};
   // Clamped in double first: a box far off screen must not overflow int.
-  const auto px = [](double v, int hi) { return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(hi))); };
+  const auto px = [](double v, int top) { return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(top))); };
   const int ix0 = px(std::floor(x0) - 2, width), iy0 = px(std::floor(y0) - 2, height);
   const int ix1 = px(std::ceil(x1) + 2, width), iy1 = px(std::ceil(y1) + 2, height);
-  return {ix0, iy0, ix1 - ix0, iy1 - iy0};
+  return Rect{ix0, iy0, std::max(ix1 - ix0, 0), std::max(iy1 - iy0, 0)};
+}
+
+Renderer::Rect Renderer::casterRect(const Snapshot& snapshot, const Eigen::Matrix4d& light_view_proj) {
+  // The texels of the sun's map that the opaque meshes' boxes can cover (the light's projection is
+  // orthographic: no corner is ever behind it, but a box that were gets the whole map).
+  int x0 = shadow_px_, y0 = shadow_px_, x1 = 0, y1 = 0;
+  for (const MeshInstance& obj : snapshot.objects) {
+    if (obj.alpha < 1.0f) continue;
+    for (const GpuPart& p : meshes_.at(obj.mesh_path)) {
+      if (!obj.part.empty() && p.name != obj.part) continue;
+      const std::optional<Rect> r = pixelBox(obj.pose_W, p.lo, p.hi, light_view_proj, shadow_px_, shadow_px_);
+      if (!r) return {0, 0, shadow_px_, shadow_px_};
+      if (r->w == 0 || r->h == 0) continue;
+      x0 = std::min(x0, r->x);
+      y0 = std::min(y0, r->y);
+      x1 = std::max(x1, r->x + r->w);
+      y1 = std::max(y1, r->y + r->h);
+    }
+  }
+  return x1 > x0 && y1 > y0 ? Rect{x0, y0, x1 - x0, y1 - y0} : Rect{};
 }
 
 std::vector<Renderer::Rect> Renderer::objectRects(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj) {
@@ -683,26 +690,14 @@ std::vector<Renderer::Rect> Renderer::objectRects(const Snapshot& snapshot, cons
   // box reaches behind the eye.
   constexpr std::size_t kMaxRects = 3;
   std::vector<Rect> rects;
-  const auto px = [](double v, int hi) { return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(hi))); };
   for (const MeshInstance& obj : snapshot.objects) {
     if (obj.scenery) continue;
     for (const GpuPart& p : meshes_.at(obj.mesh_path)) {
       if (!obj.part.empty() && p.name != obj.part) continue;
       for (const auto& [lo, hi] : p.chunks) {
-        double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-        for (int corner = 0; corner < 8; ++corner) {
-          const Eigen::Vector3d b_m((corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y(), (corner & 4) ? hi.z() : lo.z());
-          const Eigen::Vector4d clip = view_proj * (obj.pose_W * b_m).homogeneous();
-          if (clip.w() < 0.03) return {Rect{0, 0, width_, height_}};
-          const double x = (clip.x() / clip.w() * 0.5 + 0.5) * width_, y = (clip.y() / clip.w() * 0.5 + 0.5) * height_;
-          x0 = std::min(x0, x);
-          x1 = std::max(x1, x);
-          y0 = std::min(y0, y);
-          y1 = std::max(y1, y);
-        }
-        const int ix0 = px(std::floor(x0) - 2, width_), iy0 = px(std::floor(y0) - 2, height_);
-        const int ix1 = px(std::ceil(x1) + 2, width_), iy1 = px(std::ceil(y1) + 2, height_);
-        if (ix1 > ix0 && iy1 > iy0) rects.push_back({ix0, iy0, ix1 - ix0, iy1 - iy0});
+        const std::optional<Rect> r = pixelBox(obj.pose_W, lo, hi, view_proj, width_, height_);
+        if (!r) return {Rect{0, 0, width_, height_}};
+        if (r->w > 0 && r->h > 0) rects.push_back(*r);
       }
     }
   }
@@ -756,7 +751,7 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   if (shadow_px_ > 0) {
     // Only the texels the casters cover change, so only those of this frame and the last are
     // cleared: outside them the map already holds the far plane.
-    const Rect cur = boundsRect(snapshot, light_view_proj, shadow_px_, shadow_px_, Layer::All, true);
+    const Rect cur = casterRect(snapshot, light_view_proj);
     const Rect& prev = shadow_dirty_;
     const int cx0 = std::min(cur.w > 0 ? cur.x : prev.x, prev.w > 0 ? prev.x : cur.x);
     const int cy0 = std::min(cur.w > 0 ? cur.y : prev.y, prev.w > 0 ? prev.y : cur.y);

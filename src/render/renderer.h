@@ -25,6 +25,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -90,9 +91,11 @@ class Renderer {
   void drawTranslucent(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, Layer layer, bool premultiplied_target);
   /// Rectangles of the frame that cover the non-scenery meshes, for the multisampled layer.
   std::vector<Rect> objectRects(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj);
-  /// Pixel rectangle of a width x height target that the layer's meshes (opaque only, if asked) can cover.
-  Rect boundsRect(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, int width, int height, Layer layer,
-                  bool opaque_only);
+  /// Pixel rectangle of a box [lo, hi] placed at pose_W (see the source); none if it reaches behind the eye.
+  static std::optional<Rect> pixelBox(const Eigen::Isometry3d& pose_W, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                                      const Eigen::Matrix4d& view_proj, int width, int height);
+  /// Texels of the sun's map the opaque meshes can cover.
+  Rect casterRect(const Snapshot& snapshot, const Eigen::Matrix4d& light_view_proj);
 
   std::unique_ptr<EglContext> context_;
   int width_, height_, samples_ = 0, shadow_px_;

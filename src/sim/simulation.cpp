@@ -238,11 +238,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       // A propeller turns about the centre of the airframe's disc part of its rotor ("rotor1".."rotor4").
       for (int i = 0; i < 4; ++i) {
         if (part.name != "rotor" + std::to_string(i + 1) || part.vertices_m.empty()) continue;
-        Eigen::Vector3d lo = part.vertices_m.front(), hi = lo;
-        for (const Eigen::Vector3d& v : part.vertices_m) {
-          lo = lo.cwiseMin(v);
-          hi = hi.cwiseMax(v);
-        }
+        const auto [lo, hi] = physics::partBounds(part);
         propeller_hub_B_m[static_cast<std::size_t>(i)] = 0.5 * (lo + hi);
       }
     }
