@@ -43,11 +43,7 @@ void VideoWriter::encodeLoop() {
     }
     changed_.notify_all();  // room for the producer
     const Clock::time_point t0 = Clock::now();
-    bool failed = false;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      failed = static_cast<bool>(error_);
-    }
+    bool failed = static_cast<bool>(error_);  // only this thread sets it: no lock to read it here
     if (!failed && job.finish) {
       try {
         job.finish(job.frame);
