@@ -44,17 +44,25 @@ function(skyprune_module name)
   target_compile_options(skyprune_${name} PRIVATE ${SKYPRUNE_WARNINGS})
 endfunction()
 
+# common: header-only helpers any module may use (standard library alone).
+add_library(skyprune_common INTERFACE)
+target_include_directories(skyprune_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+
+# assets: mesh files through assimp, generated meshes and their plane split (Eigen; no Bullet).
+skyprune_module(assets)
+target_link_libraries(skyprune_assets PUBLIC Eigen3::Eigen PRIVATE assimp::assimp)
+
 # control: Eigen only (no Bullet, no YAML, no clock).
 skyprune_module(control)
-target_link_libraries(skyprune_control PUBLIC Eigen3::Eigen)
+target_link_libraries(skyprune_control PUBLIC Eigen3::Eigen PRIVATE skyprune_common)
 
-# physics: Bullet, Eigen, assimp.
+# physics: Bullet, Eigen; meshes from assets.
 skyprune_module(physics)
-target_link_libraries(skyprune_physics PUBLIC Eigen3::Eigen bullet_f64 PRIVATE assimp::assimp)
+target_link_libraries(skyprune_physics PUBLIC skyprune_assets Eigen3::Eigen bullet_f64)
 
 # cutting: the pure cutting model (Eigen) and its Bullet glue (cut_engine.*).
 skyprune_module(cutting)
-target_link_libraries(skyprune_cutting PUBLIC Eigen3::Eigen skyprune_physics bullet_f64)
+target_link_libraries(skyprune_cutting PUBLIC Eigen3::Eigen skyprune_physics bullet_f64 PRIVATE skyprune_common)
 
 # render: headless EGL + OpenGL, OpenCV annotation and video (cmake/render.cmake).
 include(cmake/render.cmake)
@@ -75,3 +83,6 @@ target_link_libraries(skyprune PRIVATE skyprune_sim CLI11::CLI11)
 enable_testing()
 add_subdirectory(tests)
 add_subdirectory(bench)
+
+# Install rules and the CMake package (find_package(skyprune)): cmake/install.cmake.
+include(cmake/install.cmake)

@@ -1,5 +1,5 @@
-// Micro-benchmarks of the flight-control stack: one control tick, the three attitude stacks behind
-// sim::AttitudeStack, and the MPC's box QP at its default horizon.
+// Micro-benchmarks of the flight-control stack: one tick of control::FlightStack with each of the
+// three built-in attitude laws, and the MPC's box QP at its default horizon.
 //
 // Inputs vary from one iteration to the next through a precomputed table indexed by the iteration
 // count (a table lookup costs a few cycles, a sin() in the loop would be measured as control
@@ -7,15 +7,13 @@
 // The state of the observers and controllers evolves as in flight: each iteration is the next
 // control period, not a fresh start.
 
-#include "control/allocation.h"
 #include "control/box_qp.h"
-#include "control/eso.h"
 #include "control/mpc.h"
-#include "control/nftsm.h"
 #include "physics/frames.h"
-#include "sim/attitude_stack.h"
+#include "control/flight_stack.h"
 #include "sim/config.h"
-#include "sim/robot_geometry.h"
+#include "sim/control_configs.h"
+#include "sim/flight_setup.h"
 
 #include <benchmark/benchmark.h>
 
@@ -26,6 +24,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 namespace {
@@ -45,8 +44,6 @@ struct TickInput {
   Eigen::Vector3d angle_ref_rad;
   Eigen::Vector3d rate_ref_radps;
   Eigen::Vector3d accel_ref_radps2;
-  Eigen::Vector3d applied_torque_Nm;
-  double collective_N;
 };
 
 /// A power of two, so the index is a mask; long enough that the branch predictor cannot learn it.
@@ -69,9 +66,7 @@ std::vector<TickInput> makeInputTable() {
       // Tracking with a lag of a few ms and a little error.
       in.euler_rad[i] = amplitude * std::sin(w * (t - 0.004)) + wiggle;
       in.euler_rate_radps[i] = amplitude * w * std::cos(w * (t - 0.004)) + 10.0 * wiggle;
-      in.applied_torque_Nm[i] = (i == 2 ? 0.3 : 2.0) * std::sin(w * t + 0.3) + wiggle;
     }
-    in.collective_N = 88.3 + 2.0 * std::sin(2.0 * M_PI * 0.7 * t) + wiggle;
   }
   return table;
 }
@@ -81,90 +76,47 @@ const std::vector<TickInput>& inputTable() {
   return table;
 }
 
-// One control tick as the loop runs it for ESO-NFTSM: observers, control law, allocation. The
-// achieved torque of the allocation is fed back to the observers on the next tick (the loop's one
-// backward edge), so the three stages are chained as in flight.
-void BM_ControlTick(benchmark::State& state) {
-  const sim::ControllerConfig cc;
-  const Eigen::Vector3d b0 = kInertia_kgm2.cwiseInverse();
-  std::array<control::Eso, 3> eso{control::Eso(sim::toEsoConfig(cc.eso, 0), b0[0]),
-                                  control::Eso(sim::toEsoConfig(cc.eso, 1), b0[1]),
-                                  control::Eso(sim::toEsoConfig(cc.eso, 2), b0[2])};
-  const std::array<control::NftsmAxis, 3> law{control::NftsmAxis(sim::toNftsmConfig(cc.nftsm, 0)),
-                                              control::NftsmAxis(sim::toNftsmConfig(cc.nftsm, 1)),
-                                              control::NftsmAxis(sim::toNftsmConfig(cc.nftsm, 2))};
-  const sim::RobotConfig robot;  // the robot file's defaults
-  const control::Allocator allocator(sim::rotorGeometry(robot), sim::ductGeometry(robot));
+// One control tick of the whole flight stack (control::FlightStack::update) as the loop runs it:
+// gyro filter, land detector, position loop (every fifth tick), tilt filter, allocation frame,
+// the three observers, the attitude law of `type`, torque limits, rotor and duct allocation and the
+// lag model. The stack keeps its state from one iteration to the next, as in flight; readings come
+// from the table (a tracking manoeuvre at hover), so the work is that of a real tick.
+void flightStackBenchmark(benchmark::State& state, const char* type) {
+  sim::Scenario sc;
+  sc.controller.type = type;
+  sc.mission.type = "tracking";
+  const double control_dt_s = 1.0 / sc.controller.rate_hz;
+  const std::unique_ptr<control::FlightStack> stack = sim::makeFlightStack(sc, control_dt_s);
 
+  // Readings and targets precomputed per table entry: the quaternion conversion belongs to the sensors.
   const std::vector<TickInput>& table = inputTable();
-  for (int i = 0; i < 3; ++i) eso[static_cast<std::size_t>(i)].reset(table[0].euler_rad[i], table[0].euler_rate_radps[i]);
-  Eigen::Vector3d applied_Nm = Eigen::Vector3d::Zero();
-  std::size_t k = 0;
-
-  for (auto _ : state) {
-    const TickInput& in = table[k++ & (kTableSize - 1)];
-    control::AllocatorInput ain{};
-    for (int i = 0; i < 3; ++i) {
-      const auto axis = static_cast<std::size_t>(i);
-      const control::Eso::Output z = eso[axis].update({in.euler_rad[i], applied_Nm[i]}, kControlDt_s);
-      control::NftsmAxis::Input nin{};
-      nin.angle_rad = in.euler_rad[i];
-      nin.rate_radps = in.euler_rate_radps[i];
-      nin.angle_ref_rad = in.angle_ref_rad[i];
-      nin.rate_ref_radps = in.rate_ref_radps[i];
-      nin.accel_ref_radps2 = in.accel_ref_radps2[i];
-      nin.disturbance_radps2 = z.disturbance_radps2;
-      nin.b0 = b0[i];
-      const control::NftsmAxis::Output u = law[axis].update(nin);
-      ain.torque_Nm[i] = std::clamp(u.u, -kTorqueLimit_Nm[i], kTorqueLimit_Nm[i]);
-    }
-    ain.collective_N = in.collective_N;
-    ain.feed_N = 0.0;
-    ain.contact_weight = 0.0;
-    ain.x_T_m = robot.contact_point_m.x();
-    const control::AllocatorOutput aout = allocator.update(ain);
-    applied_Nm = aout.achieved_torque_Nm;
-    benchmark::DoNotOptimize(aout);
-  }
-}
-BENCHMARK(BM_ControlTick);
-
-// sim::AttitudeStack::update for one controller type: the three observers plus that type's law
-// (no allocation). Readings carry a quaternion and body rates for the PID's attitude/rate loops.
-void attitudeStackBenchmark(benchmark::State& state, const char* type) {
-  sim::ControllerConfig cc;
-  cc.type = type;
-  sim::AttitudeStack stack(cc, kInertia_kgm2, kTorqueLimit_Nm);
-
-  // Readings precomputed per table entry: the quaternion conversion belongs to the sensors.
-  const std::vector<TickInput>& table = inputTable();
-  std::vector<sim::AttitudeReadings> readings(kTableSize);
-  std::vector<sim::AttitudeTargets> targets(kTableSize);
+  std::vector<control::FlightReadings> readings(kTableSize);
+  std::vector<control::FlightTargets> targets(kTableSize);
   for (std::size_t k = 0; k < kTableSize; ++k) {
     const TickInput& in = table[k];
-    readings[k] = {quaternionFromEulerZyx(in.euler_rad), in.euler_rad, in.euler_rate_radps, in.euler_rate_radps};
-    targets[k] = {in.angle_ref_rad, in.rate_ref_radps, in.accel_ref_radps2};
+    readings[k].q_WB = quaternionFromEulerZyx(in.euler_rad);
+    readings[k].gyro_B_radps = in.euler_rate_radps;  // small angles: body rates ~ Euler rates
+    readings[k].p_W_m = sc.mission.hover_point_m + Eigen::Vector3d::Constant(0.01 * std::sin(static_cast<double>(k)));
+    targets[k].p_ref_W_m = sc.mission.hover_point_m;
+    targets[k].yaw_rad = in.angle_ref_rad[2];
+    targets[k].yaw_rate_radps = in.rate_ref_radps[2];
+    targets[k].yaw_accel_radps2 = in.accel_ref_radps2[2];
+    targets[k].roll_pitch = control::AttitudeTargets{in.angle_ref_rad, in.rate_ref_radps, in.accel_ref_radps2};
   }
-  stack.reset(readings[0]);
-
-  Eigen::Vector3d applied_Nm = Eigen::Vector3d::Zero();
-  const Eigen::Vector3d unallocated_Nm = Eigen::Vector3d::Zero();
   std::size_t k = 0;
   for (auto _ : state) {
     const std::size_t j = k++ & (kTableSize - 1);
-    const sim::AttitudeCommand cmd = stack.update(readings[j], targets[j], applied_Nm, unallocated_Nm, kControlDt_s);
-    // Stands in for the allocator: what was commanded is what was achieved.
-    applied_Nm = cmd.torque_B_Nm;
-    benchmark::DoNotOptimize(cmd);
+    const control::FlightCommands& cmd = stack->update(readings[j], targets[j], static_cast<double>(k) * control_dt_s);
+    benchmark::DoNotOptimize(cmd.rotor_omega_radps.data());
   }
 }
 
-void BM_AttitudeStackNftsm(benchmark::State& state) { attitudeStackBenchmark(state, "nftsm"); }
-void BM_AttitudeStackMpc(benchmark::State& state) { attitudeStackBenchmark(state, "mpc"); }
-void BM_AttitudeStackPid(benchmark::State& state) { attitudeStackBenchmark(state, "pid"); }
-BENCHMARK(BM_AttitudeStackNftsm);
-BENCHMARK(BM_AttitudeStackMpc);
-BENCHMARK(BM_AttitudeStackPid);
+void BM_FlightStackNftsm(benchmark::State& state) { flightStackBenchmark(state, "nftsm"); }
+void BM_FlightStackMpc(benchmark::State& state) { flightStackBenchmark(state, "mpc"); }
+void BM_FlightStackPid(benchmark::State& state) { flightStackBenchmark(state, "pid"); }
+BENCHMARK(BM_FlightStackNftsm);
+BENCHMARK(BM_FlightStackMpc);
+BENCHMARK(BM_FlightStackPid);
 
 // The condensed MPC QP of the roll axis at the default horizon (0.12 s at 500 Hz: N = 60), solved
 // warm-started from the previous solution as the MPC does each tick. The gradient is that of an

@@ -6,9 +6,9 @@
 // and branch. The FRAMES are encoded REPEAT times, each into a new MP4; the best repetition is
 // reported with its split, and the median frame rate beside it (the machine is shared: compare
 // within one run). Prints a report and exits 0; targets are reported, not asserted.
+#include "assets/mesh.h"
+#include "assets/procedural_mesh.h"
 #include "physics/frames.h"
-#include "physics/mesh_loader.h"
-#include "physics/procedural_mesh.h"
 #include "render/annotate.h"
 #include "render/camera.h"
 #include "render/renderer.h"
@@ -52,17 +52,17 @@ int main(int argc, char** argv) {
   const auto dir = std::filesystem::temp_directory_path() / ("skyprune_bench_render_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const std::string branch = (dir / "branch.obj").string(), tree = (dir / "tree.obj").string();
-  physics::writeObj(branch, {physics::frustumMesh("branch", {0, 0, 0}, {0, 0, 3.3}, 0.0225, 0.0075, 20)}, "bench");
-  physics::writeObj(tree, {physics::frustumMesh("trunk", {2.3, 0, 0}, {2.3, 0, 3.5}, 0.15, 0.1, 20)}, "bench");
+  assets::writeObj(branch, {assets::frustumMesh("branch", {0, 0, 0}, {0, 0, 3.3}, 0.0225, 0.0075, 20)}, "bench");
+  assets::writeObj(tree, {assets::frustumMesh("trunk", {2.3, 0, 0}, {2.3, 0, 3.5}, 0.15, 0.1, 20)}, "bench");
   const std::string meshes = root + "/assets/meshes/";
   const std::string airframe = meshes + "airframe.obj", propeller = meshes + "propeller.obj";
   const std::string blade = meshes + "saw_blade.obj", marks = meshes + "saw_blade_marks.obj";
   // Airframe part names, and for the rotor discs the hub (disc centre) each propeller turns about.
   std::vector<std::pair<std::string, std::optional<Eigen::Vector3d>>> airframe_parts;
-  for (const physics::MeshPart& part : physics::loadMeshFile(airframe)) {
+  for (const assets::MeshPart& part : assets::loadMeshFile(airframe)) {
     std::optional<Eigen::Vector3d> hub;
     if (part.name.rfind("rotor", 0) == 0) {
-      const auto [lo, hi] = physics::partBounds(part);
+      const auto [lo, hi] = assets::partBounds(part);
       hub = 0.5 * (lo + hi);
     }
     airframe_parts.emplace_back(part.name, hub);

@@ -15,8 +15,9 @@
 // Targets (A / B <= 1.5, peak < 64 MB) are printed next to the figures, never asserted: the exit
 // status is 0 whatever the timings, 2 only when the command line or the scenario is bad.
 
+#include "assets/mesh.h"
+#include "physics/collision_shape.h"
 #include "physics/frames.h"
-#include "physics/mesh_loader.h"
 #include "physics/world.h"
 #include "sim/config.h"
 #include "sim/config_io.h"
@@ -81,7 +82,7 @@ double bareBulletLoop_s(const sim::Scenario& sc, std::int64_t ticks) {
   initial.p_WB_m = sc.initial.position_m;
   initial.q_WB = quaternionFromEulerZyx({0.0, 0.0, sc.initial.yaw_rad});
   if (sc.initial.on_ground) {  // placed as runScenario places it: on the skids
-    initial.p_WB_m.z() = -physics::meshBounds(physics::loadMeshFile(sc.robot.mesh)).first.z() + physics::kHullMargin_m;
+    initial.p_WB_m.z() = -assets::meshBounds(assets::loadMeshFile(sc.robot.mesh)).first.z() + physics::kHullMargin_m;
   }
   if (sc.mission.type == "cut") initial.p_WB_m = sim::cutGeometry(sc).standoff_p_W_m;
   physics::World world({sc.physics.rate_hz, sc.physics.gravity_mps2});

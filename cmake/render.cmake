@@ -1,6 +1,6 @@
 # Off-screen renderer: headless EGL + OpenGL 3.3 core, OpenCV for annotation and H.264 video.
-# Include from the top-level CMakeLists after the other modules (it links skyprune_physics for the
-# mesh loader and uses SKYPRUNE_WARNINGS).
+# Include from the top-level CMakeLists after the other modules (it links skyprune_assets for the
+# mesh loader, nothing of Bullet, and uses SKYPRUNE_WARNINGS).
 #
 # GL entry points are called directly (GL_GLEXT_PROTOTYPES) and resolved against glvnd's libOpenGL,
 # which exports all core functions; no extension loader is needed.
@@ -50,7 +50,7 @@ target_include_directories(skyprune_render PUBLIC ${SKYPRUNE_RENDER_ROOT}/src)
 target_include_directories(skyprune_render SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_compile_options(skyprune_render PRIVATE ${SKYPRUNE_WARNINGS})
 target_link_libraries(skyprune_render
-  PUBLIC skyprune_physics Eigen3::Eigen ${SKYPRUNE_OPENCV_LIBS}
+  PUBLIC skyprune_assets Eigen3::Eigen ${SKYPRUNE_OPENCV_LIBS}
   PRIVATE OpenGL::OpenGL OpenGL::EGL)
 
 # The video module the simulator loads when a run asks for a video (render/frame_sink.h): loading

@@ -1,16 +1,66 @@
 include(GoogleTest)
 
-# Fast unit tests of the pure pieces and of the physics (label: unit).
-file(GLOB unit_srcs CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/control/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/cutting/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
-add_executable(skyprune_unit_tests ${unit_srcs})
-target_compile_options(skyprune_unit_tests PRIVATE ${SKYPRUNE_WARNINGS})
-target_compile_definitions(skyprune_unit_tests PRIVATE SKYPRUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(skyprune_unit_tests PRIVATE skyprune_sim GTest::gtest_main)
-gtest_discover_tests(skyprune_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+# Fast unit tests (label: unit), one executable per module, linked to that module alone: a test
+# that needs two modules (the plant against the allocator, say) lives with the module that joins
+# them (sim), so no test target widens its module's link.
+set(SKYPRUNE_UNIT_TEST_TARGETS)
+foreach(module assets control physics cutting sim)
+  file(GLOB module_test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
+  add_executable(skyprune_${module}_tests ${module_test_srcs})
+  target_compile_options(skyprune_${module}_tests PRIVATE ${SKYPRUNE_WARNINGS})
+  target_compile_definitions(skyprune_${module}_tests PRIVATE SKYPRUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(skyprune_${module}_tests PRIVATE skyprune_${module} GTest::gtest_main)
+  gtest_discover_tests(skyprune_${module}_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  list(APPEND SKYPRUNE_UNIT_TEST_TARGETS skyprune_${module}_tests)
+endforeach()
+# All of them: `cmake --build <dir> --target skyprune_unit_tests` (scripts/test-sanitizers).
+add_custom_target(skyprune_unit_tests DEPENDS ${SKYPRUNE_UNIT_TEST_TARGETS})
+
+# The renderer and the video module link nothing of Bullet (label: unit). Their transitive link
+# libraries are collected once every target is defined (end of the top-level configure) into
+# link_closure/, and the check also needs Bullet in skyprune_physics's closure, so that a broken
+# walk cannot pass.
+function(skyprune_link_closure target out_var)
+  set(queue ${target})
+  set(seen)
+  while(queue)
+    list(POP_FRONT queue item)
+    if(item MATCHES "^::@")  # directory markers of target_link_libraries from another directory
+      continue()
+    endif()
+    if(item MATCHES "^\\$<LINK_ONLY:(.*)>$")
+      set(item "${CMAKE_MATCH_1}")
+    endif()
+    if(item IN_LIST seen)
+      continue()
+    endif()
+    list(APPEND seen "${item}")
+    if(TARGET "${item}")
+      foreach(prop LINK_LIBRARIES INTERFACE_LINK_LIBRARIES)
+        get_target_property(libs "${item}" ${prop})
+        if(libs)
+          list(APPEND queue ${libs})
+        endif()
+      endforeach()
+    endif()
+  endwhile()
+  set(${out_var} "${seen}" PARENT_SCOPE)
+endfunction()
+function(skyprune_write_link_closures dir)
+  foreach(target ${ARGN})
+    skyprune_link_closure(${target} closure)
+    list(JOIN closure "\n" lines)
+    file(WRITE ${dir}/${target}.txt "${lines}\n")
+  endforeach()
+endfunction()
+set(link_closure_dir ${CMAKE_CURRENT_BINARY_DIR}/link_closure)
+# (EVAL: a deferred call reads its arguments' variables when it runs, in the top-level scope.)
+cmake_language(EVAL CODE "cmake_language(DEFER DIRECTORY [[${PROJECT_SOURCE_DIR}]] CALL
+  skyprune_write_link_closures [[${link_closure_dir}]] skyprune_render skyprune_video skyprune_physics)")
+add_test(NAME NoBulletInTheRenderLink
+         COMMAND ${CMAKE_COMMAND} -DCLOSURE_DIR=${link_closure_dir} -DFORBIDDEN=skyprune_render,skyprune_video
+                 -DREQUIRED=skyprune_physics -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_bullet.cmake)
+set_tests_properties(NoBulletInTheRenderLink PROPERTIES LABELS unit)
 
 # Off-screen rendering and video (label: render): need an EGL device (Mesa's llvmpipe will do).
 file(GLOB render_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)
@@ -33,6 +83,13 @@ if(scenario_srcs)
   gtest_discover_tests(skyprune_scenario_tests PROPERTIES LABELS scenario TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 endif()
 
+# And in the built files: no Bullet symbol in the render library or the video module, no Bullet
+# library loaded by the video module (label render: it needs them built).
+add_test(NAME NoBulletInTheRenderBinaries
+         COMMAND ${CMAKE_COMMAND} "-DFILES=$<TARGET_FILE:skyprune_render>,$<TARGET_FILE:skyprune_video>"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_bullet.cmake)
+set_tests_properties(NoBulletInTheRenderBinaries PROPERTIES LABELS render)
+
 # No window system in the link: the binary must not pull Qt (OpenCV's highgui would).
 add_test(NAME NoQtInTheSkypruneBinary
          COMMAND sh -c "! ldd '$<TARGET_FILE:skyprune>' '$<TARGET_FILE:skyprune_video>' | grep -qi 'libqt'")
@@ -46,3 +103,48 @@ foreach(scn ${shipped_scenarios})
            COMMAND $<TARGET_FILE:skyprune> check ${scn} --out ${CMAKE_CURRENT_BINARY_DIR}/scenario_runs)
   set_tests_properties(scenario.${scn_name} PROPERTIES LABELS scenario TIMEOUT 300)
 endforeach()
+
+# Controller plugins (tests/plugins/): the loader's refusals, the scenario keys and the command
+# line's exit 2 (label unit), against fixture libraries built here: three broken ones and the
+# example PD plugin (examples/pd_plugin), built in-tree against skyprune::controller_api.
+set(plugin_fixture_dir ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+foreach(fixture no_factory wrong_abi no_abi_version)
+  add_library(skyprune_test_plugin_${fixture} MODULE ${CMAKE_CURRENT_SOURCE_DIR}/plugins/${fixture}.cpp)
+  target_link_libraries(skyprune_test_plugin_${fixture} PRIVATE skyprune::controller_api)
+endforeach()
+add_library(skyprune_test_plugin_pd MODULE ${PROJECT_SOURCE_DIR}/examples/pd_plugin/pd_controller.cpp)
+target_link_libraries(skyprune_test_plugin_pd PRIVATE skyprune::controller_api)
+foreach(fixture no_factory wrong_abi no_abi_version pd)
+  target_compile_options(skyprune_test_plugin_${fixture} PRIVATE ${SKYPRUNE_WARNINGS})
+  set_target_properties(skyprune_test_plugin_${fixture} PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${plugin_fixture_dir} CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+endforeach()
+add_executable(skyprune_plugin_tests ${CMAKE_CURRENT_SOURCE_DIR}/plugins/test_controller_plugin.cpp)
+target_compile_options(skyprune_plugin_tests PRIVATE ${SKYPRUNE_WARNINGS})
+target_compile_definitions(skyprune_plugin_tests PRIVATE
+  SKYPRUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SKYPRUNE_BINARY="$<TARGET_FILE:skyprune>"
+  SKYPRUNE_TEST_PLUGIN_PD="$<TARGET_FILE:skyprune_test_plugin_pd>"
+  SKYPRUNE_TEST_PLUGIN_NO_FACTORY="$<TARGET_FILE:skyprune_test_plugin_no_factory>"
+  SKYPRUNE_TEST_PLUGIN_WRONG_ABI="$<TARGET_FILE:skyprune_test_plugin_wrong_abi>"
+  SKYPRUNE_TEST_PLUGIN_NO_ABI_VERSION="$<TARGET_FILE:skyprune_test_plugin_no_abi_version>")
+target_link_libraries(skyprune_plugin_tests PRIVATE skyprune_sim GTest::gtest_main)
+add_dependencies(skyprune_plugin_tests skyprune skyprune_test_plugin_pd skyprune_test_plugin_no_factory
+                 skyprune_test_plugin_wrong_abi skyprune_test_plugin_no_abi_version)
+gtest_discover_tests(skyprune_plugin_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+add_dependencies(skyprune_unit_tests skyprune_plugin_tests)
+
+# The plugin path from outside (label scenario): install this build into a scratch prefix, build
+# examples/pd_plugin against it with find_package(skyprune), and `check` paper_step with the
+# installed skyprune flying the plugin. Needs a built tree (`cmake --install` copies, never builds).
+add_test(NAME plugin.out_of_tree
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/plugins/out_of_tree.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/plugin_out_of_tree ${CMAKE_COMMAND} ${CMAKE_GENERATOR})
+set_tests_properties(plugin.out_of_tree PROPERTIES LABELS scenario TIMEOUT 600)
+
+# Every shipped scenario's telemetry.csv and summary.json byte-identical to their recorded golden
+# runs (tests/golden/hashes.txt; wall-clock fields removed). A change meant to alter a run records
+# them anew: `tests/golden/golden.py record build/skyprune`, and says why in its commit.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME golden.shipped_scenarios
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py check $<TARGET_FILE:skyprune>)
+set_tests_properties(golden.shipped_scenarios PROPERTIES LABELS scenario TIMEOUT 600)

@@ -1,7 +1,7 @@
 // skyprune: the command line (design/architecture.md, "The command line").
 //
 // Exit codes: 0 ok; 1 a check failed or the run ended badly; 2 bad input (usage, scenario, asset).
-#include "physics/mesh_loader.h"
+#include "assets/mesh.h"
 #include "sim/config_io.h"
 #include "app/check_command.h"
 #include "app/sweep_command.h"
@@ -68,7 +68,7 @@ int runCommand(const std::string& scenario_path, const std::string& out_dir, con
   sim::RunResult result;
   try {
     result = sim::runScenario(scenario, options);
-  } catch (const physics::AssetError& e) {
+  } catch (const assets::AssetError& e) {
     std::cerr << "skyprune: " << e.what() << "\n";
     return 2;
   } catch (const std::invalid_argument& e) {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "control/config_check.h"
+#include "common/config_check.h"
 
 namespace skyprune::control {
 namespace {

@@ -3,7 +3,7 @@
 #include <cassert>
 #include <cmath>
 
-#include "control/config_check.h"
+#include "common/config_check.h"
 #include "control/math_util.h"
 
 namespace skyprune::control {

@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "control/config_check.h"
+#include "common/config_check.h"
 #include "control/math_util.h"
 
 namespace skyprune::control {

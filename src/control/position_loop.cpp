@@ -6,7 +6,7 @@
 #include <numbers>
 #include <string>
 
-#include "control/config_check.h"
+#include "common/config_check.h"
 
 namespace skyprune::control {
 namespace {

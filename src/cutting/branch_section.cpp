@@ -8,7 +8,7 @@
 #include <limits>
 #include <numbers>
 
-#include "cutting/config_check.h"
+#include "common/config_check.h"
 
 namespace skyprune::cutting {
 

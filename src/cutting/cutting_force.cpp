@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "cutting/config_check.h"
+#include "common/config_check.h"
 #include "cutting/kerf_geometry.h"
 
 namespace skyprune::cutting {

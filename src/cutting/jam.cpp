@@ -5,7 +5,7 @@
 #include <limits>
 
 #include "cutting/branch_section.h"
-#include "cutting/config_check.h"
+#include "common/config_check.h"
 
 namespace skyprune::cutting {
 

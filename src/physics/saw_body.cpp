@@ -12,7 +12,7 @@ constexpr double kBladeMargin_m = 0.0005;
 }  // namespace
 
 SawBody::SawBody(World& world, const SawBodyParams& p) : world_(world), p_(p) {
-  shape_ = makeConvexHullCompound(loadMeshFile(p.mesh_path), kBladeMargin_m);
+  shape_ = makeConvexHullCompound(assets::loadMeshFile(p.mesh_path), kBladeMargin_m);
   btRigidBody& frame = world.airframeBody();
   const btTransform T_WB = frame.getCenterOfMassTransform();
   btTransform T_BS;  // blade frame in B: at the centre, axes aligned with B

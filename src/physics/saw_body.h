@@ -4,7 +4,7 @@
 // speed) acts on the airframe through the hinge as a real gyroscope.
 #pragma once
 
-#include "physics/mesh_loader.h"
+#include "physics/collision_shape.h"
 #include "physics/world.h"
 
 #include <Eigen/Core>

@@ -1,6 +1,6 @@
 #include "physics/tree.h"
 
-#include "physics/procedural_mesh.h"
+#include "assets/procedural_mesh.h"
 
 #include <btBulletDynamicsCommon.h>
 
@@ -31,8 +31,8 @@ Eigen::Vector3d rodInertia(double mass_kg, double length_m, double radius_m) {
   const double perp = mass_kg * (length_m * length_m / 12.0 + radius_m * radius_m / 4.0);
   return {perp, perp, 0.5 * mass_kg * radius_m * radius_m};
 }
-MeshPart transformed(const MeshPart& m, const Eigen::Isometry3d& T) {
-  MeshPart out = m;
+assets::MeshPart transformed(const assets::MeshPart& m, const Eigen::Isometry3d& T) {
+  assets::MeshPart out = m;
   for (Eigen::Vector3d& v : out.vertices_m) v = T * v;
   return out;
 }
@@ -48,17 +48,17 @@ Tree::Tree(World& world, const TreeParams& p) : world_(world), p_(p) {
   // ---- static trunk and limb, written and read back as one OBJ
   const Eigen::Vector3d trunk_base(p.base_W_m.x() + p.trunk_offset_m, p.base_W_m.y(), 0.0);
   const double trunk_top_z = p.base_W_m.z() + 1.5;
-  const std::vector<MeshPart> tree_parts = {
-      frustumMesh("trunk", trunk_base, Eigen::Vector3d(trunk_base.x(), trunk_base.y(), trunk_top_z),
-                  p.trunk_diameter_m / 2.0, p.trunk_diameter_m / 3.0, 20),
-      frustumMesh("limb", p.base_W_m - Eigen::Vector3d(0.0, 0.0, p.limb_diameter_m / 2.0),
-                  Eigen::Vector3d(trunk_base.x(), trunk_base.y(), p.base_W_m.z() - p.limb_diameter_m / 2.0),
-                  p.limb_diameter_m / 2.0, p.limb_diameter_m / 2.0, 16)};
+  const std::vector<assets::MeshPart> tree_parts = {
+      assets::frustumMesh("trunk", trunk_base, Eigen::Vector3d(trunk_base.x(), trunk_base.y(), trunk_top_z),
+                          p.trunk_diameter_m / 2.0, p.trunk_diameter_m / 3.0, 20),
+      assets::frustumMesh("limb", p.base_W_m - Eigen::Vector3d(0.0, 0.0, p.limb_diameter_m / 2.0),
+                          Eigen::Vector3d(trunk_base.x(), trunk_base.y(), p.base_W_m.z() - p.limb_diameter_m / 2.0),
+                          p.limb_diameter_m / 2.0, p.limb_diameter_m / 2.0, 16)};
   const std::string tree_path = (std::filesystem::path(p.mesh_dir) / "tree.obj").string();
   tree_mesh_path_ = tree_path;
-  writeObj(tree_path, tree_parts, "skyprune tree: trunk and limb, world frame, metres");
-  static_tree_.shape = makeConvexHullCompound(loadMeshFile(tree_path));
-  static_body_ = makeBody(static_tree_, MeshPart{}, Eigen::Isometry3d::Identity(), 0.0, Eigen::Vector3d::Zero(),
+  assets::writeObj(tree_path, tree_parts, "skyprune tree: trunk and limb, world frame, metres");
+  static_tree_.shape = makeConvexHullCompound(assets::loadMeshFile(tree_path));
+  static_body_ = makeBody(static_tree_, assets::MeshPart{}, Eigen::Isometry3d::Identity(), 0.0, Eigen::Vector3d::Zero(),
                           collision::kStatic, collision::kAll ^ collision::kStatic);
 
   // ---- the branch: generated (tapered cylinder) or the scenario's mesh, in the branch frame
@@ -66,12 +66,12 @@ Tree::Tree(World& world, const TreeParams& p) : world_(world), p_(p) {
     branch_mesh_path_ = p.branch_mesh_path;
   } else {
     branch_mesh_path_ = (std::filesystem::path(p.mesh_dir) / "branch.obj").string();
-    writeObj(branch_mesh_path_,
-             {frustumMesh("branch", Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, p.branch_length_m),
-                          p.branch_diameter_m / 2.0, p.branch_tip_diameter_m / 2.0, 20)},
-             "skyprune branch: branch frame (base at origin, axis +z), metres");
+    assets::writeObj(branch_mesh_path_,
+                     {assets::frustumMesh("branch", Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, p.branch_length_m),
+                                          p.branch_diameter_m / 2.0, p.branch_tip_diameter_m / 2.0, 20)},
+                     "skyprune branch: branch frame (base at origin, axis +z), metres");
   }
-  const std::vector<MeshPart> loaded = loadMeshFile(branch_mesh_path_);
+  const std::vector<assets::MeshPart> loaded = assets::loadMeshFile(branch_mesh_path_);
   branch_mesh_local_ = loaded.front();
   for (std::size_t i = 1; i < loaded.size(); ++i) {  // merge all parts into one mesh
     const auto base = static_cast<unsigned>(branch_mesh_local_.vertices_m.size());
@@ -104,8 +104,9 @@ Tree::~Tree() {
   }
 }
 
-std::unique_ptr<btRigidBody> Tree::makeBody(Body& storage, const MeshPart& mesh_local, const Eigen::Isometry3d& pose_W,
-                                            double mass_kg, const Eigen::Vector3d& inertia, int group, int mask) {
+std::unique_ptr<btRigidBody> Tree::makeBody(Body& storage, const assets::MeshPart& mesh_local,
+                                            const Eigen::Isometry3d& pose_W, double mass_kg,
+                                            const Eigen::Vector3d& inertia, int group, int mask) {
   if (!mesh_local.vertices_m.empty()) storage.shape = makeConvexHullCompound({mesh_local});
   storage.motion = std::make_unique<btDefaultMotionState>(toBt(pose_W));
   btRigidBody::btRigidBodyConstructionInfo info(mass_kg, storage.motion.get(), storage.shape.compound.get(), toBt(inertia));
@@ -161,21 +162,21 @@ void Tree::separate(const Eigen::Vector3d& point_W_m, const Eigen::Vector3d& nor
   const Eigen::Vector3d p_local = T_W_branch.inverse() * point_W_m;
   Eigen::Vector3d n_local = T_W_branch.linear().transpose() * normal_W;
   if (n_local.z() < 0.0) n_local = -n_local;
-  const SplitMesh split = splitByPlane(branch_mesh_local_, p_local, n_local.normalized());
+  const assets::SplitMesh split = assets::splitByPlane(branch_mesh_local_, p_local, n_local.normalized());
   stump_mesh_path_ = (std::filesystem::path(p_.mesh_dir) / "branch_stump.obj").string();
   free_mesh_path_ = (std::filesystem::path(p_.mesh_dir) / "branch_free.obj").string();
-  writeObj(stump_mesh_path_, {split.below}, "skyprune branch stump after the cut: branch frame, metres");
-  writeObj(free_mesh_path_, {split.above}, "skyprune free branch piece after the cut: branch frame, metres");
+  assets::writeObj(stump_mesh_path_, {split.below}, "skyprune branch stump after the cut: branch frame, metres");
+  assets::writeObj(free_mesh_path_, {split.above}, "skyprune free branch piece after the cut: branch frame, metres");
 
   // The stump stays: static, where the branch was.
-  stump_ = makeBody(stump_storage_, loadMeshFile(stump_mesh_path_).front(), T_W_branch, 0.0, Eigen::Vector3d::Zero(),
-                   collision::kStatic, collision::kAll ^ collision::kStatic);
+  stump_ = makeBody(stump_storage_, assets::loadMeshFile(stump_mesh_path_).front(), T_W_branch, 0.0,
+                    Eigen::Vector3d::Zero(), collision::kStatic, collision::kAll ^ collision::kStatic);
   // The free piece: the mass beyond the cut, its CoM from the density model, a rod's inertia.
   const double along_m = std::max(0.0, p_local.z());
   const auto [mass_kg, com_along_m] = partBeyond(along_m);
   const Eigen::Vector3d com_local(0.0, 0.0, com_along_m);
   free_com_local_ = com_local;
-  const MeshPart free_mesh = loadMeshFile(free_mesh_path_).front();
+  const assets::MeshPart free_mesh = assets::loadMeshFile(free_mesh_path_).front();
   free_ = makeBody(free_storage_, transformed(free_mesh, Eigen::Isometry3d(Eigen::Translation3d(-com_local))),
                    T_W_branch * Eigen::Translation3d(com_local), std::max(mass_kg, 1e-3),
                    rodInertia(std::max(mass_kg, 1e-3), p_.branch_length_m - along_m, diameterAt_m(along_m) / 2.0),

@@ -7,7 +7,7 @@
 // along +x. Every mesh is written as OBJ and read back through assimp, like the shipped assets.
 #pragma once
 
-#include "physics/mesh_loader.h"
+#include "physics/collision_shape.h"
 #include "physics/world.h"
 
 #include <Eigen/Core>
@@ -84,12 +84,13 @@ class Tree {
     std::unique_ptr<btDefaultMotionState> motion;
     std::unique_ptr<btRigidBody> body;
   };
-  std::unique_ptr<btRigidBody> makeBody(Body& storage, const MeshPart& mesh_local, const Eigen::Isometry3d& pose_W,
-                                        double mass_kg, const Eigen::Vector3d& inertia, int group, int mask);
+  std::unique_ptr<btRigidBody> makeBody(Body& storage, const assets::MeshPart& mesh_local,
+                                        const Eigen::Isometry3d& pose_W, double mass_kg,
+                                        const Eigen::Vector3d& inertia, int group, int mask);
 
   World& world_;
   TreeParams p_;
-  MeshPart branch_mesh_local_;  ///< branch frame: base at the origin, axis +z
+  assets::MeshPart branch_mesh_local_;  ///< branch frame: base at the origin, axis +z
   Eigen::Isometry3d branch_frame_W_;
   Body static_tree_;
   Body branch_storage_, stump_storage_, free_storage_;

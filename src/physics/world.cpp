@@ -46,8 +46,8 @@ World::~World() {
 void World::addAirframe(const AirframeBodyParams& p, const BodyState& initial) {
   assert(!airframe_body_ && "one airframe per world");
   airframe_params_ = p;
-  const std::vector<MeshPart> parts = loadMeshFile(p.mesh_path);
-  bottom_m_ = -meshBounds(parts).first.z() + kHullMargin_m;
+  const std::vector<assets::MeshPart> parts = assets::loadMeshFile(p.mesh_path);
+  bottom_m_ = -assets::meshBounds(parts).first.z() + kHullMargin_m;
   airframe_shape_ = makeConvexHullCompound(parts);
 
   btTransform start;

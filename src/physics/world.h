@@ -6,7 +6,7 @@
 // call, no interpolation, no variable substeps, so the same inputs give the same bits.
 #pragma once
 
-#include "physics/mesh_loader.h"
+#include "physics/collision_shape.h"
 #include "physics/sensors.h"
 
 #include <Eigen/Core>
@@ -56,7 +56,7 @@ class World {
   World(const World&) = delete;
   World& operator=(const World&) = delete;
 
-  /// Creates the airframe body at the given state. Throws AssetError for a bad mesh.
+  /// Creates the airframe body at the given state. Throws assets::AssetError for a bad mesh.
   void addAirframe(const AirframeBodyParams& p, const BodyState& initial);
   /// Lowest point of the airframe's collision surface below the CoM (m, positive; mesh plus the
   /// hull margin): the height of the CoM when resting on the ground.

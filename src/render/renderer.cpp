@@ -1,6 +1,6 @@
 #include "render/renderer.h"
 
-#include "physics/mesh_loader.h"
+#include "assets/mesh.h"
 
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/gl.h>
@@ -283,7 +283,7 @@ void requireComplete(const char* what) {
 }
 
 // Interleaved position + normal for glDrawArrays, normals flat per triangle.
-std::vector<float> flatTriangles(const physics::MeshPart& part) {
+std::vector<float> flatTriangles(const assets::MeshPart& part) {
   std::vector<float> out;
   out.reserve(part.indices.size() * 6);
   for (size_t t = 0; t + 2 < part.indices.size(); t += 3) {
@@ -308,7 +308,7 @@ Eigen::Vector3d boxCorner(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, 
 // Boxes around pieces of a part, for the screen rectangles of the multisampled layer. A long part
 // (a branch) seen at a slant has a screen box far larger than itself; cut along its long axis into
 // up to 8 pieces (triangles binned by centroid), its boxes hug it.
-std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> boundingChunks(const physics::MeshPart& part,
+std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> boundingChunks(const assets::MeshPart& part,
                                                                         const Eigen::Vector3d& lo,
                                                                         const Eigen::Vector3d& hi) {
   const Eigen::Vector3d extent = hi - lo;
@@ -467,14 +467,14 @@ Renderer::~Renderer() {
 
 const std::vector<Renderer::GpuPart>& Renderer::mesh(const std::string& path) {
   if (auto it = meshes_.find(path); it != meshes_.end()) return it->second;
-  const std::vector<physics::MeshPart> parts = physics::loadMeshFile(path);  // throws AssetError
+  const std::vector<assets::MeshPart> parts = assets::loadMeshFile(path);  // throws AssetError
   std::vector<GpuPart> gpu;
-  for (const physics::MeshPart& part : parts) {
+  for (const assets::MeshPart& part : parts) {
     GpuPart g;
     g.name = part.name;
     const std::vector<float> data = flatTriangles(part);
     g.vertex_count = static_cast<int>(data.size() / 6);
-    std::tie(g.lo, g.hi) = physics::partBounds(part);
+    std::tie(g.lo, g.hi) = assets::partBounds(part);
     g.flat = !part.vertices_m.empty() && (g.hi - g.lo).minCoeff() < 1e-7;
     g.chunks = boundingChunks(part, g.lo, g.hi);
     uploadInterleaved(data, g.vao, g.vbo);

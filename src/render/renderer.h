@@ -43,7 +43,7 @@ class Renderer {
   Renderer& operator=(const Renderer&) = delete;
 
   /// Draws the snapshot from the camera. Returns width x height, CV_8UC3 BGR, top row first.
-  /// Meshes are loaded on first use and cached by path. Throws physics::AssetError for a mesh that
+  /// Meshes are loaded on first use and cached by path. Throws assets::AssetError for a mesh that
   /// cannot be read, RenderError for an unknown part name or a GL failure.
   /// Deterministic: the same snapshot and camera give the same pixels.
   cv::Mat render(const Snapshot& snapshot, const CameraPose& camera);

@@ -12,7 +12,7 @@ namespace skyprune::render {
 
 /// One mesh (or one named part of a mesh file) placed in the world.
 struct MeshInstance {
-  std::string mesh_path;  ///< any file physics::loadMeshFile reads
+  std::string mesh_path;  ///< any file assets::loadMeshFile reads
   std::string part;       ///< part name inside the file; "" draws every part of the file
   Eigen::Isometry3d pose_W = Eigen::Isometry3d::Identity();  ///< file frame -> W
   Eigen::Vector3f rgb = Eigen::Vector3f(0.7f, 0.7f, 0.7f);   ///< linear colour, each in [0, 1]

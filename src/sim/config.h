@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace skyprune::sim {
@@ -255,8 +256,19 @@ struct PositionSection {
   }
 };
 
+/// A plugin's own numbers, `controller.plugin_params: {name: value, ...}`, in the order of the file.
+/// Units are the plugin's to define. A later source (--set) updates a name in place or appends it;
+/// null clears the list.
+using PluginParams = std::vector<std::pair<std::string, double>>;
+
 struct ControllerConfig {
-  std::string type = "nftsm";  ///< nftsm | mpc | pid
+  std::string type = "nftsm";  ///< nftsm | mpc | pid | plugin
+  /// type plugin: the shared library with the attitude law (control/attitude_controller.h),
+  /// relative to the scenario file. Required with type plugin, an error with any other type.
+  std::string plugin;
+  /// Where `plugin` was set ("file:line", or the --set), for the loader's errors. Not a key.
+  std::string plugin_where;
+  PluginParams plugin_params;  ///< type plugin only (an error with any other type)
   double rate_hz = 500.0;      ///< attitude loop; must divide physics.rate_hz
   double gyro_cutoff_hz = 0.0;   ///< first-order low-pass on the gyro before the rate feedback; 0 = off
   EsoSection eso;
@@ -265,7 +277,9 @@ struct ControllerConfig {
   PidSection pid;
   PositionSection position;
   template <class V> void fields(V& v) {
-    v.choice("type", type, {"nftsm", "mpc", "pid"});
+    v.choice("type", type, {"nftsm", "mpc", "pid", "plugin"});
+    v.path("plugin", plugin, &plugin_where);
+    v.field("plugin_params", plugin_params);
     v.field("rate_hz", rate_hz, Range::closed(50.0, 20000.0));
     v.field("gyro_cutoff_hz", gyro_cutoff_hz, Range::nonNegative());
     v.section("eso", eso);

@@ -1,7 +1,9 @@
 #include "sim/config_io.h"
 
+#include "sim/controller_plugin.h"
 #include "sim/species_table.h"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -227,23 +229,49 @@ void FieldReader::choice(const char* key, std::string& value, std::initializer_l
   fail(key, n, expected);
 }
 
-void FieldReader::path(const char* key, std::string& value) {
+void FieldReader::path(const char* key, std::string& value, std::string* where_set) {
   known_.insert(key);
   const YAML::Node n = lookup(key);
   if (!n) {
     // A default path is relative to where the default lives: left as is, resolved by the loader.
     return;
   }
-  if (!n.IsScalar()) fail(key, n, "a file path");
-  if (n.Scalar().empty()) {  // "": none given
+  if (where_set != nullptr) *where_set = where(n);
+  if (n.IsNull() || (n.IsScalar() && n.Scalar().empty())) {  // "" or null: none given
     value.clear();
     return;
   }
+  if (!n.IsScalar()) fail(key, n, "a file path");
   std::filesystem::path p = n.Scalar();
   if (p.is_relative()) p = origin_.base_dir / p;
   p = p.lexically_normal();
   if (!std::filesystem::exists(p)) fail(key, n, "an existing file (" + p.string() + " not found)");
   value = p.string();
+}
+
+void FieldReader::field(const char* key, PluginParams& value) {
+  known_.insert(key);
+  const YAML::Node n = lookup(key);
+  if (!n) return;
+  if (n.IsNull()) {
+    value.clear();
+    return;
+  }
+  if (!n.IsMap()) fail(key, n, "a mapping of names to numbers (e.g. {kp: 40.0, kd: 12.0})");
+  FieldReader sub(n, dotted(key), origin_);
+  for (auto it = n.begin(); it != n.end(); ++it) {
+    if (!it->first.IsScalar() || it->first.Scalar().empty()) {
+      throw ConfigError(where(it->first) + ": key '" + dotted(key) + "': expected names (strings) as keys");
+    }
+    const std::string& name = it->first.Scalar();
+    const double x = sub.number(name.c_str(), it->second, Range::any());
+    auto same = std::find_if(value.begin(), value.end(), [&](const auto& p) { return p.first == name; });
+    if (same != value.end()) {
+      same->second = x;
+    } else {
+      value.emplace_back(name, x);
+    }
+  }
 }
 
 void FieldReader::finish() const {
@@ -290,6 +318,13 @@ void FieldWriter::field(const char* key, const std::uint64_t& value) {
 }
 void FieldWriter::field(const char* key, const int& value, int, int) {
   out_ << YAML::Key << key << YAML::Value << std::to_string(value);
+}
+void FieldWriter::field(const char* key, const PluginParams& value) {
+  out_ << YAML::Key << key << YAML::Value;
+  if (value.empty()) out_ << YAML::Flow;  // "{}" on the key's line
+  out_ << YAML::BeginMap;
+  for (const auto& [name, x] : value) out_ << YAML::Key << name << YAML::Value << formatValue(x);
+  out_ << YAML::EndMap;
 }
 void FieldWriter::choice(const char* key, const std::string& value, std::initializer_list<const char*>) {
   out_ << YAML::Key << key << YAML::Value << value;
@@ -349,6 +384,36 @@ Scenario readScenario(const YAML::Node& root, const Origin& origin, const std::v
     r.finish();
   }
   return s;
+}
+
+/// controller.plugin and plugin_params go with type plugin only; the library is loaded and one
+/// controller built now, so that a missing or incompatible plugin, or one that refuses its
+/// parameters, is bad input before anything runs.
+void validatePluginController(const Scenario& s, const std::string& label) {
+  const ControllerConfig& c = s.controller;
+  // Where controller.plugin was set; a --set is named after the scenario it applies to.
+  std::string where = c.plugin_where.empty() ? label : c.plugin_where;
+  if (where.compare(0, label.size(), label) != 0) where = label + ": " + where;
+  if (c.type != "plugin") {
+    if (!c.plugin.empty()) {
+      throw ConfigError(where + ": key 'controller.plugin': only read with controller.type plugin, got type " +
+                        c.type + " (set controller.type: plugin, or drop the key)");
+    }
+    if (!c.plugin_params.empty()) {
+      throw ConfigError(label + ": key 'controller.plugin_params': only read with controller.type plugin, got type " +
+                        c.type + " (set controller.type: plugin, or drop the key)");
+    }
+    return;
+  }
+  if (c.plugin.empty()) {
+    throw ConfigError(label + ": key 'controller.plugin': required with controller.type plugin (a shared library "
+                      "exporting " SKYPRUNE_CONTROLLER_FACTORY_SYMBOL ")");
+  }
+  try {
+    probePluginController(s);
+  } catch (const PluginError& e) {
+    throw ConfigError(where + ": key 'controller.plugin': " + e.what());
+  }
 }
 
 }  // namespace
@@ -424,6 +489,7 @@ void validateScenario(const Scenario& s, const std::string& label) {
       bad("checks.exit_status", "expected one of completed crashed diverged, got '" + e + "'");
     }
   }
+  validatePluginController(s, label);
 }
 
 Scenario parseScenario(const std::string& yaml_text, const std::string& label, const std::filesystem::path& base_dir,

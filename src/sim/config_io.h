@@ -51,8 +51,12 @@ class FieldReader {
   void field(const char* key, std::uint64_t& value);
   void field(const char* key, int& value, int lo, int hi);
   void choice(const char* key, std::string& value, std::initializer_list<const char*> choices);
-  /// A file path: resolved against the source's folder and checked to exist.
-  void path(const char* key, std::string& value);
+  /// A file path: resolved against the source's folder and checked to exist ("" or null: none).
+  /// where_set, when given, receives where the key was set ("file:line", or the --set).
+  void path(const char* key, std::string& value, std::string* where_set = nullptr);
+  /// A mapping of names to numbers, in the order given (any names: no unknown-key rule inside).
+  /// Each name is updated in place or appended; null clears the list.
+  void field(const char* key, PluginParams& value);
 
   template <class S>
   void section(const char* key, S& s) {
@@ -147,7 +151,8 @@ class FieldWriter {
   void field(const char* key, const std::uint64_t& value);
   void field(const char* key, const int& value, int, int);
   void choice(const char* key, const std::string& value, std::initializer_list<const char*>);
-  void path(const char* key, const std::string& value) { field(key, value); }
+  void path(const char* key, const std::string& value, const std::string* = nullptr) { field(key, value); }
+  void field(const char* key, const PluginParams& value);
   template <class S>
   void section(const char* key, S& s) {
     out_ << YAML::Key << key << YAML::Value << YAML::BeginMap;

@@ -1,11 +1,21 @@
-// The simulation loop: scenario in, telemetry and a summary out (design/architecture.md, "One tick").
+// The simulation: a validated scenario stepped one physics tick at a time (docs/reference.md,
+// "Library"), and runScenario, the composition the command line uses.
 //
-// Time is the integer physics tick k, t = k dt. The controller runs every physics_rate/control_rate
-// ticks and sees sensor readings, never the truth. The only value carried backwards is last tick's
-// achieved/unallocated torque (the ESO's input and the PID's anti-windup).
+// A tick is a short list of named stages, in this order (Simulation::step):
+//   sense -> control (every physics/control ticks) -> observers -> actuate -> cut (before the step)
+//   -> integrate -> cut (after the step) -> check
+// Time is the integer physics tick k, t = k dt. The controller sees sensor readings, never the truth.
+// The only value carried backwards is last tick's achieved/unallocated torque (the ESO's input and
+// the PID's anti-windup), inside the flight stack.
+//
+// A Simulation reads no files but the scenario's meshes and writes none but the meshes its cut
+// generates (into a folder it owns and removes, unless the caller names one). Telemetry, the summary
+// and the video are observers (sim/observers.h) that runScenario attaches.
 #pragma once
 
+#include "control/flight_stack.h"
 #include "cutting/cut_engine.h"
+#include "physics/world.h"
 #include "render/snapshot.h"
 #include "sim/config.h"
 #include "sim/telemetry.h"
@@ -13,14 +23,136 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
-#include <string>
 
 namespace skyprune::sim {
+
+/// How a run ended (strings only in the summary).
+enum class ExitStatus { Running, Completed, Crashed, Diverged, ControllerError };
+const char* toString(ExitStatus s);
+
+class Simulation;
+
+/// Called by the simulation after the control stage of every tick that is a multiple of its
+/// divisor (physics ticks): telemetry, metrics and video frames each at their own rate.
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  virtual void onSample(const Simulation& sim) = 0;
+};
+
+/// Everything a run carries from tick to tick that an observer or a caller may read.
+struct SimulationState {
+  std::int64_t tick = 0;              ///< the physics tick about to run (or the last one, once done)
+  double t_s = 0.0;                   ///< tick * dt
+  physics::BodyState truth;           ///< the airframe before this tick's step
+  control::FlightReadings readings;   ///< what the sensors said at the last control tick
+  control::FlightTargets targets;     ///< what the mission asked at the last control tick
+  Eigen::Vector3d euler_true_rad = Eigen::Vector3d::Zero();  ///< truth as ZYX angles, last control tick
+  Eigen::Vector3d dist_true_radps2 = Eigen::Vector3d::Zero();  ///< the true lumped disturbance, ESO units
+  Eigen::Vector3d disturbance_torque_B_Nm = Eigen::Vector3d::Zero();
+  bool path_moving = false;           ///< the reference is moving (path missions, advance and cut)
+  std::optional<int> cut_phase;       ///< CutMission::Phase of a cut mission, as int
+  bool contact_sensed = false;        ///< the contact sensor, after its lag
+  std::int64_t control_tick = 0;      ///< control ticks run so far
+  TelemetryRow sample;                ///< the last control tick as one telemetry row
+  ExitStatus exit_status = ExitStatus::Running;
+  std::string exit_reason;
+  std::vector<std::pair<std::string, double>> phases;  ///< mission phases and their start times
+};
+
+struct SimulationOptions {
+  /// Where the cut writes the branch meshes it generates; empty: a temporary folder of its own,
+  /// removed when the simulation is destroyed.
+  std::filesystem::path mesh_dir;
+  /// An attitude law in place of the scenario's controller (Python, tests); empty: the scenario's.
+  std::unique_ptr<control::AttitudeController> controller;
+};
+
+class Simulation {
+ public:
+  /// Builds the world, the scene and the flight stack. Throws assets::AssetError for a bad mesh,
+  /// ConfigError for a plugin that cannot be made.
+  explicit Simulation(const Scenario& scenario, SimulationOptions options = {});
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  /// One physics tick. Does nothing once done().
+  void step();
+  /// Steps until t_s (the tick nearest it) or the end of the run.
+  void advanceTo(double t_s);
+  /// The scenario's duration reached, or the run ended (crash, divergence, controller error).
+  bool done() const;
+
+  const SimulationState& state() const { return state_; }
+  const Scenario& scenario() const { return scenario_; }
+  /// The cut's status, for cut missions.
+  const cutting::CutStatus* cutStatus() const;
+  const control::FlightStack& flightStack() const { return *flight_; }
+  double dt_s() const { return dt_s_; }
+  std::int64_t totalTicks() const { return total_ticks_; }
+  std::int64_t controlDivisor() const { return control_div_; }
+
+  /// Calls observer after the control stage of every tick that is a multiple of every_ticks.
+  /// The observer must outlive the simulation's stepping.
+  void addObserver(Observer& observer, std::int64_t every_ticks);
+  /// Called after every physics step (for what integrates each tick, such as the video's rotor angles).
+  void onIntegrated(std::function<void(const Simulation&)> callback) { on_integrated_ = std::move(callback); }
+
+  /// The render objects of the scene at the current state (the video observer's snapshot).
+  render::Snapshot snapshot(const std::vector<std::string>& airframe_parts,
+                            const std::array<double, 4>& rotor_angle_rad,
+                            const std::array<Eigen::Vector3d, 4>& propeller_hub_B_m) const;
+  /// The rotor speeds the motors have now (rad/s).
+  Eigen::Vector4d rotorSpeeds_radps() const;
+  /// The cut's branch pieces, for the summary (the free piece's final position).
+  std::optional<Eigen::Vector3d> freePiecePosition_W_m() const;
+
+ private:
+  struct Plant;  // Bullet world, scene, actuators and sensors
+  struct Mission;
+
+  void sense();
+  void control();
+  void notifyObservers();
+  void actuate();
+  void cutBeforeStep();
+  void integrate();
+  void cutAfterStep();
+  void check();
+
+  void planMission();
+  void recordSample();
+
+  Scenario scenario_;
+  double dt_s_;
+  std::int64_t control_div_;
+  double control_dt_s_;
+  std::int64_t total_ticks_;
+  std::filesystem::path temp_mesh_dir_;
+  std::unique_ptr<Plant> plant_;
+  std::unique_ptr<Mission> mission_;
+  std::unique_ptr<control::FlightStack> flight_;
+  std::vector<std::pair<Observer*, std::int64_t>> observers_;
+  std::function<void(const Simulation&)> on_integrated_;
+  SimulationState state_;
+  physics::BodyState next_;  ///< the airframe after this tick's step
+  Eigen::Vector3d w_prev_B_radps_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d w_dot_B_radps2_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d actuator_torque_Nm_ = Eigen::Vector3d::Zero();
+  double actuator_thrust_N_ = 0.0;
+  bool airborne_;
+};
+
+// ---------------------------------------------------------------- the command line's composition
 
 struct RunOptions {
   std::filesystem::path out_dir;                        ///< empty: write nothing
@@ -39,7 +171,7 @@ struct AttitudeStats {
 };
 
 struct RunResult {
-  std::string exit_status = "completed";  ///< completed | crashed | diverged
+  std::string exit_status = "completed";  ///< completed | crashed | diverged | controller_error
   std::string exit_reason;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
@@ -60,8 +192,9 @@ struct RunResult {
   bool checks_passed = true;
 };
 
-/// Runs a validated scenario to the end (or to a crash / divergence).
-/// Throws physics::AssetError for a bad mesh, std::runtime_error for output I/O failures.
+/// Runs a validated scenario to the end (or to a crash / divergence) with its observers, and
+/// writes the output folder when options.out_dir is set.
+/// Throws assets::AssetError for a bad mesh, std::runtime_error for output I/O failures.
 RunResult runScenario(const Scenario& scenario, const RunOptions& options = {});
 
 /// Writes text to path via a temporary file and a rename.

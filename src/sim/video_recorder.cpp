@@ -23,6 +23,8 @@ CreateFn loadModule() {
   if (!ec) {
     candidates.push_back(exe.parent_path() / "libskyprune_video.so");
     candidates.push_back(exe.parent_path().parent_path() / "libskyprune_video.so");
+    // Installed (cmake --install): PREFIX/bin/skyprune and PREFIX/lib/skyprune/libskyprune_video.so.
+    candidates.push_back(exe.parent_path().parent_path() / "lib" / "skyprune" / "libskyprune_video.so");
   }
 #ifdef SKYPRUNE_VIDEO_MODULE_DIR
   candidates.push_back(std::filesystem::path(SKYPRUNE_VIDEO_MODULE_DIR) / "libskyprune_video.so");

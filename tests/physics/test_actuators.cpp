@@ -1,6 +1,6 @@
-// Rotors and ducts as force generators (model.md section 2): the plant's wrench agrees with the
-// controller's effectiveness matrix, the motor lag is the exact first-order response, limits clamp,
-// and the rotor gyroscopic term has the sign that conserves angular momentum.
+// Rotors and ducts as force generators (model.md section 2): the motor lag is the exact first-order
+// response, limits clamp, and the rotor gyroscopic term has the sign that conserves angular momentum.
+// (Agreement with the controller's allocation: tests/sim/test_plant_allocator_agreement.cpp.)
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -11,7 +11,6 @@
 #include <sstream>
 #include <string>
 
-#include "control/allocation.h"
 #include "physics/actuators.h"
 
 using skyprune::physics::DuctPair;
@@ -33,43 +32,6 @@ static std::string str(const Eigen::VectorXd& v) {
   os.precision(17);
   os << v.transpose();
   return os.str();
-}
-
-static skyprune::control::RotorGeometry geometryOf(const RotorBankParams& p) {
-  skyprune::control::RotorGeometry g;
-  g.arm_length_m = p.arm_length_m;
-  g.k_f = p.k_f;
-  g.k_m = p.k_m;
-  g.omega_min_radps = p.omega_min_radps;
-  g.omega_max_radps = p.omega_max_radps;
-  return g;
-}
-
-// The plant (physics) and the allocator (control) must agree on U = M w^2, row for row: collective
-// thrust along z_B, then roll, pitch, yaw torques. Seeded sweep over the speed range.
-TEST(RotorBankTest, WrenchEqualsEffectivenessTimesOmegaSquared) {
-  const RotorBankParams p;
-  RotorBank bank(p);
-  const Eigen::Matrix4d M = skyprune::control::rotorEffectiveness(geometryOf(p));
-  std::mt19937_64 rng(20240611);
-  std::uniform_real_distribution<double> speed(p.omega_min_radps, p.omega_max_radps);
-  for (int trial = 0; trial < 500; ++trial) {
-    const Eigen::Vector4d omega(speed(rng), speed(rng), speed(rng), speed(rng));
-    SCOPED_TRACE("omega " + str(omega));
-    bank.setSpeeds(omega);
-    ASSERT_EQ(bank.speeds_radps(), omega);
-    const RotorWrench w = bank.wrench(Eigen::Vector3d::Zero());
-    const Eigen::Vector4d w2 = omega.cwiseProduct(omega);
-    const Eigen::Vector4d U = M * w2;
-    const Eigen::Vector4d scale = M.cwiseAbs() * w2;  // no cancellation in the bound
-    EXPECT_NEAR(w.force_B_N.z(), U[0], kRelExact * scale[0]);
-    EXPECT_NEAR(w.torque_B_Nm.x(), U[1], kRelExact * scale[1]);
-    EXPECT_NEAR(w.torque_B_Nm.y(), U[2], kRelExact * scale[2]);
-    EXPECT_NEAR(w.torque_B_Nm.z(), U[3], kRelExact * scale[3]);
-    EXPECT_EQ(w.force_B_N.x(), 0.0);
-    EXPECT_EQ(w.force_B_N.y(), 0.0);
-    EXPECT_EQ(w.gyroscopic_B_Nm, Eigen::Vector3d::Zero());
-  }
 }
 
 // Hover: 9 kg at k_f = 1.35e-4 needs w = sqrt(m g / 4 k_f) ~ 404 rad/s on every rotor, and then
@@ -182,7 +144,7 @@ TEST(RotorBankTest, GyroscopicSignConservesTotalAngularMomentum) {
 }
 
 // Ducts at y = +-d push along +x_B: yaw torque d (f_r - f_l) (right duct at y = -d turns the nose
-// left, +z), a pitch moment h (f_l + f_r) from the mounting height, the same yaw as the allocator's.
+// left, +z), and a pitch moment h (f_l + f_r) from the mounting height.
 TEST(PhysicsDuctPairTest, YawTorqueIsSpacingTimesThrustDifference) {
   DuctParams p;
   p.height_m = 0.05;
@@ -203,14 +165,6 @@ TEST(PhysicsDuctPairTest, YawTorqueIsSpacingTimesThrustDifference) {
     EXPECT_NEAR(w.torque_B_Nm.y(), p.height_m * (fl + fr), kRelExact * 30.0);
     EXPECT_NEAR(w.torque_B_Nm.x(), 0.0, kRelExact * 30.0);
   }
-  // Against the allocator: what it says it achieves is what the plant produces.
-  DuctParams p0;
-  const skyprune::control::DuctResult r =
-      skyprune::control::allocateDucts(skyprune::control::DuctGeometry{p0.half_spacing_m, p0.max_thrust_N}, 12.0, 1.5);
-  DuctPair ducts(p0);
-  ducts.step(r.left_N, r.right_N, 1e3);
-  EXPECT_NEAR(ducts.wrench().torque_B_Nm.z(), r.achieved_yaw_Nm, kRelExact * 30.0);
-  EXPECT_NEAR(ducts.wrench().force_B_N.x(), r.achieved_feed_N, kRelExact * 30.0);
 }
 
 TEST(PhysicsDuctPairTest, ThrustLagsAndClampsToUnidirectionalRange) {

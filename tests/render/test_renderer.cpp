@@ -1,7 +1,7 @@
 #include "render/renderer.h"
 
-#include "physics/mesh_loader.h"
-#include "physics/procedural_mesh.h"
+#include "assets/mesh.h"
+#include "assets/procedural_mesh.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -185,7 +185,7 @@ namespace {
 // A 0.3 m radius post, 3 m tall, at the origin: scenery for the layer tests.
 std::string postMesh() {
   const std::string path = (std::filesystem::temp_directory_path() / "skyprune_test_post.obj").string();
-  skyprune::physics::writeObj(path, {skyprune::physics::frustumMesh("post", {0, 0, 0}, {0, 0, 3}, 0.3, 0.3, 24)}, "test");
+  skyprune::assets::writeObj(path, {skyprune::assets::frustumMesh("post", {0, 0, 0}, {0, 0, 3}, 0.3, 0.3, 24)}, "test");
   return path;
 }
 

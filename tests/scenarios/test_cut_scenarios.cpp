@@ -1,6 +1,6 @@
 // Cutting on the shipped scenarios (label: scenario): the paper's cut, the envelope, the failure
 // modes, and what allocation switching and the controllers do to the cutting attitude.
-#include "physics/procedural_mesh.h"
+#include "assets/procedural_mesh.h"
 #include "sim/config_io.h"
 #include "sim/simulation.h"
 
@@ -162,8 +162,8 @@ TEST(CutScenarioTest, ABranchMeshFromTheScenarioIsCutLikeTheGeneratedOne) {
   const auto dir = std::filesystem::temp_directory_path() / "skyprune_test_branch_mesh";
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "my_branch.obj").string();
-  skyprune::physics::writeObj(
-      path, {skyprune::physics::frustumMesh("branch", Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 2.5), 0.02, 0.02, 24)},
+  skyprune::assets::writeObj(
+      path, {skyprune::assets::frustumMesh("branch", Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 2.5), 0.02, 0.02, 24)},
       "test branch");
   const Flown f = fly("paper_cut_45mm.yaml", {"branch.mesh=" + path, "branch.diameter_m=0.04", "branch.length_m=2.5",
                                               "branch.tip_diameter_m=0.04"});

@@ -1,6 +1,5 @@
 // The loop as a whole on short runs: outputs, determinism, exit statuses.
 #include "sim/config_io.h"
-#include "sim/attitude_stack.h"
 #include "sim/simulation.h"
 
 #include <gtest/gtest.h>
@@ -155,24 +154,3 @@ TEST(SimulationTest, DuctFeedSharesYawAndIsCancelledByFeedForward) {
   EXPECT_LT(r.attitude.max_abs_yaw_error_deg, 6.0);
 }
 
-TEST(SimulationTest, ModelSwitchIsBumpless) {
-  // switchModel moves the law's output by exactly the frame offset at the instant of the switch.
-  constexpr double kTol_Nm = 1e-9;
-  const Scenario s = inlineScenario("name: switch\n");
-  AttitudeStack stack(s.controller, s.robot.inertia_kgm2, Eigen::Vector3d(33, 33, 2.5));
-  AttitudeReadings r{Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.01, -0.02, 0.0), Eigen::Vector3d(0.1, 0.0, 0.0),
-                     Eigen::Vector3d(0.1, 0.0, 0.0)};
-  stack.reset(r);
-  AttitudeTargets t;
-  const double dt = 0.002;
-  AttitudeCommand before = stack.update(r, t, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), dt);
-  // Two identical ticks for reference: what the law gives without a switch...
-  AttitudeStack twin = stack;
-  const AttitudeCommand plain = twin.update(r, t, before.torque_B_Nm, Eigen::Vector3d::Zero(), dt);
-  // ...and with the switch to the pivot's inertia and a 60 N m pitch offset in between.
-  const Eigen::Vector3d offset(0.0, 60.0, 0.0);
-  stack.switchModel(Eigen::Vector3d(0.58, 5.34, 5.61), offset);
-  stack.setTorqueCentre(offset);
-  const AttitudeCommand switched = stack.update(r, t, before.torque_B_Nm + offset, Eigen::Vector3d::Zero(), dt);
-  EXPECT_NEAR(switched.torque_B_Nm.y() - plain.torque_B_Nm.y(), 60.0, 0.05 * std::abs(plain.torque_B_Nm.y()) + kTol_Nm);
-}

@@ -3,14 +3,14 @@
 // turns a cut branch into the two pieces that remain and fall.
 #pragma once
 
-#include "physics/mesh_loader.h"
+#include "assets/mesh.h"
 
 #include <Eigen/Core>
 
 #include <string>
 #include <vector>
 
-namespace skyprune::physics {
+namespace skyprune::assets {
 
 /// Closed frustum (tapered cylinder) from p0 (radius r0) to p1 (radius r1), `segments` sides.
 MeshPart frustumMesh(const std::string& name, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double r0_m,
@@ -30,4 +30,4 @@ SplitMesh splitByPlane(const MeshPart& mesh, const Eigen::Vector3d& point, const
 /// Volume (m^3) and centroid of a closed, consistently wound triangle mesh.
 std::pair<double, Eigen::Vector3d> volumeAndCentroid(const MeshPart& mesh);
 
-}  // namespace skyprune::physics
+}  // namespace skyprune::assets

@@ -1,13 +1,10 @@
-// Mesh loading and collision shapes: the airframe OBJ has the parts and the dimensions the
-// generator (scripts/make_airframe_mesh.py) and the physics (rotor positions, saw contact point)
-// agree on; bad files throw AssetError naming the file; one convex hull per part.
+// Mesh loading: the airframe OBJ has the parts and the dimensions the generator
+// (scripts/make_airframe_mesh.py) writes; bad files throw AssetError naming the file; only parts
+// with triangles come back.
 #include <gtest/gtest.h>
-
-#include <btBulletCollisionCommon.h>
 
 #include <Eigen/Core>
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -17,19 +14,15 @@
 
 #include <unistd.h>
 
-#include "physics/actuators.h"
-#include "physics/mesh_loader.h"
+#include "assets/mesh.h"
 
-using skyprune::physics::AssetError;
-using skyprune::physics::loadMeshFile;
-using skyprune::physics::makeConvexHullCompound;
-using skyprune::physics::meshBounds;
-using skyprune::physics::MeshPart;
+using skyprune::assets::AssetError;
+using skyprune::assets::loadMeshFile;
+using skyprune::assets::meshBounds;
+using skyprune::assets::MeshPart;
 
 // The OBJ stores 6 decimals (5e-7 m) and assimp reads them as float (~3e-8 m at 0.7 m).
 constexpr double kVertexTol_m = 1e-6;
-// Convex hulls may stand out of the mesh by their collision margin and no more.
-constexpr double kHullTol_m = skyprune::physics::kHullMargin_m + kVertexTol_m;
 
 static std::string airframeMesh() { return std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/airframe.obj"; }
 
@@ -90,18 +83,6 @@ TEST(MeshTest, BoundsMatchGeneratorDimensions) {
   EXPECT_NEAR(hi.y(), a + kRotorRadius_m, kVertexTol_m);
 
   const auto b = boundsByPart(parts);
-  // Each rotor disc is centred on the physics' hub position (actuators.h), at the same numbering.
-  const auto hubs = skyprune::physics::rotorPositions_B(0.55);
-  for (int i = 0; i < 4; ++i) {
-    const std::string name = "rotor" + std::to_string(i + 1);
-    SCOPED_TRACE(name);
-    const auto& [rlo, rhi] = b.at(name);
-    const Eigen::Vector3d centre = 0.5 * (rlo + rhi);
-    EXPECT_NEAR(centre.x(), hubs[static_cast<std::size_t>(i)].x(), kVertexTol_m);
-    EXPECT_NEAR(centre.y(), hubs[static_cast<std::size_t>(i)].y(), kVertexTol_m);
-    EXPECT_NEAR(rhi.x() - rlo.x(), 2.0 * kRotorRadius_m, kVertexTol_m);
-    EXPECT_NEAR(std::abs(centre.x()) + 0.5 * (rhi.x() - rlo.x()), 0.389 + kRotorRadius_m, 1e-3);
-  }
   // Ducts at y = +-0.30 (DuctParams::half_spacing_m), radius 0.07.
   EXPECT_NEAR(0.5 * (b.at("duct_left").first.y() + b.at("duct_left").second.y()), 0.30, kVertexTol_m);
   EXPECT_NEAR(0.5 * (b.at("duct_right").first.y() + b.at("duct_right").second.y()), -0.30, kVertexTol_m);
@@ -144,10 +125,8 @@ TEST(MeshTest, GarbageFileThrowsAssetError) {
   }
 }
 
-// A well-formed OBJ with only lines carries no volume: "the file holds no triangle mesh".
-// DISABLED: mesh_loader.cpp collect() keeps a part that has vertices but no triangles (it tests
-// vertices_m.empty(), not indices.empty()), so this loads one part with zero indices, and
-// makeConvexHullCompound would turn its points into a solid hull. Enable with that fix.
+// A well-formed OBJ with only lines carries no volume: "the file holds no triangle mesh" (a part
+// with vertices and no triangles would become a solid hull in physics::makeConvexHullCompound).
 TEST(MeshTest, LineOnlyFileThrowsAssetError) {
   const std::filesystem::path lines = scratchFile("lines.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\n");
   EXPECT_THROW((void)loadMeshFile(lines.string()), AssetError);
@@ -156,7 +135,7 @@ TEST(MeshTest, LineOnlyFileThrowsAssetError) {
 
 // Every part loaded has triangles (what a collision hull is built from). In a file mixing
 // triangles and lines, assimp (SortByPType) splits the lines into their own mesh: it must not
-// come back as a part. DISABLED for the same bug as above.
+// come back as a part.
 TEST(MeshTest, MixedFileKeepsOnlyTriangleParts) {
   const std::filesystem::path mixed = scratchFile(
       "mixed.obj", "o tri\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n"
@@ -167,43 +146,5 @@ TEST(MeshTest, MixedFileKeepsOnlyTriangleParts) {
     SCOPED_TRACE(p.name);
     EXPECT_FALSE(p.indices.empty());
     EXPECT_LE(meshBounds({p}).second.maxCoeff(), 1.0 + kVertexTol_m);  // the wire's points are not in
-  }
-}
-
-TEST(MeshTest, ConvexHullCompoundHasOneChildPerPart) {
-  const std::vector<MeshPart> parts = loadMeshFile(airframeMesh());
-  const skyprune::physics::CollisionShape shape = makeConvexHullCompound(parts);
-  ASSERT_TRUE(shape.compound);
-  EXPECT_EQ(shape.compound->getNumChildShapes(), static_cast<int>(parts.size()));
-  EXPECT_EQ(shape.children.size(), parts.size());
-  for (int i = 0; i < shape.compound->getNumChildShapes(); ++i) {
-    EXPECT_EQ(shape.compound->getChildShape(i), shape.children[static_cast<std::size_t>(i)].get());
-    EXPECT_TRUE(shape.compound->getChildShape(i)->isConvex());
-  }
-}
-
-// Each hull is the part's shape, not a bloated one: its support in every axis direction lies at the
-// part's bounds (within the 2 mm collision margin). This is what the rest height on the ground
-// depends on (WorldTest.DroppedAirframeRestsOnSkids).
-TEST(MeshTest, ConvexHullsStayWithinPartBoundsPlusMargin) {
-  const std::vector<MeshPart> parts = loadMeshFile(airframeMesh());
-  const skyprune::physics::CollisionShape shape = makeConvexHullCompound(parts);
-  ASSERT_EQ(shape.children.size(), parts.size());
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    SCOPED_TRACE(parts[i].name);
-    const auto [lo, hi] = meshBounds({parts[i]});
-    const auto* hull = static_cast<const btConvexHullShape*>(shape.children[i].get());
-    for (int axis = 0; axis < 3; ++axis) {
-      btVector3 dir(0.0, 0.0, 0.0);
-      dir[axis] = 1.0;
-      const double top = hull->localGetSupportingVertex(dir)[axis];
-      const double bottom = hull->localGetSupportingVertex(-dir)[axis];
-      EXPECT_LE(top, hi[axis] + kHullTol_m) << "axis " << axis;
-      EXPECT_GE(bottom, lo[axis] - kHullTol_m) << "axis " << axis;
-      // And not shrunk either: the hull reaches the bounds (boxes exactly; 24-gon cylinders, whose
-      // axis extremes are vertices, too).
-      EXPECT_GE(top, hi[axis] - kVertexTol_m) << "axis " << axis;
-      EXPECT_LE(bottom, lo[axis] + kVertexTol_m) << "axis " << axis;
-    }
   }
 }

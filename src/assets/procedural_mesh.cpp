@@ -1,4 +1,4 @@
-#include "physics/procedural_mesh.h"
+#include "assets/procedural_mesh.h"
 
 #include <Eigen/Geometry>
 
@@ -9,7 +9,7 @@
 #include <fstream>
 #include <stdexcept>
 
-namespace skyprune::physics {
+namespace skyprune::assets {
 
 namespace {
 
@@ -151,4 +151,4 @@ std::pair<double, Eigen::Vector3d> volumeAndCentroid(const MeshPart& mesh) {
   return {volume, volume != 0.0 ? Eigen::Vector3d(moment / volume) : Eigen::Vector3d::Zero()};
 }
 
-}  // namespace skyprune::physics
+}  // namespace skyprune::assets

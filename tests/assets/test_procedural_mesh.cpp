@@ -1,12 +1,12 @@
 // Generated meshes and the plane split of a cut branch.
-#include "physics/procedural_mesh.h"
+#include "assets/procedural_mesh.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 
-using namespace skyprune::physics;
+using namespace skyprune::assets;
 
 namespace {
 // A 32-sided frustum's volume is that of the inscribed polygon prism: within 1 % of the circle's.

@@ -1,12 +1,13 @@
-// Internal helper for the config structs' validate(): throws std::invalid_argument with a message
-// that names the key, its value and what was expected, e.g. "nftsm.g2 = 2.5: expected 1 < g2 < 2".
+// Internal helper for the config structs' validate() in control and cutting (header-only, standard
+// library alone): throws std::invalid_argument with a message that names the key, its value and what
+// was expected, e.g. "nftsm.g2 = 2.5: expected 1 < g2 < 2".
 #pragma once
 
 #include <sstream>
 #include <stdexcept>
 #include <string>
 
-namespace skyprune::control::detail {
+namespace skyprune::detail {
 
 [[noreturn]] inline void throwInvalid(const std::string& key, double value,
                                       const std::string& expected) {
@@ -20,4 +21,4 @@ inline void require(bool ok, const std::string& key, double value, const std::st
   if (!ok) throwInvalid(key, value, expected);
 }
 
-}  // namespace skyprune::control::detail
+}  // namespace skyprune::detail

@@ -1,0 +1,36 @@
+// Mesh files (OBJ, STL, PLY, glTF, ... anything assimp reads) into triangle soups. The same files
+// feed the physics (collision shapes, physics/collision_shape.h) and the renderer, so no geometry
+// lives only in code. assimp and Eigen only: no Bullet.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace skyprune::assets {
+
+/// A missing or unreadable asset. The message names the file and why.
+class AssetError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One named part of a mesh file: vertices in the file's frame (metres), triangles as index triples.
+struct MeshPart {
+  std::string name;
+  std::vector<Eigen::Vector3d> vertices_m;
+  std::vector<unsigned> indices;
+};
+
+/// Loads every mesh of the file (node transforms applied). Throws AssetError.
+std::vector<MeshPart> loadMeshFile(const std::string& path);
+
+/// Axis-aligned bounds of all parts: {min, max}.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> meshBounds(const std::vector<MeshPart>& parts);
+/// Axis-aligned bounds of one part's vertices (lo > hi when it has none).
+std::pair<Eigen::Vector3d, Eigen::Vector3d> partBounds(const MeshPart& part);
+
+}  // namespace skyprune::assets

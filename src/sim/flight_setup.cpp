@@ -1,0 +1,76 @@
+#include "sim/flight_setup.h"
+
+#include "control/builtin_controllers.h"
+#include "sim/control_configs.h"
+#include "sim/controller_plugin.h"
+#include "sim/robot_geometry.h"
+
+#include <cmath>
+
+namespace skyprune::sim {
+
+control::FlightStackConfig flightStackConfig(const Scenario& s, double control_dt_s) {
+  const ControllerConfig& c = s.controller;
+  control::FlightStackConfig f;
+  f.control_dt_s = control_dt_s;
+  f.position_divisor = static_cast<int>(std::max<long long>(1, std::llround(c.rate_hz / c.position.rate_hz)));
+  f.gyro_cutoff_hz = c.gyro_cutoff_hz;
+  f.tilt_ref_cutoff_hz = c.position.attitude_ref_cutoff_hz;
+  f.motor_time_constant_s = c.eso.actuator_lag_model ? s.robot.rotors.time_constant_s : 0.0;
+  f.inertia_kgm2 = s.robot.inertia_kgm2;
+  f.mass_kg = s.robot.mass_kg;
+  f.contact_point_B_m = s.robot.contact_point_m;
+  f.switching = s.mission.type != "cut" || s.allocation_switching == "off" ? control::AllocationSwitching::Off
+                : s.allocation_switching == "blend"                       ? control::AllocationSwitching::Blend
+                                                                          : control::AllocationSwitching::Step;
+  f.blend_s = s.allocation_blend_s;
+  f.torque_limit_Nm = hoverTorqueAuthority_Nm(s.robot, s.physics.gravity_mps2);
+  for (int i = 0; i < 3; ++i) f.eso[static_cast<std::size_t>(i)] = toEsoConfig(c.eso, i);
+  f.rotors = rotorGeometry(s.robot);
+  f.ducts = ductGeometry(s.robot);
+  f.position.mass_kg = s.robot.mass_kg;
+  f.position.gravity_mps2 = s.physics.gravity_mps2;
+  f.position.pos_p = c.position.pos_p;
+  f.position.vel_p = c.position.vel_p;
+  f.position.vel_i = c.position.vel_i;
+  f.position.max_speed_xy_mps = c.position.max_speed_xy_mps;
+  f.position.max_speed_z_mps = c.position.max_speed_z_mps;
+  f.position.max_tilt_rad = c.position.max_tilt_deg * M_PI / 180.0;
+  if (s.initial.on_ground) f.landed_below_z_m = s.initial.position_m.z() + 0.1;
+  return f;
+}
+
+std::unique_ptr<control::AttitudeController> makeAttitudeController(const Scenario& s) {
+  const ControllerConfig& c = s.controller;
+  const control::ControllerContext context = controllerContext(s);
+  if (c.type == "plugin") return makePluginController(c.plugin, context, c.plugin_params);
+  if (c.type == "mpc") return std::make_unique<control::MpcAttitudeController>(toMpcConfig(c.mpc), context);
+  if (c.type == "pid") return std::make_unique<control::PidAttitudeController>(toPx4Config(c.pid), context);
+  return std::make_unique<control::NftsmAttitudeController>(
+      std::array<control::NftsmConfig, 3>{toNftsmConfig(c.nftsm, 0), toNftsmConfig(c.nftsm, 1), toNftsmConfig(c.nftsm, 2)});
+}
+
+std::unique_ptr<control::FlightStack> makeFlightStack(const Scenario& s, double control_dt_s,
+                                                      std::unique_ptr<control::AttitudeController> law) {
+  if (!law) law = makeAttitudeController(s);
+  return std::make_unique<control::FlightStack>(flightStackConfig(s, control_dt_s), std::move(law));
+}
+
+MissionPoint missionPoint(const MissionConfig& m, double t_s) {
+  MissionPoint out{m.hover_point_m, Eigen::Vector3d::Zero(), false};
+  if (m.type != "path" || t_s < m.path_start_s) return out;
+  const Eigen::Vector3d d = m.path_end_m - m.hover_point_m;
+  const double length_m = d.norm();
+  if (length_m <= 0.0) return out;
+  const double s_m = (t_s - m.path_start_s) * m.path_speed_mps;
+  if (s_m >= length_m) {
+    out.p_W_m = m.path_end_m;
+    return out;
+  }
+  out.p_W_m = m.hover_point_m + d * (s_m / length_m);
+  out.v_W_mps = d / length_m * m.path_speed_mps;
+  out.moving = true;
+  return out;
+}
+
+}  // namespace skyprune::sim

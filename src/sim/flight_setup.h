@@ -1,0 +1,29 @@
+// The flight stack of a scenario: its config from the scenario's sections and the robot file, and
+// its attitude law (built in, a plugin, or one the caller brings).
+#pragma once
+
+#include "control/flight_stack.h"
+#include "sim/config.h"
+
+#include <memory>
+
+namespace skyprune::sim {
+
+/// The flight stack's config for scenario s at control period control_dt_s.
+control::FlightStackConfig flightStackConfig(const Scenario& s, double control_dt_s);
+
+/// The scenario's attitude law: nftsm, mpc, pid or the plugin of controller.plugin.
+std::unique_ptr<control::AttitudeController> makeAttitudeController(const Scenario& s);
+
+/// The flight stack flying `law`, or the scenario's own law when law is empty.
+std::unique_ptr<control::FlightStack> makeFlightStack(const Scenario& s, double control_dt_s,
+                                                      std::unique_ptr<control::AttitudeController> law = {});
+
+/// Where a hover or path mission wants the robot at t_s (cut missions have their own sequencer).
+struct MissionPoint {
+  Eigen::Vector3d p_W_m, v_W_mps;
+  bool moving = false;  ///< on the straight path, between its ends
+};
+MissionPoint missionPoint(const MissionConfig& m, double t_s);
+
+}  // namespace skyprune::sim

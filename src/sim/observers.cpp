@@ -1,0 +1,82 @@
+#include "sim/observers.h"
+
+#include "control/math_util.h"
+#include "sim/cut_mission.h"
+
+#include <cmath>
+
+namespace skyprune::sim {
+
+namespace {
+constexpr double kRadToDeg = 180.0 / M_PI;
+}  // namespace
+
+void AttitudeAccumulator::add(const Eigen::Vector3d& euler_rad, const Eigen::Vector3d& ref_rad) {
+  Eigen::Vector3d e = euler_rad - ref_rad;
+  e[2] = control::wrapAngle(e[2]);
+  max_roll_ = std::max(max_roll_, std::abs(euler_rad[0]));
+  max_pitch_ = std::max(max_pitch_, std::abs(euler_rad[1]));
+  max_yaw_err_ = std::max(max_yaw_err_, std::abs(e[2]));
+  sum_sq_ += e.cwiseAbs2();
+  ++n_;
+}
+
+AttitudeStats AttitudeAccumulator::stats() const {
+  AttitudeStats s;
+  s.max_abs_roll_deg = max_roll_ * kRadToDeg;
+  s.max_abs_pitch_deg = max_pitch_ * kRadToDeg;
+  s.max_abs_yaw_error_deg = max_yaw_err_ * kRadToDeg;
+  if (n_ > 0) {
+    const Eigen::Vector3d rms = (sum_sq_ / static_cast<double>(n_)).cwiseSqrt() * kRadToDeg;
+    s.rms_roll_error_deg = rms[0];
+    s.rms_pitch_error_deg = rms[1];
+    s.rms_yaw_error_deg = rms[2];
+  }
+  s.samples = n_;
+  return s;
+}
+
+void MetricsObserver::onSample(const Simulation& sim) {
+  const SimulationState& st = sim.state();
+  const Scenario& sc = sim.scenario();
+  const control::FlightCommands& cmd = sim.flightStack().commands();
+  all_.add(st.euler_true_rad, cmd.attitude_ref.angle_rad);
+  if (st.cut_phase && *st.cut_phase == static_cast<int>(CutMission::Phase::Cut)) {
+    cutting_.add(st.euler_true_rad, cmd.attitude_ref.angle_rad);
+  }
+  // The first tick's truth has no derivative yet: the ESO's error counts from the second.
+  if (st.control_tick > 1) {
+    eso_err_sq_ += (cmd.eso_disturbance_radps2 - st.dist_true_radps2).cwiseAbs2();
+    ++eso_samples_;
+  }
+  const Eigen::Vector3d& p_ref_W_m = st.targets.p_ref_W_m;
+  if (sc.mission.type != "tracking") {
+    pos_err_sq_ += (st.truth.p_WB_m - p_ref_W_m).squaredNorm();
+    ++pos_samples_;
+  }
+  if (st.t_s >= sc.duration_s - 1.0) {
+    collective_sum_N_ += cmd.collective_N;
+    thrust_sum_N_ += sc.robot.rotors.k_f * sim.rotorSpeeds_radps().squaredNorm();
+    ++collective_samples_;
+  }
+  final_position_error_m_ = (st.truth.p_WB_m - p_ref_W_m).norm();
+}
+
+void MetricsObserver::finish(const Simulation& sim, RunResult& r) const {
+  r.attitude = all_.stats();
+  r.final_position_error_m = final_position_error_m_;
+  if (const cutting::CutStatus* cs = sim.cutStatus()) {
+    r.cut = *cs;
+    r.cutting_attitude = cutting_.stats();
+    r.free_piece_final_W_m = sim.freePiecePosition_W_m();
+  }
+  if (eso_samples_ > 0) r.eso_rms_error_radps2 = (eso_err_sq_ / static_cast<double>(eso_samples_)).cwiseSqrt();
+  if (pos_samples_ > 0) r.rms_position_error_m = std::sqrt(pos_err_sq_ / static_cast<double>(pos_samples_));
+  if (collective_samples_ > 0) {
+    r.hover_collective_N = collective_sum_N_ / static_cast<double>(collective_samples_);
+    r.hover_thrust_N = thrust_sum_N_ / static_cast<double>(collective_samples_);
+  }
+  r.phases = sim.state().phases;
+}
+
+}  // namespace skyprune::sim

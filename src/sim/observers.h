@@ -1,0 +1,91 @@
+// What watches a Simulation at its own rate: the telemetry writer, the run's metrics (the summary's
+// numbers), the video, and a caller's per-sample callback. Each is an Observer (sim/simulation.h)
+// that runScenario attaches; a library user may attach any of them, or their own.
+#pragma once
+
+#include "render/frame_sink.h"
+#include "sim/simulation.h"
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace skyprune::sim {
+
+/// Writes the last control tick's row to telemetry.csv (attach at the telemetry rate).
+class TelemetryObserver final : public Observer {
+ public:
+  explicit TelemetryObserver(TelemetryWriter& writer) : writer_(writer) {}
+  void onSample(const Simulation& sim) override { writer_.write(sim.state().sample); }
+
+ private:
+  TelemetryWriter& writer_;
+};
+
+/// Hands every control tick's row to a callback (tests, plots).
+class SampleCallbackObserver final : public Observer {
+ public:
+  explicit SampleCallbackObserver(std::function<void(const TelemetryRow&)> f) : f_(std::move(f)) {}
+  void onSample(const Simulation& sim) override { f_(sim.state().sample); }
+
+ private:
+  std::function<void(const TelemetryRow&)> f_;
+};
+
+/// Attitude error statistics over a run (the running max and sum of squares).
+class AttitudeAccumulator {
+ public:
+  void add(const Eigen::Vector3d& euler_rad, const Eigen::Vector3d& ref_rad);
+  AttitudeStats stats() const;
+
+ private:
+  double max_roll_ = 0, max_pitch_ = 0, max_yaw_err_ = 0;
+  Eigen::Vector3d sum_sq_ = Eigen::Vector3d::Zero();
+  long n_ = 0;
+};
+
+/// The run's metrics at every control tick: attitude errors (whole run and cut phase), the ESO's
+/// error against the true disturbance, position errors and the mean lift over the last second.
+class MetricsObserver final : public Observer {
+ public:
+  void onSample(const Simulation& sim) override;
+  /// Fills the result's metrics from what was observed and the simulation's end state.
+  void finish(const Simulation& sim, RunResult& result) const;
+
+ private:
+  AttitudeAccumulator all_, cutting_;
+  Eigen::Vector3d eso_err_sq_ = Eigen::Vector3d::Zero();
+  long eso_samples_ = 0;
+  double pos_err_sq_ = 0.0;
+  long pos_samples_ = 0;
+  double collective_sum_N_ = 0.0, thrust_sum_N_ = 0.0;
+  long collective_samples_ = 0;
+  double final_position_error_m_ = 0.0;
+};
+
+/// Renders, annotates and encodes a frame at every sample (attach at physics_rate / fps ticks).
+/// The rotors' angles are integrated every physics tick from their simulated speeds.
+class VideoObserver final : public Observer {
+ public:
+  VideoObserver(Simulation& sim, std::unique_ptr<render::FrameSink> sink,
+                std::function<void(const render::Snapshot&)> on_frame = {});
+  void onSample(const Simulation& sim) override;
+  /// Finishes the file; the frame count.
+  int close();
+  std::string device() const { return sink_->device(); }
+
+ private:
+  render::Overlay overlay(const Simulation& sim) const;
+
+  std::unique_ptr<render::FrameSink> sink_;
+  std::function<void(const render::Snapshot&)> on_frame_;
+  std::vector<std::string> airframe_parts_;
+  std::array<double, 4> rotor_angle_rad_{};  ///< about +z_B, for the propellers drawn
+  std::array<Eigen::Vector3d, 4> propeller_hub_B_m_;
+  std::vector<std::pair<double, double>> eso_history_;  ///< pitch z3 against the truth, last 240 frames
+};
+
+}  // namespace skyprune::sim

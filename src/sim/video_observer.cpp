@@ -1,0 +1,130 @@
+// The video observer and the scene's render objects with their colours.
+#include "assets/mesh.h"
+#include "physics/frames.h"
+#include "sim/observers.h"
+#include "sim/plant.h"
+
+#include <cmath>
+
+namespace skyprune::sim {
+
+VideoObserver::VideoObserver(Simulation& sim, std::unique_ptr<render::FrameSink> sink,
+                             std::function<void(const render::Snapshot&)> on_frame)
+    : sink_(std::move(sink)),
+      on_frame_(std::move(on_frame)),
+      propeller_hub_B_m_(physics::rotorPositions_B(sim.scenario().robot.rotors.arm_length_m)) {
+  for (const assets::MeshPart& part : assets::loadMeshFile(sim.scenario().robot.mesh)) {
+    airframe_parts_.push_back(part.name);
+    // A propeller turns about the centre of the airframe's disc part of its rotor ("rotor1".."rotor4").
+    for (int i = 0; i < 4; ++i) {
+      if (part.name != "rotor" + std::to_string(i + 1) || part.vertices_m.empty()) continue;
+      const auto [lo, hi] = assets::partBounds(part);
+      propeller_hub_B_m_[static_cast<std::size_t>(i)] = 0.5 * (lo + hi);
+    }
+  }
+  // Each rotor's angle follows its simulated speed, every physics tick.
+  sim.onIntegrated([this](const Simulation& s) {
+    const Eigen::Vector4d w_radps = s.rotorSpeeds_radps();
+    for (std::size_t i = 0; i < 4; ++i) {
+      rotor_angle_rad_[i] = std::remainder(
+          rotor_angle_rad_[i] + physics::kRotorSpin[i] * w_radps[static_cast<Eigen::Index>(i)] * s.dt_s(), 2.0 * M_PI);
+    }
+  });
+}
+
+void VideoObserver::onSample(const Simulation& sim) {
+  const TelemetryRow& row = sim.state().sample;
+  eso_history_.emplace_back(row.eso_dist[1], row.dist_true[1]);
+  if (eso_history_.size() > 240) eso_history_.erase(eso_history_.begin());
+  const render::Snapshot snap = sim.snapshot(airframe_parts_, rotor_angle_rad_, propeller_hub_B_m_);
+  if (on_frame_) on_frame_(snap);
+  sink_->frame(snap, overlay(sim));
+}
+
+int VideoObserver::close() {
+  sink_->close();
+  return sink_->frames();
+}
+
+render::Overlay VideoObserver::overlay(const Simulation& sim) const {
+  const TelemetryRow& row = sim.state().sample;
+  render::Overlay ov;
+  ov.t_s = sim.state().t_s;
+  ov.phase = row.phase;
+  ov.controller = sim.flightStack().law().name();
+  ov.saw_state = row.saw_state;
+  ov.allocation_mode = row.allocation_mode;
+  ov.euler_rad = row.euler_rad;
+  ov.euler_ref_rad = row.euler_ref_rad;
+  ov.cut_depth_m = row.cut_depth_m;
+  ov.cutting_force_N = row.cutting_force_N;
+  ov.blade_speed_radps = row.blade_speed_radps;
+  ov.eso_history = eso_history_;
+  if (const cutting::CutStatus* cs = sim.cutStatus()) {
+    ov.cut_diameter_m = cs->diameter_m;
+    ov.checks_status = !cs->separation.empty() ? "cut: " + cs->separation
+                       : cs->failure != cutting::CutFailure::None ? std::string("cut: FAIL ") + cutting::toString(cs->failure)
+                                                                  : "cut: in progress";
+  } else {
+    ov.checks_status = std::string("exit: ") + toString(sim.state().exit_status);
+  }
+  return ov;
+}
+
+render::Snapshot Simulation::snapshot(const std::vector<std::string>& airframe_parts,
+                                      const std::array<double, 4>& rotor_angle_rad,
+                                      const std::array<Eigen::Vector3d, 4>& propeller_hub_B_m) const {
+  const Scenario& sc = scenario_;
+  const physics::BodyState& truth = state_.truth;
+  render::Snapshot snap;
+  snap.t_s = state_.t_s;
+  Eigen::Isometry3d T_WB = Eigen::Isometry3d::Identity();
+  T_WB.linear() = truth.q_WB.toRotationMatrix();
+  T_WB.translation() = truth.p_WB_m;
+  const bool propellers = !sc.robot.propeller_mesh.empty();
+  for (const std::string& part : airframe_parts) {
+    Eigen::Vector3f rgb(0.78f, 0.76f, 0.72f);  // airframe grey
+    if (part.rfind("rotor", 0) == 0) {
+      if (propellers) continue;  // the propeller file brings its own blur disc
+      rgb = {0.15f, 0.15f, 0.17f};
+    }
+    if (part.rfind("duct", 0) == 0) rgb = {0.20f, 0.35f, 0.65f};
+    if (part == "cutter_arm" || part == "saw_motor") rgb = {0.85f, 0.45f, 0.10f};
+    if (part.rfind("leg", 0) == 0 || part.rfind("skid", 0) == 0) rgb = {0.25f, 0.25f, 0.25f};
+    snap.objects.push_back({sc.robot.mesh, part, T_WB, rgb});
+  }
+  if (propellers) {
+    // Each propeller at its rotor's simulated angle: at 30 frames per second a rotor turning
+    // ~400 rad/s moves ~13 rad a frame, so it strobes as it would on a real camera.
+    for (std::size_t i = 0; i < 4; ++i) {
+      Eigen::Isometry3d T_BR = Eigen::Isometry3d::Identity();
+      T_BR.translation() = propeller_hub_B_m[i];
+      T_BR.linear() = Eigen::AngleAxisd(rotor_angle_rad[i], Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      snap.objects.push_back({sc.robot.propeller_mesh, "propeller", T_WB * T_BR, {0.10f, 0.10f, 0.11f}});
+      // The disc the spinning propeller sweeps, as a camera blurs it.
+      snap.objects.push_back({sc.robot.propeller_mesh, "blur_disc", T_WB * T_BR, {0.15f, 0.15f, 0.17f}, 0.22f});
+    }
+  }
+  if (const std::optional<CutScene>& scene = plant_->scene) {
+    const Eigen::Isometry3d T_W_blade = scene->saw->pose_W();  // the hinge's angle: Bullet integrates the spin
+    snap.objects.push_back({sc.robot.saw.blade_mesh, "", T_W_blade, {0.85f, 0.85f, 0.90f}});
+    if (!sc.robot.saw.blade_marks_mesh.empty()) {
+      snap.objects.push_back({sc.robot.saw.blade_marks_mesh, "teeth", T_W_blade, {0.30f, 0.30f, 0.32f}});
+      snap.objects.push_back({sc.robot.saw.blade_marks_mesh, "stripe", T_W_blade, {0.90f, 0.55f, 0.05f}});
+      snap.objects.push_back({sc.robot.saw.blade_marks_mesh, "nut", T_W_blade, {0.20f, 0.20f, 0.22f}});
+    }
+    snap.objects.push_back(
+        {scene->tree->staticMeshPath(), "", Eigen::Isometry3d::Identity(), {0.40f, 0.28f, 0.18f}, 1.0f, true});
+    for (const physics::BranchPiece& piece : scene->tree->pieces()) {
+      snap.objects.push_back({piece.mesh_path, "", piece.mesh_pose_W, {0.45f, 0.33f, 0.20f}});
+    }
+    snap.cut_point_W_m = scene->geometry.cut_point_W_m;
+  } else {
+    snap.cut_point_W_m = truth.p_WB_m + truth.q_WB * sc.robot.contact_point_m;
+  }
+  snap.focus_W_m = truth.p_WB_m;
+  snap.robot_yaw_rad = eulerZyxFromQuaternion(truth.q_WB)[2];
+  return snap;
+}
+
+}  // namespace skyprune::sim
