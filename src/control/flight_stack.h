@@ -108,6 +108,8 @@ class FlightStack {
   Eigen::Vector3d b0() const { return inertia_kgm2_.cwiseInverse(); }
   AllocationMode allocationMode() const;
   const AttitudeController& law() const { return *law_; }
+  /// Hands the law back (the stack is unusable afterwards): to fly it again in a new stack.
+  std::unique_ptr<AttitudeController> releaseLaw() { return std::move(law_); }
   const FlightStackConfig& config() const { return config_; }
 
  private:

@@ -33,8 +33,13 @@ std::int64_t ticksPer(double physics_rate_hz, double rate_hz) {
 
 RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
-  RunResult result;
   Simulation sim(sc, {options.out_dir.empty() ? std::filesystem::path() : options.out_dir / "meshes", nullptr});
+  return runSimulation(sim, options, wall_start);
+}
+
+RunResult runSimulation(Simulation& sim, const RunOptions& options, std::chrono::steady_clock::time_point wall_start) {
+  const Scenario& sc = sim.scenario();
+  RunResult result;
 
   MetricsObserver metrics;
   sim.addObserver(metrics, sim.controlDivisor());

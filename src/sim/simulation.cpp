@@ -99,24 +99,44 @@ Simulation::Simulation(const Scenario& sc, SimulationOptions options)
       control_div_(std::llround(sc.physics.rate_hz / sc.controller.rate_hz)),
       control_dt_s_(dt_s_ * static_cast<double>(control_div_)),
       total_ticks_(std::llround(sc.duration_s * sc.physics.rate_hz)),
-      airborne_(!sc.initial.on_ground) {
-  std::filesystem::path mesh_dir = options.mesh_dir;
-  if (sc.mission.type == "cut" && mesh_dir.empty()) mesh_dir = temp_mesh_dir_ = makeTempMeshDir();
+      mesh_dir_(std::move(options.mesh_dir)) {
+  if (sc.mission.type == "cut" && mesh_dir_.empty()) mesh_dir_ = temp_mesh_dir_ = makeTempMeshDir();
+  user_law_ = options.controller != nullptr;
+  build(std::move(options.controller));
+}
+
+void Simulation::build(std::unique_ptr<control::AttitudeController> law) {
   try {
-    plant_ = std::make_unique<Plant>(sc, mesh_dir);
+    plant_ = std::make_unique<Plant>(scenario_, mesh_dir_);
     mission_ = std::make_unique<Mission>();
     if (plant_->scene) {
-      mission_->cut.emplace(sc, plant_->scene->geometry, plant_->scene->engine->params().motor.noLoadSpeed_radps());
+      mission_->cut.emplace(scenario_, plant_->scene->geometry, plant_->scene->engine->params().motor.noLoadSpeed_radps());
     }
-    flight_ = makeFlightStack(sc, control_dt_s_, std::move(options.controller));
+    flight_ = makeFlightStack(scenario_, control_dt_s_, std::move(law));
   } catch (...) {
     plant_.reset();  // the scene's meshes first, then their folder
     if (!temp_mesh_dir_.empty()) std::filesystem::remove_all(temp_mesh_dir_);
     throw;
   }
+  state_ = SimulationState{};
   state_.truth = plant_->world.airframeState();
   w_prev_B_radps_ = state_.truth.w_WB_B_radps;
-  state_.sample.phase = "";
+  w_dot_B_radps2_.setZero();
+  actuator_torque_Nm_.setZero();
+  actuator_thrust_N_ = 0.0;
+  airborne_ = !scenario_.initial.on_ground;
+}
+
+void Simulation::reset(std::optional<std::uint64_t> seed) {
+  if (seed) scenario_.seed = *seed;
+  std::unique_ptr<control::AttitudeController> law = flight_->releaseLaw();
+  flight_.reset();
+  plant_.reset();
+  if (!temp_mesh_dir_.empty()) std::filesystem::remove_all(temp_mesh_dir_);
+  observers_.clear();
+  on_integrated_ = nullptr;
+  // A law the caller brought stays; the scenario's own is built anew, as at construction.
+  build(user_law_ ? std::move(law) : nullptr);
 }
 
 Simulation::~Simulation() {

@@ -23,6 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -85,6 +86,11 @@ class Simulation {
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
 
+  /// Back to the start: the world, the scene, the sensors and the flight stack built anew from the
+  /// scenario (with seed in place of the scenario's, when given). The attitude law is kept (it is
+  /// restarted at the first control tick); observers are dropped.
+  void reset(std::optional<std::uint64_t> seed = std::nullopt);
+
   /// One physics tick. Does nothing once done().
   void step();
   /// Steps until t_s (the tick nearest it) or the end of the run.
@@ -129,6 +135,7 @@ class Simulation {
   void cutAfterStep();
   void check();
 
+  void build(std::unique_ptr<control::AttitudeController> law);
   void planMission();
   void recordSample();
 
@@ -137,6 +144,7 @@ class Simulation {
   std::int64_t control_div_;
   double control_dt_s_;
   std::int64_t total_ticks_;
+  std::filesystem::path mesh_dir_;       ///< as asked, or the temporary folder below
   std::filesystem::path temp_mesh_dir_;
   std::unique_ptr<Plant> plant_;
   std::unique_ptr<Mission> mission_;
@@ -149,7 +157,8 @@ class Simulation {
   Eigen::Vector3d w_dot_B_radps2_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d actuator_torque_Nm_ = Eigen::Vector3d::Zero();
   double actuator_thrust_N_ = 0.0;
-  bool airborne_;
+  bool airborne_ = true;
+  bool user_law_ = false;  ///< the attitude law came from the caller
 };
 
 // ---------------------------------------------------------------- the command line's composition
@@ -196,6 +205,12 @@ struct RunResult {
 /// writes the output folder when options.out_dir is set.
 /// Throws assets::AssetError for a bad mesh, std::runtime_error for output I/O failures.
 RunResult runScenario(const Scenario& scenario, const RunOptions& options = {});
+
+/// Runs sim from where it stands to the end with the observers of options, writes the output folder
+/// when options.out_dir is set, and returns the result (its wall time counted from wall_start).
+/// Telemetry and metrics cover the ticks run here.
+RunResult runSimulation(Simulation& sim, const RunOptions& options,
+                        std::chrono::steady_clock::time_point wall_start = std::chrono::steady_clock::now());
 
 /// Writes text to path via a temporary file and a rename.
 void writeFileAtomic(const std::filesystem::path& path, const std::string& text);

@@ -1,0 +1,137 @@
+// sim::Simulation as a library: stepped by hand, inspected, reset, with observers and with a law
+// the caller brings. The stepped run must be the command line's run, tick for tick.
+#include "control/attitude_controller.h"
+#include "sim/config_io.h"
+#include "sim/observers.h"
+#include "sim/simulation.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+using namespace skyprune;
+using namespace skyprune::sim;
+
+namespace {
+
+const std::filesystem::path kRoot = SKYPRUNE_SOURCE_DIR;
+
+Scenario scenario(const std::string& file, std::vector<std::string> sets = {}) {
+  return loadScenario(kRoot / "scenarios" / file, sets);
+}
+
+/// Collects every control tick's row.
+struct Rows final : Observer {
+  std::vector<TelemetryRow> rows;
+  void onSample(const Simulation& sim) override { rows.push_back(sim.state().sample); }
+};
+
+int tempMeshFolders() {
+  int n = 0;
+  const std::string prefix = "skyprune-meshes-" + std::to_string(::getpid()) + "-";
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::temp_directory_path())) {
+    if (e.path().filename().string().rfind(prefix, 0) == 0) ++n;
+  }
+  return n;
+}
+
+/// A law that gives no torque until it throws at t_fail_s.
+class FailingLaw final : public control::AttitudeController {
+ public:
+  explicit FailingLaw(double t_fail_s) : t_fail_s_(t_fail_s) {}
+  void reset(const control::AttitudeObservation&) override {}
+  Eigen::Vector3d update(const control::AttitudeObservation& obs) override {
+    if (obs.t_s >= t_fail_s_) throw std::runtime_error("gain table has no entry");
+    return Eigen::Vector3d::Zero();
+  }
+  const char* name() const override { return "failing"; }
+
+ private:
+  double t_fail_s_;
+};
+
+}  // namespace
+
+TEST(SimulationSteppingTest, SteppedByHandIsTheCommandLinesRun) {
+  const Scenario sc = scenario("paper_step.yaml", {"duration_s=1.0"});
+  std::vector<TelemetryRow> expected;
+  RunOptions o;
+  o.on_sample = [&](const TelemetryRow& r) { expected.push_back(r); };
+  runScenario(sc, o);
+
+  Simulation sim(sc);
+  Rows rows;
+  sim.addObserver(rows, sim.controlDivisor());
+  EXPECT_EQ(sim.state().tick, 0);
+  EXPECT_FALSE(sim.done());
+  while (!sim.done()) sim.step();
+  ASSERT_EQ(rows.rows.size(), expected.size());
+  for (std::size_t i = 0; i < rows.rows.size(); ++i) {
+    ASSERT_EQ(rows.rows[i].t_s, expected[i].t_s);
+    ASSERT_EQ(rows.rows[i].euler_rad, expected[i].euler_rad) << "row " << i;
+    ASSERT_EQ(rows.rows[i].torque_cmd_Nm, expected[i].torque_cmd_Nm) << "row " << i;
+  }
+  EXPECT_EQ(sim.state().exit_status, ExitStatus::Completed);
+  EXPECT_EQ(sim.state().tick, sim.totalTicks());
+}
+
+TEST(SimulationSteppingTest, AdvanceToStopsAtTheNearestTickAndTheStateIsInspectable) {
+  const Scenario sc = scenario("paper_cut_45mm.yaml");
+  Simulation sim(sc);
+  sim.advanceTo(0.5);
+  EXPECT_EQ(sim.state().tick, std::llround(0.5 * sc.physics.rate_hz));
+  EXPECT_FALSE(sim.done());
+  ASSERT_NE(sim.cutStatus(), nullptr);
+  EXPECT_FALSE(sim.cutStatus()->contact);  // still at the stand-off, settling
+  EXPECT_EQ(sim.state().sample.phase, "settle");
+  // Hovering at the stand-off: within 5 cm of where the mission holds it.
+  EXPECT_LT((sim.state().truth.p_WB_m - sim.state().targets.p_ref_W_m).norm(), 0.05);
+  sim.advanceTo(0.5);  // already there: nothing happens
+  EXPECT_EQ(sim.state().tick, std::llround(0.5 * sc.physics.rate_hz));
+}
+
+TEST(SimulationSteppingTest, ResetRunsTheSameTicksAgainAndANewSeedOthers) {
+  const Scenario sc = scenario("paper_disturbance.yaml", {"duration_s=0.5"});
+  Simulation sim(sc);
+  sim.advanceTo(0.5);
+  const physics::BodyState first = sim.state().truth;
+  sim.reset();
+  EXPECT_EQ(sim.state().tick, 0);
+  sim.advanceTo(0.5);
+  EXPECT_EQ(sim.state().truth.p_WB_m, first.p_WB_m);
+  EXPECT_EQ(sim.state().truth.q_WB.coeffs(), first.q_WB.coeffs());
+  sim.reset(sc.seed + 1);  // other sensor noise: another trajectory
+  sim.advanceTo(0.5);
+  EXPECT_NE(sim.state().truth.q_WB.coeffs(), first.q_WB.coeffs());
+}
+
+TEST(SimulationSteppingTest, TheCutsTemporaryMeshesGoWithTheSimulation) {
+  const int before = tempMeshFolders();
+  {
+    Simulation sim(scenario("paper_cut_45mm.yaml"));
+    sim.advanceTo(0.01);
+    EXPECT_EQ(tempMeshFolders(), before + 1);
+  }
+  EXPECT_EQ(tempMeshFolders(), before);
+  // A mesh that cannot be read: the error, and no folder left behind.
+  EXPECT_ANY_THROW(Simulation(scenario("paper_cut_45mm.yaml", {"branch.mesh=" + (kRoot / "README.md").string()})));
+  EXPECT_EQ(tempMeshFolders(), before);
+}
+
+TEST(SimulationSteppingTest, ALawThatThrowsEndsTheRunWithItsOwnStatus) {
+  SimulationOptions options;
+  options.controller = std::make_unique<FailingLaw>(0.2);
+  Simulation sim(scenario("paper_step.yaml"), std::move(options));
+  Rows rows;
+  sim.addObserver(rows, sim.controlDivisor());
+  while (!sim.done()) sim.step();
+  EXPECT_EQ(sim.state().exit_status, ExitStatus::ControllerError);
+  EXPECT_NE(sim.state().exit_reason.find("gain table has no entry"), std::string::npos) << sim.state().exit_reason;
+  EXPECT_NE(sim.state().exit_reason.find("failing"), std::string::npos);
+  // The ticks before the failure were run and observed: 0.2 s at 500 Hz.
+  EXPECT_EQ(rows.rows.size(), 100u);
+  EXPECT_EQ(sim.flightStack().law().name(), std::string("failing"));
+}
