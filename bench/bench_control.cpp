@@ -12,7 +12,6 @@
 #include "physics/frames.h"
 #include "control/flight_stack.h"
 #include "sim/config.h"
-#include "sim/control_configs.h"
 #include "sim/flight_setup.h"
 
 #include <benchmark/benchmark.h>
@@ -126,7 +125,7 @@ BENCHMARK(BM_FlightStackPid);
 void BM_BoxQp(benchmark::State& state) {
   const sim::ControllerConfig cc;
   const double u_max_Nm = kTorqueLimit_Nm[0];
-  const control::MpcAxis mpc(sim::toMpcConfig(cc.mpc), kInertia_kgm2[0], kControlDt_s, -u_max_Nm, u_max_Nm);
+  const control::MpcAxis mpc(cc.mpc, kInertia_kgm2[0], kControlDt_s, -u_max_Nm, u_max_Nm);
   const Eigen::Index n = mpc.horizonSteps();
   const control::BoxQpSolver solver(mpc.hessian());
   const Eigen::VectorXd lo = Eigen::VectorXd::Constant(n, -u_max_Nm);

@@ -5,8 +5,8 @@
 
 namespace skyprune::control {
 
-NftsmAttitudeController::NftsmAttitudeController(const std::array<NftsmConfig, 3>& axes)
-    : axes_{NftsmAxis(axes[0]), NftsmAxis(axes[1]), NftsmAxis(axes[2])} {}
+NftsmAttitudeController::NftsmAttitudeController(const NftsmConfig& config)
+    : axes_{NftsmAxis(config, 0), NftsmAxis(config, 1), NftsmAxis(config, 2)} {}
 
 Eigen::Vector3d NftsmAttitudeController::update(const AttitudeObservation& obs) {
   Eigen::Vector3d torque_Nm;

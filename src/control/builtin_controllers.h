@@ -17,7 +17,7 @@ namespace skyprune::control {
 /// NFTSM per axis (docs/model.md section 5) with the ESO's z3 as its disturbance feed-forward.
 class NftsmAttitudeController final : public AttitudeController {
  public:
-  explicit NftsmAttitudeController(const std::array<NftsmConfig, 3>& axes);
+  explicit NftsmAttitudeController(const NftsmConfig& config);
   void reset(const AttitudeObservation&) override {}
   Eigen::Vector3d update(const AttitudeObservation& obs) override;
   bool usesObserver() const override { return true; }

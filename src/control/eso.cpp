@@ -8,29 +8,24 @@
 
 namespace skyprune::control {
 
-void EsoConfig::validate() const {
-  using detail::require;
-  require(bandwidth_radps > 0.0 && std::isfinite(bandwidth_radps), "eso.bandwidth_radps",
-          bandwidth_radps, "> 0");
-  require(alpha1 > 0.0 && alpha1 <= 1.0, "eso.alpha1", alpha1, "0 < alpha1 <= 1");
-  require(alpha2 > 0.0 && alpha2 <= 1.0, "eso.alpha2", alpha2, "0 < alpha2 <= 1");
-  require(delta > 0.0 && std::isfinite(delta), "eso.delta", delta, "> 0");
-}
-
-EsoGains esoGains(const EsoConfig& config) {
-  const double w = config.bandwidth_radps;
+EsoGains esoGains(const EsoConfig& config, int axis) {
+  const double w = config.bandwidth_radps[axis];
   if (config.type == EsoConfig::Type::Linear) return {3.0 * w, 3.0 * w * w, w * w * w};
   return {3.0 * w, 3.0 * w * w * std::pow(config.delta, 1.0 - config.alpha1),
           w * w * w * std::pow(config.delta, 1.0 - config.alpha2)};
 }
 
-Eso::Eso(const EsoConfig& config, double b0)
-    : config_(config),
-      gains_(esoGains(config)),
+Eso::Eso(const EsoConfig& config, int axis, double b0)
+    : type_(config.type),
+      alpha1_(config.alpha1),
+      alpha2_(config.alpha2),
+      delta_(config.delta),
+      gains_(esoGains(config, axis)),
       b0_(b0),
       inner_slope1_(std::pow(config.delta, config.alpha1 - 1.0)),
       inner_slope2_(std::pow(config.delta, config.alpha2 - 1.0)) {
-  config_.validate();
+  config.validate();
+  detail::require(axis >= 0 && axis < 3, "eso.axis", axis, "0, 1 or 2");
   detail::require(b0 > 0.0 && std::isfinite(b0), "eso.b0", b0, "> 0 (1/J of the axis)");
 }
 
@@ -48,9 +43,9 @@ Eso::Output Eso::update(const Input& in, double dt_s) {
   const double e = wrapAngle(z_.angle_rad - in.angle_rad);
   double fe1 = e;
   double fe2 = e;
-  if (config_.type == EsoConfig::Type::Nonlinear) {
-    fe1 = fal(e, config_.alpha1, config_.delta, inner_slope1_);
-    fe2 = fal(e, config_.alpha2, config_.delta, inner_slope2_);
+  if (type_ == EsoType::Nonlinear) {
+    fe1 = fal(e, alpha1_, delta_, inner_slope1_);
+    fe2 = fal(e, alpha2_, delta_, inner_slope2_);
   }
   // Explicit Euler: every right-hand side uses the state at the start of the step.
   const double z1_dot = z_.rate_radps - gains_.beta1 * e;

@@ -10,16 +10,35 @@
 // the control period and run before the control law, fed with the control of the last period.
 #pragma once
 
+#include "common/config_fields.h"
+
+#include <Eigen/Core>
+
 namespace skyprune::control {
 
+enum class EsoType { Nonlinear, Linear };
+inline constexpr EnumNames<EsoType, 2> kEsoTypeNames{{{"nonlinear", EsoType::Nonlinear}, {"linear", EsoType::Linear}}};
+
+/// The observers of the three axes [roll, pitch, yaw]: scenario keys `controller.eso.*`.
 struct EsoConfig {
-  enum class Type { Nonlinear, Linear };
-  Type type = Type::Nonlinear;
-  double bandwidth_radps = 100.0;  // observer bandwidth omega_o; keep omega_o * h <~ 0.3
-  double alpha1 = 0.5;             // fal exponent of the z2 correction, (0, 1]
-  double alpha2 = 0.25;            // fal exponent of the z3 correction, (0, 1]
-  double delta = 0.01;             // linear band of fal, rad, > 0
-  void validate() const;           // throws std::invalid_argument naming the key ("eso.*")
+  using Type = EsoType;
+  Type type = Type::Nonlinear;  ///< nonlinear (fal) | linear
+  /// Observer bandwidth omega_o per axis, rad/s; keep omega_o * h <= 0.3. Yaw is lower: its z3 goes
+  /// out through 1/b0 = I_zz onto the smallest torque authority, so its noise costs most there.
+  Eigen::Vector3d bandwidth_radps{50.0, 50.0, 30.0};
+  double alpha1 = 0.5;             ///< fal exponent of the z2 correction, (0, 1]
+  double alpha2 = 0.25;            ///< fal exponent of the z3 correction, (0, 1]
+  double delta = 0.01;             ///< linear band of fal, rad, > 0
+  bool actuator_lag_model = true;  ///< the ESO's u is the torque after the nominal motor lag
+  template <class V> void fields(V& v) {
+    v.choice("type", type, kEsoTypeNames);
+    v.field("actuator_lag_model", actuator_lag_model);
+    v.field("bandwidth_radps", bandwidth_radps, Range::positive());
+    v.field("alpha1", alpha1, Range{0.0, 1.0, true});
+    v.field("alpha2", alpha2, Range{0.0, 1.0, true});
+    v.field("delta", delta, Range::positive());
+  }
+  void validate() const { checkFields(*this, "eso"); }  ///< throws std::invalid_argument naming the key
 };
 
 // Observer gains. Linear: beta = (3 w, 3 w^2, w^3). Nonlinear: beta1 = 3 w,
@@ -28,7 +47,8 @@ struct EsoConfig {
 struct EsoGains {
   double beta1, beta2, beta3;
 };
-EsoGains esoGains(const EsoConfig& config);
+/// The gains of one axis (0 roll, 1 pitch, 2 yaw).
+EsoGains esoGains(const EsoConfig& config, int axis);
 
 class Eso {
  public:
@@ -42,8 +62,9 @@ class Eso {
     double disturbance_radps2;  // z3
   };
 
-  // Throws std::invalid_argument if the config is invalid or b0 <= 0 (b0 in 1/(kg m^2)).
-  Eso(const EsoConfig& config, double b0);
+  // The observer of one axis (0 roll, 1 pitch, 2 yaw). Throws std::invalid_argument if the config
+  // is invalid or b0 <= 0 (b0 in 1/(kg m^2)).
+  Eso(const EsoConfig& config, int axis, double b0);
 
   // Set the state, e.g. at take-off or after a controller switch.
   void reset(double angle_rad, double rate_radps = 0.0, double disturbance_radps2 = 0.0);
@@ -59,11 +80,11 @@ class Eso {
   Output update(const Input& in, double dt_s);
 
   const Output& state() const { return z_; }
-  const EsoConfig& config() const { return config_; }
   const EsoGains& gains() const { return gains_; }
 
  private:
-  EsoConfig config_;
+  EsoType type_;
+  double alpha1_, alpha2_, delta_;
   EsoGains gains_;
   double b0_;
   double inner_slope1_, inner_slope2_;  // delta^(alpha - 1) of the two fal terms

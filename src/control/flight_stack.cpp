@@ -33,8 +33,8 @@ std::unique_ptr<AttitudeController> checked(std::unique_ptr<AttitudeController> 
 FlightStack::FlightStack(const FlightStackConfig& c, std::unique_ptr<AttitudeController> law)
     : config_(c),
       law_(checked(std::move(law))),
-      eso_{Eso(c.eso[0], 1.0 / c.inertia_kgm2[0]), Eso(c.eso[1], 1.0 / c.inertia_kgm2[1]),
-           Eso(c.eso[2], 1.0 / c.inertia_kgm2[2])},
+      eso_{Eso(c.eso, 0, 1.0 / c.inertia_kgm2[0]), Eso(c.eso, 1, 1.0 / c.inertia_kgm2[1]),
+           Eso(c.eso, 2, 1.0 / c.inertia_kgm2[2])},
       position_loop_(c.position),
       allocator_(c.rotors, c.ducts),
       inertia_pivot_kgm2_(inertiaAboutPoint(c.inertia_kgm2.asDiagonal(), c.mass_kg, -c.contact_point_B_m).diagonal()),

@@ -43,7 +43,7 @@ struct FlightStackConfig {
   AllocationSwitching switching = AllocationSwitching::Off;
   double blend_s = 0.0;               ///< Blend: the ramp's length, s
   Eigen::Vector3d torque_limit_Nm = Eigen::Vector3d::Ones();  ///< per axis, about the centre
-  std::array<EsoConfig, 3> eso;       ///< [roll, pitch, yaw]
+  EsoConfig eso;                      ///< the observers of [roll, pitch, yaw]
   RotorGeometry rotors;
   DuctGeometry ducts;
   PositionLoopConfig position;

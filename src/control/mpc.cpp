@@ -45,14 +45,6 @@ Eigen::Matrix2d solveDare(const Eigen::Matrix2d& A, const Eigen::Vector2d& B,
 
 }  // namespace
 
-void MpcConfig::validate() const {
-  using detail::require;
-  require(horizon_s > 0.0 && std::isfinite(horizon_s), "mpc.horizon_s", horizon_s, "> 0");
-  require(q_angle > 0.0 && std::isfinite(q_angle), "mpc.q_angle", q_angle, "> 0");
-  require(q_rate >= 0.0 && std::isfinite(q_rate), "mpc.q_rate", q_rate, ">= 0");
-  require(r > 0.0 && std::isfinite(r), "mpc.r", r, "> 0");
-}
-
 MpcAxis::Condensed MpcAxis::condense(const MpcConfig& c, double inertia_kgm2, double step_s,
                                      int horizon) {
   const double T = step_s;

@@ -14,18 +14,27 @@
 // shifted by one step. The model has no disturbance estimate (which is the point of the baseline).
 #pragma once
 
+#include "common/config_fields.h"
+
 #include <Eigen/Core>
 
 #include "control/box_qp.h"
 
 namespace skyprune::control {
 
+/// Scenario keys `controller.mpc.*` (the same for the three axes).
 struct MpcConfig {
-  double horizon_s = 0.12;   // prediction horizon, s (> 0)
-  double q_angle = 2000.0;   // weight on angle error, 1/rad^2 (> 0)
-  double q_rate = 10.0;      // weight on rate error, s^2/rad^2 (>= 0)
-  double r = 0.01;           // weight on torque, 1/(N m)^2 (> 0)
-  void validate() const;     // throws std::invalid_argument naming the key ("mpc.*")
+  double horizon_s = 0.12;   ///< prediction horizon, s (> 0)
+  double q_angle = 2000.0;   ///< weight on angle error, 1/rad^2 (> 0)
+  double q_rate = 100.0;     ///< weight on rate error, s^2/rad^2 (>= 0); 100 damps the motor lag the model omits
+  double r = 0.01;           ///< weight on torque, 1/(N m)^2 (> 0)
+  template <class V> void fields(V& v) {
+    v.field("horizon_s", horizon_s, Range::positive());
+    v.field("q_angle", q_angle, Range::positive());
+    v.field("q_rate", q_rate, Range::nonNegative());
+    v.field("r", r, Range::positive());
+  }
+  void validate() const { checkFields(*this, "mpc"); }  ///< throws std::invalid_argument naming the key
 };
 
 class MpcAxis {

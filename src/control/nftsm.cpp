@@ -4,26 +4,32 @@
 #include <cmath>
 
 #include "common/config_check.h"
+
+#include <string>
 #include "control/math_util.h"
 
 namespace skyprune::control {
 
 void NftsmConfig::validate() const {
-  using detail::require;
-  require(k1 > 0.0 && std::isfinite(k1), "nftsm.k1", k1, "> 0");
-  require(g2 > 1.0 && g2 < 2.0, "nftsm.g2", g2, "1 < g2 < 2");
-  require(g1 > g2 && std::isfinite(g1), "nftsm.g1", g1, "g1 > g2");
-  require(k2 > 0.0 && std::isfinite(k2), "nftsm.k2", k2, "> 0");
-  require(epsilon > 0.0 && std::isfinite(epsilon), "nftsm.epsilon", epsilon, "> 0");
-  require(k > 0.0 && std::isfinite(k), "nftsm.k", k, "> 0");
-  require(phi > 0.0 && std::isfinite(phi), "nftsm.phi", phi, "> 0");
+  checkFields(*this, "nftsm");
+  for (int i = 0; i < 3; ++i) {
+    detail::require(g1[i] > g2[i], "nftsm.g1[" + std::to_string(i) + "]", g1[i], "g1 > g2 (" + formatValue(g2[i]) + ")");
+  }
 }
 
-NftsmAxis::NftsmAxis(const NftsmConfig& c) : config_(c) { config_.validate(); }
+namespace {
+NftsmAxis::Gains axisGains(const NftsmConfig& c, int i) {
+  c.validate();
+  detail::require(i >= 0 && i < 3, "nftsm.axis", i, "0, 1 or 2");
+  return {c.k1[i], c.g1[i], c.k2[i], c.g2[i], c.epsilon[i], c.k[i], c.phi[i]};
+}
+}  // namespace
+
+NftsmAxis::NftsmAxis(const NftsmConfig& c, int axis) : gains_(axisGains(c, axis)) {}
 
 NftsmAxis::Output NftsmAxis::update(const Input& in) const {
   assert(in.b0 > 0.0);
-  const NftsmConfig& c = config_;
+  const Gains& c = gains_;
   const double e1 = wrapAngle(in.angle_rad - in.angle_ref_rad);
   const double e2 = in.rate_radps - in.rate_ref_radps;
   const double s = e1 + c.k1 * sig(e1, c.g1) + c.k2 * sig(e2, c.g2);
@@ -38,9 +44,9 @@ NftsmAxis::Output NftsmAxis::update(const Input& in) const {
   return {u, s, e1, e2};
 }
 
-double nftsmSlidingTimeBound_s(const NftsmConfig& c, double e1_0_rad) {
-  return c.g2 / (c.g2 - 1.0) * std::pow(c.k2, 1.0 / c.g2) *
-         std::pow(std::abs(e1_0_rad), 1.0 - 1.0 / c.g2);
+double nftsmSlidingTimeBound_s(const NftsmConfig& c, int axis, double e1_0_rad) {
+  const double g2 = c.g2[axis], k2 = c.k2[axis];
+  return g2 / (g2 - 1.0) * std::pow(k2, 1.0 / g2) * std::pow(std::abs(e1_0_rad), 1.0 - 1.0 / g2);
 }
 
 }  // namespace skyprune::control

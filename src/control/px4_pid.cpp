@@ -27,20 +27,6 @@ constexpr double kIFactorRate_radps = 400.0 * std::numbers::pi / 180.0;
 
 }  // namespace
 
-void Px4PidConfig::validate() const {
-  requireVector(attitude_p, "px4_pid.attitude_p", false);
-  detail::require(yaw_weight > 0.0 && yaw_weight <= 1.0, "px4_pid.yaw_weight", yaw_weight,
-                  "0 < yaw_weight <= 1");
-  requireVector(rate_p, "px4_pid.rate_p", false);
-  requireVector(rate_i, "px4_pid.rate_i", false);
-  requireVector(rate_d, "px4_pid.rate_d", false);
-  requireVector(rate_ff, "px4_pid.rate_ff", false);
-  requireVector(integrator_limit, "px4_pid.integrator_limit", false);
-  requireVector(rate_max_radps, "px4_pid.rate_max_radps", true);
-  detail::require(d_cutoff_hz > 0.0 && std::isfinite(d_cutoff_hz), "px4_pid.d_cutoff_hz",
-                  d_cutoff_hz, "> 0");
-}
-
 Px4AttitudeP::Px4AttitudeP(const Px4PidConfig& c)
     : gain_(c.attitude_p), yaw_weight_(c.yaw_weight), rate_max_radps_(c.rate_max_radps) {
   c.validate();

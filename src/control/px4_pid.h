@@ -12,22 +12,36 @@
 // authority to return N m, and the integrator limit is in normalised units as in PX4.
 #pragma once
 
+#include "common/config_fields.h"
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 namespace skyprune::control {
 
+/// Scenario keys `controller.pid.*`. Torques are normalised (1 = full authority).
 struct Px4PidConfig {
-  Eigen::Vector3d attitude_p{6.5, 6.5, 2.8};  // 1/s (roll, pitch, yaw); MC_ROLL_P etc.
-  double yaw_weight = 0.4;                    // (0, 1]: share of yaw in the full attitude error
-  Eigen::Vector3d rate_p{0.15, 0.15, 0.2};    // normalised torque per rad/s
-  Eigen::Vector3d rate_i{0.2, 0.2, 0.1};      // normalised torque per rad
-  Eigen::Vector3d rate_d{0.003, 0.003, 0.0};  // normalised torque per rad/s^2
-  Eigen::Vector3d rate_ff{0, 0, 0};           // normalised torque per rad/s of setpoint
-  Eigen::Vector3d integrator_limit{0.3, 0.3, 0.3};  // normalised, >= 0
-  Eigen::Vector3d rate_max_radps{3.8, 3.8, 3.5};    // rate setpoint limit, > 0
-  double d_cutoff_hz = 30.0;  // cutoff of the first-order low-pass on the rate derivative, > 0
-  void validate() const;      // throws std::invalid_argument naming the key ("px4_pid.*")
+  Eigen::Vector3d attitude_p{6.5, 6.5, 2.8};  ///< 1/s (roll, pitch, yaw); MC_ROLL_P etc.
+  double yaw_weight = 0.4;                    ///< (0, 1]: share of yaw in the full attitude error
+  Eigen::Vector3d rate_p{0.45, 0.45, 2.0};    ///< normalised torque per rad/s
+  Eigen::Vector3d rate_i{0.3, 0.3, 0.5};      ///< normalised torque per rad
+  Eigen::Vector3d rate_d{0.01, 0.01, 0.0};    ///< normalised torque per rad/s^2
+  Eigen::Vector3d rate_ff{0, 0, 0};           ///< normalised torque per rad/s of setpoint
+  Eigen::Vector3d integrator_limit{0.3, 0.3, 0.3};  ///< normalised, >= 0
+  Eigen::Vector3d rate_max_radps{3.8, 3.8, 3.5};    ///< rate setpoint limit, > 0
+  double d_cutoff_hz = 30.0;  ///< cutoff of the first-order low-pass on the rate derivative, > 0
+  template <class V> void fields(V& v) {
+    v.field("attitude_p", attitude_p, Range::nonNegative());
+    v.field("yaw_weight", yaw_weight, Range{0.0, 1.0, true});
+    v.field("rate_p", rate_p, Range::nonNegative());
+    v.field("rate_i", rate_i, Range::nonNegative());
+    v.field("rate_d", rate_d, Range::nonNegative());
+    v.field("rate_ff", rate_ff, Range::nonNegative());
+    v.field("integrator_limit", integrator_limit, Range::nonNegative());
+    v.field("rate_max_radps", rate_max_radps, Range::positive());
+    v.field("d_cutoff_hz", d_cutoff_hz, Range::positive());
+  }
+  void validate() const { checkFields(*this, "pid"); }  ///< throws std::invalid_argument naming the key
 };
 
 // Quaternion attitude P (PX4 AttitudeControl::update, without the yaw-rate feed-forward):

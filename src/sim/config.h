@@ -3,9 +3,15 @@
 // Each struct lists its keys once, in `fields(V&)`: the same list drives the YAML reader (with
 // validation and unknown-key rejection, see config_io.h) and the writer of the expanded
 // scenario.yaml. Units are in the key names; angles in scenario files are radians unless the key
-// says `_deg`. Defaults are those of design/model.md section 10; "(assumed)" marks numbers the
+// says `_deg`. Defaults are listed in docs/model.md section 10; "(assumed)" marks numbers the
 // source paper does not give.
 #pragma once
+
+#include "common/config_fields.h"
+#include "control/eso.h"
+#include "control/mpc.h"
+#include "control/nftsm.h"
+#include "control/px4_pid.h"
 
 #include <Eigen/Core>
 
@@ -17,16 +23,8 @@
 
 namespace skyprune::sim {
 
-/// A numeric constraint on a key; the reader reports "expected ..." from it.
-struct Range {
-  double lo = -1e300;
-  double hi = 1e300;
-  bool lo_open = false;  ///< lo itself is not allowed
-  static Range positive() { return {0.0, 1e300, true}; }
-  static Range nonNegative() { return {0.0, 1e300, false}; }
-  static Range closed(double a, double b) { return {a, b, false}; }
-  static Range any() { return {}; }
-};
+// Range, EnumNames and checkFields come from common/config_fields.h; the controller sections are
+// the control module's own config structs.
 
 // ---------------------------------------------------------------- robot (assets/robots/*.yaml)
 
@@ -159,81 +157,9 @@ struct PlantConfig {
   }
 };
 
-struct EsoSection {
-  std::string type = "nonlinear";  ///< nonlinear (fal) | linear
-  /// omega_o per axis [roll, pitch, yaw]; keep omega_o * h <= 0.3. Yaw is lower: its z3 goes out
-  /// through 1/b0 = I_zz onto the smallest torque authority, so its noise costs most there.
-  Eigen::Vector3d bandwidth_radps{50.0, 50.0, 30.0};
-  double alpha1 = 0.5;
-  double alpha2 = 0.25;
-  double delta = 0.01;
-  bool actuator_lag_model = true;  ///< tell the ESO the torque after the nominal motor lag
-  template <class V> void fields(V& v) {
-    v.choice("type", type, {"nonlinear", "linear"});
-    v.field("actuator_lag_model", actuator_lag_model);
-    v.field("bandwidth_radps", bandwidth_radps, Range::positive());
-    v.field("alpha1", alpha1, {0.0, 1.0, true});
-    v.field("alpha2", alpha2, {0.0, 1.0, true});
-    v.field("delta", delta, Range::positive());
-  }
-};
 
-/// NFTSM gains per axis [roll, pitch, yaw] (model.md section 5). Yaw has a tenth of the torque
-/// authority of roll/pitch per unit inertia, so its terminal term is slower (larger k2).
-struct NftsmSection {
-  Eigen::Vector3d k1{1.0, 1.0, 1.0};
-  Eigen::Vector3d g1{2.0, 2.0, 2.0};
-  Eigen::Vector3d k2{0.15, 0.15, 0.5};
-  Eigen::Vector3d g2{5.0 / 3.0, 5.0 / 3.0, 5.0 / 3.0};
-  Eigen::Vector3d epsilon{10.0, 10.0, 10.0};
-  Eigen::Vector3d k{50.0, 50.0, 50.0};
-  Eigen::Vector3d phi{0.02, 0.02, 0.02};
-  template <class V> void fields(V& v) {
-    v.field("k1", k1, Range::positive());
-    v.field("g1", g1, Range::positive());
-    v.field("k2", k2, Range::positive());
-    v.field("g2", g2, {1.0, 2.0, true});
-    v.field("epsilon", epsilon, Range::positive());
-    v.field("k", k, Range::positive());
-    v.field("phi", phi, Range::positive());
-  }
-};
 
-struct MpcSection {
-  double horizon_s = 0.12;
-  double q_angle = 2000.0;
-  double q_rate = 100.0;  ///< model.md suggests 10; 100 damps the motor lag the model omits
-  double r = 0.01;
-  template <class V> void fields(V& v) {
-    v.field("horizon_s", horizon_s, Range::positive());
-    v.field("q_angle", q_angle, Range::nonNegative());
-    v.field("q_rate", q_rate, Range::nonNegative());
-    v.field("r", r, Range::positive());
-  }
-};
 
-/// PX4-style cascade (model.md section 6). The attitude gains are PX4's defaults. PX4's rate gains
-/// (0.15/0.2/0.003) act on torque normalised by the axis authority and are sized for small quads;
-/// on this airframe (authority/inertia ~ 40 rad/s^2 roll, 2 rad/s^2 yaw) they give a rate loop
-/// slower than the attitude loop, so the rate gains are rescaled to put the rate loop ~3x faster.
-struct PidSection {
-  Eigen::Vector3d attitude_p{6.5, 6.5, 2.8};
-  double yaw_weight = 0.4;
-  Eigen::Vector3d rate_p{0.45, 0.45, 2.0};
-  Eigen::Vector3d rate_i{0.3, 0.3, 0.5};
-  Eigen::Vector3d rate_d{0.01, 0.01, 0.0};
-  Eigen::Vector3d integrator_limit{0.3, 0.3, 0.3};
-  Eigen::Vector3d rate_max_radps{3.8, 3.8, 3.5};
-  template <class V> void fields(V& v) {
-    v.field("attitude_p", attitude_p, Range::nonNegative());
-    v.field("yaw_weight", yaw_weight, Range::closed(0.0, 1.0));
-    v.field("rate_p", rate_p, Range::nonNegative());
-    v.field("rate_i", rate_i, Range::nonNegative());
-    v.field("rate_d", rate_d, Range::nonNegative());
-    v.field("integrator_limit", integrator_limit, Range::nonNegative());
-    v.field("rate_max_radps", rate_max_radps, Range::positive());
-  }
-};
 
 struct PositionSection {
   Eigen::Vector3d pos_p{1.0, 1.0, 1.5};
@@ -271,10 +197,10 @@ struct ControllerConfig {
   PluginParams plugin_params;  ///< type plugin only (an error with any other type)
   double rate_hz = 500.0;      ///< attitude loop; must divide physics.rate_hz
   double gyro_cutoff_hz = 0.0;   ///< first-order low-pass on the gyro before the rate feedback; 0 = off
-  EsoSection eso;
-  NftsmSection nftsm;
-  MpcSection mpc;
-  PidSection pid;
+  control::EsoConfig eso;
+  control::NftsmConfig nftsm;
+  control::MpcConfig mpc;
+  control::Px4PidConfig pid;
   PositionSection position;
   template <class V> void fields(V& v) {
     v.choice("type", type, {"nftsm", "mpc", "pid", "plugin"});

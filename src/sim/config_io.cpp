@@ -12,40 +12,9 @@
 
 namespace skyprune::sim {
 
-std::string formatValue(double x) {
-  if (std::isinf(x)) return x > 0 ? ".inf" : "-.inf";
-  if (std::isnan(x)) return ".nan";
-  std::array<char, 64> buf{};
-  auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), x);
-  std::string s(buf.data(), end);
-  // Keep floats recognisable as floats in YAML ("1" would read back the same, but "1.0" says more).
-  if (s.find_first_of(".e") == std::string::npos) s += ".0";
-  return s;
-}
-
 namespace {
 
-std::string describeRange(Range r) {
-  std::ostringstream os;
-  const bool has_lo = r.lo > -1e299;
-  const bool has_hi = r.hi < 1e299;
-  if (has_lo && has_hi) {
-    os << "a number in " << (r.lo_open ? "(" : "[") << formatValue(r.lo) << ", " << formatValue(r.hi) << "]";
-  } else if (has_lo) {
-    os << "a number " << (r.lo_open ? "> " : ">= ") << formatValue(r.lo);
-  } else if (has_hi) {
-    os << "a number <= " << formatValue(r.hi);
-  } else {
-    os << "a number";
-  }
-  return os.str();
-}
 
-bool inRange(double x, Range r) {
-  if (std::isnan(x)) return false;
-  if (r.lo_open ? !(x > r.lo) : !(x >= r.lo)) return false;
-  return x <= r.hi;
-}
 
 std::string scalarText(const YAML::Node& n) {
   if (!n || n.IsNull()) return "null";
@@ -100,7 +69,7 @@ double FieldReader::number(const char* key, const YAML::Node& node, Range range)
   } catch (const YAML::Exception&) {
     fail(key, node, describeRange(range));
   }
-  if (!inRange(x, range)) fail(key, node, describeRange(range));
+  if (!range.contains(x)) fail(key, node, describeRange(range));
   return x;
 }
 
@@ -135,7 +104,7 @@ void FieldReader::field(const char* key, Eigen::Vector3d& value, Range range) {
     } catch (const YAML::Exception&) {
       fail(key, e, expected);
     }
-    if (!inRange(x, range)) fail(key, e, expected);
+    if (!range.contains(x)) fail(key, e, expected);
     value[static_cast<Eigen::Index>(i)] = x;
   }
 }
@@ -450,9 +419,14 @@ void validateScenario(const Scenario& s, const std::string& label) {
         "expected bandwidth_radps / controller.rate_hz <= 0.6 for a stable discrete observer, got " +
             formatValue(s.controller.eso.bandwidth_radps.maxCoeff() / s.controller.rate_hz));
   }
-  for (int i = 0; i < 3; ++i) {
-    if (s.controller.nftsm.g1[i] <= s.controller.nftsm.g2[i]) bad("controller.nftsm.g1", "expected g1 > g2 on every axis");
-    if (s.controller.nftsm.g2[i] >= 2.0) bad("controller.nftsm.g2", "expected 1 < g2 < 2 on every axis");
+  // The rules each controller config owns beyond its ranges (g1 > g2 per axis, ...).
+  try {
+    s.controller.eso.validate();
+    s.controller.nftsm.validate();
+    s.controller.mpc.validate();
+    s.controller.pid.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(label + ": controller." + e.what());
   }
   if (s.mission.type == "cut") {
     if (s.cutting.species_file.empty()) {

@@ -35,7 +35,7 @@ struct Origin {
   bool has_lines = true;              ///< false for --set (no line numbers)
 };
 
-std::string formatValue(double x);  ///< shortest round-trip decimal
+using skyprune::formatValue;  ///< shortest round-trip decimal (common/config_fields.h)
 
 class FieldReader {
  public:
@@ -51,6 +51,23 @@ class FieldReader {
   void field(const char* key, std::uint64_t& value);
   void field(const char* key, int& value, int lo, int hi);
   void choice(const char* key, std::string& value, std::initializer_list<const char*> choices);
+  /// An enum by the names of its table.
+  template <class E, std::size_t N>
+  void choice(const char* key, E& value, const EnumNames<E, N>& names) {
+    known_.insert(key);
+    const YAML::Node n = lookup(key);
+    if (!n) return;
+    std::string expected = "one of";
+    for (const EnumName<E>& c : names) expected += std::string(" ") + c.name;
+    if (!n.IsScalar()) fail(key, n, expected);
+    for (const EnumName<E>& c : names) {
+      if (n.Scalar() == c.name) {
+        value = c.value;
+        return;
+      }
+    }
+    fail(key, n, expected);
+  }
   /// A file path: resolved against the source's folder and checked to exist ("" or null: none).
   /// where_set, when given, receives where the key was set ("file:line", or the --set).
   void path(const char* key, std::string& value, std::string* where_set = nullptr);
@@ -151,6 +168,10 @@ class FieldWriter {
   void field(const char* key, const std::uint64_t& value);
   void field(const char* key, const int& value, int, int);
   void choice(const char* key, const std::string& value, std::initializer_list<const char*>);
+  template <class E, std::size_t N>
+  void choice(const char* key, const E& value, const EnumNames<E, N>& names) {
+    out_ << YAML::Key << key << YAML::Value << nameOf(names, value);
+  }
   void path(const char* key, const std::string& value, const std::string* = nullptr) { field(key, value); }
   void field(const char* key, const PluginParams& value);
   template <class S>

@@ -1,7 +1,6 @@
 #include "sim/flight_setup.h"
 
 #include "control/builtin_controllers.h"
-#include "sim/control_configs.h"
 #include "sim/controller_plugin.h"
 #include "sim/robot_geometry.h"
 
@@ -25,7 +24,7 @@ control::FlightStackConfig flightStackConfig(const Scenario& s, double control_d
                                                                           : control::AllocationSwitching::Step;
   f.blend_s = s.allocation_blend_s;
   f.torque_limit_Nm = hoverTorqueAuthority_Nm(s.robot, s.physics.gravity_mps2);
-  for (int i = 0; i < 3; ++i) f.eso[static_cast<std::size_t>(i)] = toEsoConfig(c.eso, i);
+  f.eso = c.eso;
   f.rotors = rotorGeometry(s.robot);
   f.ducts = ductGeometry(s.robot);
   f.position.mass_kg = s.robot.mass_kg;
@@ -44,10 +43,9 @@ std::unique_ptr<control::AttitudeController> makeAttitudeController(const Scenar
   const ControllerConfig& c = s.controller;
   const control::ControllerContext context = controllerContext(s);
   if (c.type == "plugin") return makePluginController(c.plugin, context, c.plugin_params);
-  if (c.type == "mpc") return std::make_unique<control::MpcAttitudeController>(toMpcConfig(c.mpc), context);
-  if (c.type == "pid") return std::make_unique<control::PidAttitudeController>(toPx4Config(c.pid), context);
-  return std::make_unique<control::NftsmAttitudeController>(
-      std::array<control::NftsmConfig, 3>{toNftsmConfig(c.nftsm, 0), toNftsmConfig(c.nftsm, 1), toNftsmConfig(c.nftsm, 2)});
+  if (c.type == "mpc") return std::make_unique<control::MpcAttitudeController>(c.mpc, context);
+  if (c.type == "pid") return std::make_unique<control::PidAttitudeController>(c.pid, context);
+  return std::make_unique<control::NftsmAttitudeController>(c.nftsm);
 }
 
 std::unique_ptr<control::FlightStack> makeFlightStack(const Scenario& s, double control_dt_s,

@@ -21,14 +21,14 @@ struct DoubleIntegrator {
 
 TEST(EsoGains, BandwidthParameterisation) {
   EsoConfig c;
-  c.bandwidth_radps = 80.0;
+  c.bandwidth_radps.setConstant(80.0);
   c.type = EsoConfig::Type::Linear;
-  const EsoGains lin = esoGains(c);
+  const EsoGains lin = esoGains(c, 0);
   EXPECT_DOUBLE_EQ(lin.beta1, 240.0);
   EXPECT_DOUBLE_EQ(lin.beta2, 3.0 * 6400.0);
   EXPECT_DOUBLE_EQ(lin.beta3, 512000.0);
   c.type = EsoConfig::Type::Nonlinear;
-  const EsoGains nl = esoGains(c);
+  const EsoGains nl = esoGains(c, 0);
   EXPECT_DOUBLE_EQ(nl.beta1, 240.0);
   EXPECT_NEAR(nl.beta2, 3.0 * 6400.0 * std::pow(0.01, 0.5), 1e-9);
   EXPECT_NEAR(nl.beta3, 512000.0 * std::pow(0.01, 0.75), 1e-9);
@@ -41,9 +41,9 @@ TEST(EsoConfig, ValidateNamesKeyAndValue) {
     c.validate();
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "eso.alpha1 = 1.5: expected 0 < alpha1 <= 1");
+    EXPECT_STREQ(e.what(), "eso.alpha1 = 1.5: expected a number in (0.0, 1.0]");
   }
-  EXPECT_THROW(Eso(EsoConfig{}, 0.0), std::invalid_argument);
+  EXPECT_THROW(Eso(EsoConfig{}, 0, 0.0), std::invalid_argument);
   EsoConfig ok;
   EXPECT_NO_THROW(ok.validate());
 }
@@ -66,8 +66,8 @@ TEST_P(EsoConvergence, TracksConstantThenStepDisturbance) {
 
   EsoConfig c;
   c.type = GetParam();
-  c.bandwidth_radps = 100.0;
-  Eso eso(c, kB0);
+  c.bandwidth_radps.setConstant(100.0);
+  Eso eso(c, 0, kB0);
   DoubleIntegrator plant;
   eso.reset(plant.theta);
   double u_prev = 0.0;
@@ -103,7 +103,7 @@ TEST(Eso, AngleErrorIsWrapped) {
   constexpr double kTol = 1e-6;  // round-off on a ramp tracked in steady state
   EsoConfig c;
   c.type = EsoConfig::Type::Linear;
-  Eso eso(c, 1.0);
+  Eso eso(c, 2, 1.0);
   double yaw = 3.0;
   // Start in the ramp's steady state (z1 one period ahead, see below) so any jump at the wrap
   // would stand out.

@@ -34,9 +34,7 @@ std::unique_ptr<AttitudeController> law(const std::string& type, const FlightSta
   ctx.torque_limit_Nm = c.torque_limit_Nm;
   if (type == "mpc") return std::make_unique<MpcAttitudeController>(MpcConfig{}, ctx);
   if (type == "pid") return std::make_unique<PidAttitudeController>(Px4PidConfig{}, ctx);
-  NftsmConfig yaw;
-  yaw.k2 = 0.5;
-  return std::make_unique<NftsmAttitudeController>(std::array<NftsmConfig, 3>{NftsmConfig{}, NftsmConfig{}, yaw});
+  return std::make_unique<NftsmAttitudeController>(NftsmConfig{});
 }
 
 /// Rotation of a rigid body with the stack's nominal inertia, small angles (Euler rates = body

@@ -98,7 +98,11 @@ TEST(Mpc, ClosedLoopStepWithoutOvershoot) {
   constexpr double kSettleBy_s = 0.8;  // at 5 N m the bang-bang minimum time alone is 0.36 s
   for (double u_max : {1e6, 10.0, 5.0}) {  // unconstrained, then saturating
     SCOPED_TRACE(testing::Message() << "u_max = " << u_max << " N m");
-    MpcAxis mpc(MpcConfig{}, kInertia_kgm2, kStep_s, -u_max, u_max);
+    // The model's reference weights (docs/model.md section 6): the robot's default q_rate is ten
+    // times higher, to damp the motor lag the MPC's model leaves out.
+    MpcConfig c;
+    c.q_rate = 10.0;
+    MpcAxis mpc(c, kInertia_kgm2, kStep_s, -u_max, u_max);
     Plant p;
     double peak = 0.0;
     int worst_iterations = 0;

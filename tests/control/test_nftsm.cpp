@@ -27,24 +27,32 @@ struct Plant {
   }
 };
 
+/// The law's reference gain set (docs/model.md section 5) on every axis: the robot's own defaults
+/// differ per axis (yaw's terminal term is slower), the law is the same. These tests fly axis 0.
+NftsmConfig reference() {
+  NftsmConfig c;
+  c.k2.setConstant(0.1);
+  return c;
+}
+
 NftsmAxis::Input regulate(const Plant& p, double ref_rad) {
   return {p.theta, p.rate, ref_rad, 0.0, 0.0, 0.0, kB0};
 }
 
 TEST(Nftsm, ValidateNamesKeyAndValue) {
   NftsmConfig c;
-  c.g2 = 2.5;
+  c.g2[1] = 2.5;
   try {
     c.validate();
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "nftsm.g2 = 2.5: expected 1 < g2 < 2");
+    EXPECT_STREQ(e.what(), "nftsm.g2[1] = 2.5: expected a number in (1.0, 2.0)");
   }
   NftsmConfig c1;
-  c1.g1 = 1.5;  // must exceed g2 = 5/3
-  EXPECT_THROW(NftsmAxis{c1}, std::invalid_argument);
+  c1.g1[2] = 1.5;  // must exceed g2 = 5/3
+  EXPECT_THROW(NftsmAxis(c1, 0), std::invalid_argument);  // any axis' bad gain is a bad config
   NftsmConfig c2;
-  c2.phi = 0.0;
+  c2.phi[0] = 0.0;
   EXPECT_THROW(c2.validate(), std::invalid_argument);
   EXPECT_NO_THROW(NftsmConfig{}.validate());
 }
@@ -52,8 +60,8 @@ TEST(Nftsm, ValidateNamesKeyAndValue) {
 TEST(Nftsm, LawMatchesModelEquation) {
   // One evaluation of the model.md §5 formula written out by hand.
   constexpr double kTol = 1e-12;
-  const NftsmConfig c;
-  const NftsmAxis law(c);
+  const NftsmConfig c = reference();
+  const NftsmAxis law(c, 0);
   const NftsmAxis::Input in{0.1, -0.3, 0.05, 0.2, 1.5, 0.7, 1.25};
   const NftsmAxis::Output out = law.update(in);
   const double e1 = 0.05, e2 = -0.5;
@@ -70,12 +78,12 @@ TEST(Nftsm, LawMatchesModelEquation) {
 }
 
 TEST(Nftsm, SlidingTimeBoundFormula) {
-  const NftsmConfig c;
+  const NftsmConfig c = reference();
   const double e0 = 0.2;
   const double expected = (5.0 / 3.0) / (2.0 / 3.0) * std::pow(0.1, 0.6) * std::pow(0.2, 0.4);
-  EXPECT_NEAR(nftsmSlidingTimeBound_s(c, e0), expected, 1e-12);
-  EXPECT_NEAR(nftsmSlidingTimeBound_s(c, -e0), expected, 1e-12);
-  EXPECT_EQ(nftsmSlidingTimeBound_s(c, 0.0), 0.0);
+  EXPECT_NEAR(nftsmSlidingTimeBound_s(c, 0, e0), expected, 1e-12);
+  EXPECT_NEAR(nftsmSlidingTimeBound_s(c, 0, -e0), expected, 1e-12);
+  EXPECT_EQ(nftsmSlidingTimeBound_s(c, 0, 0.0), 0.0);
 }
 
 TEST(Nftsm, ConvergesFromManyInitialErrors) {
@@ -85,7 +93,7 @@ TEST(Nftsm, ConvergesFromManyInitialErrors) {
   // Final errors: well inside the boundary layer, which ends the finite-time convergence.
   constexpr double kAngleTol_rad = 1e-3;
   constexpr double kRateTol_radps = 1e-2;
-  const NftsmAxis law{NftsmConfig{}};
+  const NftsmAxis law(reference(), 0);
   std::mt19937 rng(2019);
   std::uniform_real_distribution<double> angle(-0.6, 0.6), rate(-2.0, 2.0), ref(-0.3, 0.3);
   for (int trial = 0; trial < 40; ++trial) {
@@ -105,13 +113,13 @@ TEST(Nftsm, OnSurfaceReachesOriginWithinBound) {
   constexpr double kDt_s = 1e-4;  // fine step: the bound is a continuous-time result
   constexpr double kZero_rad = 1e-4;
   constexpr double kTimeSlack = 1.02;  // discretisation allowance on the bound
-  const NftsmConfig c;
-  const NftsmAxis law(c);
+  const NftsmConfig c = reference();
+  const NftsmAxis law(c, 0);
   for (double e0 : {0.02, 0.1, 0.2, -0.3, 0.5}) {
     // s = 0 => k2 sig^g2(e2) = -(e1 + k1 sig^g1(e1)).
-    const double e2_0 = -sig((e0 + c.k1 * sig(e0, c.g1)) / c.k2, 1.0 / c.g2);
+    const double e2_0 = -sig((e0 + c.k1[0] * sig(e0, c.g1[0])) / c.k2[0], 1.0 / c.g2[0]);
     Plant p{e0, e2_0};
-    const double bound = nftsmSlidingTimeBound_s(c, e0);
+    const double bound = nftsmSlidingTimeBound_s(c, 0, e0);
     SCOPED_TRACE(testing::Message() << "e1(0) = " << e0 << ", e2(0) = " << e2_0
                                     << ", bound = " << bound << " s");
     ASSERT_NEAR(law.update(regulate(p, 0.0)).s, 0.0, 1e-12);
@@ -129,7 +137,7 @@ TEST(Nftsm, OnSurfaceReachesOriginWithinBound) {
     }
     EXPECT_GE(t_reach, 0.0) << "never reached";
     EXPECT_LE(t_reach, kTimeSlack * bound);
-    EXPECT_LT(max_abs_s, c.phi);  // it stayed in the boundary layer around the surface
+    EXPECT_LT(max_abs_s, c.phi[0]);  // it stayed in the boundary layer around the surface
   }
 }
 
@@ -140,7 +148,7 @@ TEST(Nftsm, StepResponseOfDefaultGains) {
   constexpr double kMaxOvershoot = 0.02;  // fraction of the step
   constexpr double kBand = 0.02;          // settling band, fraction of the step
   constexpr double kSettleBy_s = 0.35;    // "~0.3 s" with a margin for the 2 % band
-  const NftsmAxis law{NftsmConfig{}};
+  const NftsmAxis law(reference(), 0);
   Plant p{0.0, 0.0};
   double peak = 0.0, t_settle = 0.0;
   for (int k = 0; k < 1000; ++k) {
@@ -165,9 +173,9 @@ TEST(Nftsm, WithEsoRejectsConstantDisturbance) {
   constexpr double kTrackTol_rad = 2e-3;
   constexpr double kEstimateRelTol = 0.05;
   EsoConfig ec;
-  ec.bandwidth_radps = 100.0;
-  Eso eso(ec, kB0);
-  const NftsmAxis law{NftsmConfig{}};
+  ec.bandwidth_radps.setConstant(100.0);
+  Eso eso(ec, 1, kB0);
+  const NftsmAxis law(reference(), 0);
   Plant p{0.0, 0.0};
   eso.reset(0.0);
   double u = 0.0;

@@ -179,7 +179,7 @@ TEST(Px4PidConfig, ValidateNamesKeyAndValue) {
     c.validate();
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "px4_pid.rate_max_radps[1] = 0: expected > 0");
+    EXPECT_STREQ(e.what(), "pid.rate_max_radps[1] = 0: expected a number > 0.0");
   }
   Px4PidConfig w;
   w.yaw_weight = 0.0;
