@@ -6,6 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace skyprune::render {
 
@@ -70,6 +73,115 @@ void text(cv::Mat& frame, const std::string& s, cv::Point org, const Metrics& m,
   cv::putText(frame, s, org, kFont, m.font * scale, color, m.thick, cv::LINE_AA);
 }
 
+// Cut-progress bar, depth over diameter, with its percentage; y is the baseline of the row it takes.
+void cutProgressBar(cv::Mat& panel, const Overlay& o, int x, int y, const Metrics& m) {
+  const double frac = o.cut_diameter_m > 0 ? std::clamp(o.cut_depth_m / o.cut_diameter_m, 0.0, 1.0) : 0.0;
+  const int bar_h = std::max(6, m.line / 2);
+  const cv::Rect bar(x, y - m.line / 2, panel.cols - 2 * m.pad, bar_h);
+  cv::rectangle(panel, bar, kDim, 1, cv::LINE_AA);
+  const cv::Rect fill(bar.x + 1, bar.y + 1, static_cast<int>(std::lround((bar.width - 2) * frac)), bar.height - 2);
+  if (fill.width > 0) cv::rectangle(panel, fill, cv::Scalar(80, 200, 80), cv::FILLED);
+  const std::string pct = fmt("%.0f %%", 100.0 * frac);
+  int baseline = 0;
+  const cv::Size ts = cv::getTextSize(pct, kFont, m.font * 0.7, m.thick, &baseline);
+  text(panel, pct, {bar.x + (bar.width - ts.width) / 2, bar.y + (bar.height + ts.height) / 2}, m, kText, 0.7);
+}
+
+// Time, phase, controller, attitude against its reference, saw and cut, then the cut-progress bar.
+// Text is clipped to the panel so nothing spills outside the layout.
+void infoPanel(cv::Mat& frame, const cv::Rect& r, const Overlay& o, const Metrics& m) {
+  darken(frame, r);
+  cv::Mat panel = frame(r & cv::Rect(0, 0, frame.cols, frame.rows));
+  int y = m.pad + m.line - m.line / 4;
+  const int x = m.pad;
+  auto row = [&](const std::string& s, const cv::Scalar& c) {
+    text(panel, s, {x, y}, m, c);
+    y += m.line;
+  };
+  row(fmt("t = %7.2f s", o.t_s) + "   phase: " + o.phase, kText);
+  row("controller: " + o.controller + "   alloc: " + o.allocation_mode, kText);
+  const Eigen::Vector3d e = o.euler_rad * kRadToDeg, ref = o.euler_ref_rad * kRadToDeg;
+  row(fmt3("roll %+6.1f  pitch %+6.1f  yaw %+6.1f deg", e[0], e[1], e[2]), kText);
+  row(fmt3(" ref %+6.1f        %+6.1f      %+6.1f", ref[0], ref[1], ref[2]), kDim);
+  row("saw: " + o.saw_state + fmt("   blade %5.0f rad/s", o.blade_speed_radps), kText);
+  row(fmt("cut force %6.1f N", o.cutting_force_N) +
+          fmt2("   cut %4.1f / %4.1f mm", o.cut_depth_m * 1e3, o.cut_diameter_m * 1e3),
+      kText);
+  cutProgressBar(panel, o, x, y, m);
+}
+
+// The chart's value range over samples [first, end): finite values only, never empty, 8 % margins.
+std::pair<double, double> chartRange(const std::vector<std::pair<double, double>>& h, size_t first) {
+  double lo = 1e300, hi = -1e300;
+  for (size_t i = first; i < h.size(); ++i) {
+    for (double v : {h[i].first, h[i].second}) {
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    }
+  }
+  if (lo > hi) lo = -1, hi = 1;
+  if (hi - lo < 1e-9) lo -= 0.5, hi += 0.5;
+  const double margin = 0.08 * (hi - lo);
+  lo -= margin;
+  hi += margin;
+  return {lo, hi};
+}
+
+// The newest samples that fit the plot, as its two traces (truth under the estimate), with the
+// range's ends labelled.
+void chartTraces(cv::Mat& panel, const cv::Rect& plot, const std::vector<std::pair<double, double>>& h,
+                 const Metrics& m) {
+  const size_t n_max = static_cast<size_t>(plot.width);
+  const size_t first = h.size() > n_max ? h.size() - n_max : 0;
+  const auto [lo, hi] = chartRange(h, first);
+  text(panel, fmt("%+.3g", hi), {plot.x + 3, plot.y + m.line * 2 / 3}, m, kDim, 0.65);
+  text(panel, fmt("%+.3g", lo), {plot.x + 3, plot.br().y - 4}, m, kDim, 0.65);
+  const size_t count = h.size() - first;
+  auto toPoint = [&](size_t k, double v) {
+    const double fx = count > 1 ? static_cast<double>(k) / static_cast<double>(count - 1) : 1.0;
+    const double fy = (v - lo) / (hi - lo);
+    return cv::Point(plot.x + static_cast<int>(std::lround(fx * (plot.width - 1))),
+                     plot.br().y - 1 - static_cast<int>(std::lround(fy * (plot.height - 1))));
+  };
+  std::vector<cv::Point> est, tru;
+  for (size_t k = 0; k < count; ++k) {
+    const auto& [e, t] = h[first + k];
+    if (std::isfinite(t)) tru.push_back(toPoint(k, t));
+    if (std::isfinite(e)) est.push_back(toPoint(k, e));
+  }
+  cv::Mat inner = panel(plot);
+  for (auto* pts : {&tru, &est}) {
+    for (cv::Point& p : *pts) p -= plot.tl();
+  }
+  const int lw = std::max(1, static_cast<int>(std::lround(1.5 * m.s)));
+  if (tru.size() > 1) cv::polylines(inner, tru, false, kTruth, lw, cv::LINE_AA);
+  if (est.size() > 1) cv::polylines(inner, est, false, kEstimate, lw, cv::LINE_AA);
+}
+
+// Strip chart of the ESO estimate against the truth: legend, frame, traces.
+void chartPanel(cv::Mat& frame, const cv::Rect& r, const Overlay& o, const Metrics& m) {
+  darken(frame, r);
+  cv::Mat panel = frame(r & cv::Rect(0, 0, frame.cols, frame.rows));
+  const double fs = 0.8;
+  text(panel, "ESO est", {m.pad, m.pad + m.line / 2}, m, kEstimate, fs);
+  text(panel, "truth", {m.pad + static_cast<int>(std::lround(100 * m.font / 0.55)), m.pad + m.line / 2}, m, kTruth,
+       fs);
+  const cv::Rect plot(m.pad, m.pad + m.line, panel.cols - 2 * m.pad, panel.rows - 2 * m.pad - m.line);
+  if (plot.width > 2 && plot.height > 2) {
+    cv::rectangle(panel, plot, cv::Scalar(90, 90, 90), 1);
+    chartTraces(panel, plot, o.eso_history, m);
+  }
+}
+
+// The checks' status line, red when any failed.
+void statusPanel(cv::Mat& frame, const cv::Rect& r, const Overlay& o, const Metrics& m) {
+  darken(frame, r);
+  cv::Mat panel = frame(r & cv::Rect(0, 0, frame.cols, frame.rows));
+  int baseline = 0;
+  const cv::Size ts = cv::getTextSize(o.checks_status, kFont, m.font, m.thick, &baseline);
+  const bool fail = o.checks_status.find("FAIL") != std::string::npos;
+  text(panel, o.checks_status, {m.pad, m.pad + ts.height}, m, fail ? cv::Scalar(90, 90, 255) : cv::Scalar(120, 230, 120));
+}
+
 }  // namespace
 
 OverlayLayout overlayLayout(int width, int height, const Overlay& overlay) {
@@ -95,97 +207,9 @@ void annotate(cv::Mat& frame, const Overlay& o) {
   CV_Assert(frame.type() == CV_8UC3);
   const Metrics m = metrics(frame.rows);
   const OverlayLayout L = overlayLayout(frame.cols, frame.rows, o);
-
-  // Info panel. Text is clipped to its panel so nothing spills outside the layout.
-  darken(frame, L.info_panel);
-  {
-    cv::Mat panel = frame(L.info_panel & cv::Rect(0, 0, frame.cols, frame.rows));
-    int y = m.pad + m.line - m.line / 4;
-    const int x = m.pad;
-    auto row = [&](const std::string& s, const cv::Scalar& c) {
-      text(panel, s, {x, y}, m, c);
-      y += m.line;
-    };
-    row(fmt("t = %7.2f s", o.t_s) + "   phase: " + o.phase, kText);
-    row("controller: " + o.controller + "   alloc: " + o.allocation_mode, kText);
-    const Eigen::Vector3d e = o.euler_rad * kRadToDeg, r = o.euler_ref_rad * kRadToDeg;
-    row(fmt3("roll %+6.1f  pitch %+6.1f  yaw %+6.1f deg", e[0], e[1], e[2]), kText);
-    row(fmt3(" ref %+6.1f        %+6.1f      %+6.1f", r[0], r[1], r[2]), kDim);
-    row("saw: " + o.saw_state + fmt("   blade %5.0f rad/s", o.blade_speed_radps), kText);
-    row(fmt("cut force %6.1f N", o.cutting_force_N) +
-            fmt2("   cut %4.1f / %4.1f mm", o.cut_depth_m * 1e3, o.cut_diameter_m * 1e3),
-        kText);
-    // Cut-progress bar: depth over diameter.
-    const double frac = o.cut_diameter_m > 0 ? std::clamp(o.cut_depth_m / o.cut_diameter_m, 0.0, 1.0) : 0.0;
-    const int bar_h = std::max(6, m.line / 2);
-    const cv::Rect bar(x, y - m.line / 2, panel.cols - 2 * m.pad, bar_h);
-    cv::rectangle(panel, bar, kDim, 1, cv::LINE_AA);
-    const cv::Rect fill(bar.x + 1, bar.y + 1, static_cast<int>(std::lround((bar.width - 2) * frac)), bar.height - 2);
-    if (fill.width > 0) cv::rectangle(panel, fill, cv::Scalar(80, 200, 80), cv::FILLED);
-    const std::string pct = fmt("%.0f %%", 100.0 * frac);
-    int baseline = 0;
-    const cv::Size ts = cv::getTextSize(pct, kFont, m.font * 0.7, m.thick, &baseline);
-    text(panel, pct, {bar.x + (bar.width - ts.width) / 2, bar.y + (bar.height + ts.height) / 2}, m, kText, 0.7);
-  }
-
-  // Strip chart of the ESO estimate against the truth.
-  darken(frame, L.chart_panel);
-  {
-    cv::Mat panel = frame(L.chart_panel & cv::Rect(0, 0, frame.cols, frame.rows));
-    const double fs = 0.8;
-    text(panel, "ESO est", {m.pad, m.pad + m.line / 2}, m, kEstimate, fs);
-    text(panel, "truth", {m.pad + static_cast<int>(std::lround(100 * m.font / 0.55)), m.pad + m.line / 2}, m, kTruth,
-         fs);
-    const cv::Rect plot(m.pad, m.pad + m.line, panel.cols - 2 * m.pad, panel.rows - 2 * m.pad - m.line);
-    if (plot.width > 2 && plot.height > 2) {
-      cv::rectangle(panel, plot, cv::Scalar(90, 90, 90), 1);
-      const auto& h = o.eso_history;
-      const size_t n_max = static_cast<size_t>(plot.width);
-      const size_t first = h.size() > n_max ? h.size() - n_max : 0;
-      double lo = 1e300, hi = -1e300;
-      for (size_t i = first; i < h.size(); ++i) {
-        for (double v : {h[i].first, h[i].second}) {
-          if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-        }
-      }
-      if (lo > hi) lo = -1, hi = 1;
-      if (hi - lo < 1e-9) lo -= 0.5, hi += 0.5;
-      const double margin = 0.08 * (hi - lo);
-      lo -= margin;
-      hi += margin;
-      text(panel, fmt("%+.3g", hi), {plot.x + 3, plot.y + m.line * 2 / 3}, m, kDim, 0.65);
-      text(panel, fmt("%+.3g", lo), {plot.x + 3, plot.br().y - 4}, m, kDim, 0.65);
-      const size_t count = h.size() - first;
-      auto toPoint = [&](size_t k, double v) {
-        const double fx = count > 1 ? static_cast<double>(k) / static_cast<double>(count - 1) : 1.0;
-        const double fy = (v - lo) / (hi - lo);
-        return cv::Point(plot.x + static_cast<int>(std::lround(fx * (plot.width - 1))),
-                         plot.br().y - 1 - static_cast<int>(std::lround(fy * (plot.height - 1))));
-      };
-      std::vector<cv::Point> est, tru;
-      for (size_t k = 0; k < count; ++k) {
-        const auto& [e, t] = h[first + k];
-        if (std::isfinite(t)) tru.push_back(toPoint(k, t));
-        if (std::isfinite(e)) est.push_back(toPoint(k, e));
-      }
-      cv::Mat inner = panel(plot);
-      for (auto* pts : {&tru, &est}) {
-        for (cv::Point& p : *pts) p -= plot.tl();
-      }
-      const int lw = std::max(1, static_cast<int>(std::lround(1.5 * m.s)));
-      if (tru.size() > 1) cv::polylines(inner, tru, false, kTruth, lw, cv::LINE_AA);
-      if (est.size() > 1) cv::polylines(inner, est, false, kEstimate, lw, cv::LINE_AA);
-    }
-  }
-
-  if (!L.status_panel.empty()) {
-    darken(frame, L.status_panel);
-    cv::Mat panel = frame(L.status_panel & cv::Rect(0, 0, frame.cols, frame.rows));
-    int baseline = 0;
-    const cv::Size ts = cv::getTextSize(o.checks_status, kFont, m.font, m.thick, &baseline);
-    const bool fail = o.checks_status.find("FAIL") != std::string::npos;
-    text(panel, o.checks_status, {m.pad, m.pad + ts.height}, m, fail ? cv::Scalar(90, 90, 255) : cv::Scalar(120, 230, 120));
-  }
+  infoPanel(frame, L.info_panel, o, m);
+  chartPanel(frame, L.chart_panel, o, m);
+  if (!L.status_panel.empty()) statusPanel(frame, L.status_panel, o, m);
 }
 
 }  // namespace skyprune::render

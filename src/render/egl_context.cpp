@@ -93,23 +93,10 @@ std::string tryCreate(PFNEGLGETPLATFORMDISPLAYEXTPROC getPlatformDisplay, const 
   return "";
 }
 
-}  // namespace
-
-EglContext::EglContext() {
-  const char* client_exts = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
-  if (client_exts == nullptr) {
-    throw RenderError("EGL is not usable: no client extensions (install Mesa's EGL: libegl-mesa0)");
-  }
-  auto getPlatformDisplay = loadEgl<PFNEGLGETPLATFORMDISPLAYEXTPROC>("eglGetPlatformDisplayEXT");
-  if (getPlatformDisplay == nullptr || !hasExtension(client_exts, "EGL_EXT_platform_base")) {
-    throw RenderError("EGL lacks EGL_EXT_platform_base (install Mesa's EGL: libegl-mesa0)");
-  }
-
-  // Enumerate devices: hardware first, then software, each in enumeration order.
-  std::vector<Candidate> candidates;
+// The EGL devices, in enumeration order (none when the client cannot enumerate them).
+std::vector<EGLDeviceEXT> enumerateDevices(const char* client_exts, PFNEGLQUERYDEVICESEXTPROC queryDevices,
+                                           PFNEGLQUERYDEVICESTRINGEXTPROC queryDeviceString) {
   std::vector<EGLDeviceEXT> devices;
-  auto queryDevices = loadEgl<PFNEGLQUERYDEVICESEXTPROC>("eglQueryDevicesEXT");
-  auto queryDeviceString = loadEgl<PFNEGLQUERYDEVICESTRINGEXTPROC>("eglQueryDeviceStringEXT");
   const bool can_enumerate = queryDevices != nullptr && queryDeviceString != nullptr &&
                              hasExtension(client_exts, "EGL_EXT_platform_device");
   if (can_enumerate) {
@@ -122,6 +109,14 @@ EglContext::EglContext() {
       devices.resize(static_cast<size_t>(n));
     }
   }
+  return devices;
+}
+
+// What to try, in order: hardware devices, then software ones, each in enumeration order, then
+// Mesa's surfaceless platform; or only the device SKYPRUNE_EGL_DEVICE names.
+std::vector<Candidate> candidatesToTry(const char* client_exts, const std::vector<EGLDeviceEXT>& devices,
+                                       PFNEGLQUERYDEVICESTRINGEXTPROC queryDeviceString) {
+  std::vector<Candidate> candidates;
   std::vector<Candidate> software;
   for (size_t i = 0; i < devices.size(); ++i) {
     const char* dev_exts = queryDeviceString(devices[i], EGL_EXTENSIONS);
@@ -145,15 +140,32 @@ EglContext::EglContext() {
                         std::to_string(static_cast<long>(devices.size()) - 1) + ")");
     }
     const char* dev_exts = queryDeviceString(devices[static_cast<size_t>(index)], EGL_EXTENSIONS);
-    candidates = {Candidate{EGL_PLATFORM_DEVICE_EXT, devices[static_cast<size_t>(index)],
-                            "EGL device " + std::to_string(index) +
-                                (hasExtension(dev_exts, "EGL_MESA_device_software") ? " (software)" : "")}};
-  } else {
-    candidates.insert(candidates.end(), software.begin(), software.end());
-    if (hasExtension(client_exts, "EGL_MESA_platform_surfaceless")) {
-      candidates.push_back({EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, "Mesa surfaceless platform"});
-    }
+    return {Candidate{EGL_PLATFORM_DEVICE_EXT, devices[static_cast<size_t>(index)],
+                      "EGL device " + std::to_string(index) +
+                          (hasExtension(dev_exts, "EGL_MESA_device_software") ? " (software)" : "")}};
   }
+  candidates.insert(candidates.end(), software.begin(), software.end());
+  if (hasExtension(client_exts, "EGL_MESA_platform_surfaceless")) {
+    candidates.push_back({EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, "Mesa surfaceless platform"});
+  }
+  return candidates;
+}
+
+}  // namespace
+
+EglContext::EglContext() {
+  const char* client_exts = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
+  if (client_exts == nullptr) {
+    throw RenderError("EGL is not usable: no client extensions (install Mesa's EGL: libegl-mesa0)");
+  }
+  auto getPlatformDisplay = loadEgl<PFNEGLGETPLATFORMDISPLAYEXTPROC>("eglGetPlatformDisplayEXT");
+  if (getPlatformDisplay == nullptr || !hasExtension(client_exts, "EGL_EXT_platform_base")) {
+    throw RenderError("EGL lacks EGL_EXT_platform_base (install Mesa's EGL: libegl-mesa0)");
+  }
+  auto queryDevices = loadEgl<PFNEGLQUERYDEVICESEXTPROC>("eglQueryDevicesEXT");
+  auto queryDeviceString = loadEgl<PFNEGLQUERYDEVICESTRINGEXTPROC>("eglQueryDeviceStringEXT");
+  const std::vector<EGLDeviceEXT> devices = enumerateDevices(client_exts, queryDevices, queryDeviceString);
+  const std::vector<Candidate> candidates = candidatesToTry(client_exts, devices, queryDeviceString);
   if (candidates.empty()) {
     throw RenderError("no EGL device found (install Mesa's EGL: libegl-mesa0, and its drivers: libgl1-mesa-dri)");
   }

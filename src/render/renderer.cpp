@@ -350,6 +350,27 @@ void uploadInterleaved(const std::vector<float>& data, GLuint& vao, GLuint& vbo)
   glBindVertexArray(0);
 }
 
+// Makes prog current and sets the ground's colours (grass and grid lines, lit and shadowed) with the
+// eye and the horizon. The ground's lighting is uniform (normal +z, fixed sun), computed here.
+void setGroundUniforms(GLuint prog, const Eigen::Vector3f& eye) {
+  const auto display = [](const Eigen::Vector3f& linear) {
+    return Eigen::Vector3f(std::pow(std::clamp(linear.x(), 0.0f, 1.0f), 1.0f / 2.2f),
+                           std::pow(std::clamp(linear.y(), 0.0f, 1.0f), 1.0f / 2.2f),
+                           std::pow(std::clamp(linear.z(), 0.0f, 1.0f), 1.0f / 2.2f));
+  };
+  const Eigen::Vector3d sun = Renderer::sunDirection_W();
+  const Eigen::Vector3f sky_ambient(0.32f, 0.36f, 0.42f);  // the scene shader's ambient for a +z normal
+  const auto sun_gain = static_cast<float>(0.85 * std::max(sun.z(), 0.0));
+  const Eigen::Vector3f line_rgb(0.20f, 0.24f, 0.20f);
+  glUseProgram(prog);
+  setVec3(prog, "u_eye_W", eye);
+  setVec3(prog, "u_horizon", kHorizon);
+  setVec3(prog, "u_grass_lit", display(kGroundRgb.cwiseProduct(sky_ambient) + sun_gain * kGroundRgb));
+  setVec3(prog, "u_grass_shade", display(kGroundRgb.cwiseProduct(sky_ambient)));
+  setVec3(prog, "u_line_lit", display(line_rgb.cwiseProduct(sky_ambient) + sun_gain * line_rgb));
+  setVec3(prog, "u_line_shade", display(line_rgb.cwiseProduct(sky_ambient)));
+}
+
 }  // namespace
 
 // From behind-left of a robot heading +x: the chase and side cameras see lit faces, shadows fall ahead.
@@ -365,6 +386,18 @@ Renderer::Renderer(int width, int height, int msaa_samples, int shadow_map_px)
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   samples_ = msaa_samples <= 1 ? 0 : std::min(msaa_samples, static_cast<int>(max_samples));
 
+  createFrameTargets();
+  if (shadow_px_ > 0) createShadowMap();
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  checkGl("framebuffer setup");
+  linkPrograms();
+  glGenVertexArrays(1, &empty_vao_);
+  // Six vertices of the patch of ground where shadows can fall, rewritten every frame (drawBackdrop).
+  uploadInterleaved(std::vector<float>(36, 0.0f), footprint_vao_, footprint_vbo_);
+  checkGl("renderer setup");
+}
+
+void Renderer::createFrameTargets() {
   // The frame: single-sample colour + depth, read back at the end. The background (ground, sky,
   // scenery) is drawn straight into it; the other meshes go to a multisampled layer of the same size,
   // used only inside their bounding rectangle on screen, resolved into a texture and composited.
@@ -389,29 +422,29 @@ Renderer::Renderer(int width, int height, int msaa_samples, int shadow_map_px)
     renderbuffer(msaa_depth_, samples_, GL_DEPTH_COMPONENT24, GL_DEPTH_ATTACHMENT);
     requireComplete("multisampled layer");
   }
+}
 
-  if (shadow_px_ > 0) {
-    glGenTextures(1, &shadow_tex_);
-    glBindTexture(GL_TEXTURE_2D, shadow_tex_);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, shadow_px_, shadow_px_, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
-                 nullptr);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
-    glGenFramebuffers(1, &shadow_fbo_);
-    glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo_);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, shadow_tex_, 0);
-    glDrawBuffer(GL_NONE);
-    glReadBuffer(GL_NONE);
-    requireComplete("shadow map");
-    shadow_dirty_ = {0, 0, shadow_px_, shadow_px_};  // never cleared yet
-  }
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  checkGl("framebuffer setup");
+void Renderer::createShadowMap() {
+  glGenTextures(1, &shadow_tex_);
+  glBindTexture(GL_TEXTURE_2D, shadow_tex_);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, shadow_px_, shadow_px_, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+               nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+  glGenFramebuffers(1, &shadow_fbo_);
+  glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo_);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, shadow_tex_, 0);
+  glDrawBuffer(GL_NONE);
+  glReadBuffer(GL_NONE);
+  requireComplete("shadow map");
+  shadow_dirty_ = {0, 0, shadow_px_, shadow_px_};  // never cleared yet
+}
 
+void Renderer::linkPrograms() {
   std::string scene_fs = kSceneFsHead, ground_fs = kGroundFsHead, backdrop_fs = "#version 330 core\n";
   scene_fs += kShadowFn;
   scene_fs += kSceneFsMain;
@@ -426,11 +459,6 @@ Renderer::Renderer(int width, int height, int msaa_samples, int shadow_map_px)
   backdrop_prog_ = link(kBackdropVs, backdrop_fs.c_str(), "backdrop ground");
   sky_prog_ = link(kBackdropVs, kSkyFs, "sky");
   composite_prog_ = link(kCompositeVs, kCompositeFs, "composite");
-
-  glGenVertexArrays(1, &empty_vao_);
-  // Six vertices of the patch of ground where shadows can fall, rewritten every frame (drawBackdrop).
-  uploadInterleaved(std::vector<float>(36, 0.0f), footprint_vao_, footprint_vbo_);
-  checkGl("renderer setup");
 }
 
 Renderer::~Renderer() {
@@ -524,75 +552,17 @@ void Renderer::drawObjects(const Snapshot& snapshot, Pass pass, Layer layer, Fla
 
 void Renderer::drawBackdrop(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj,
                             const Eigen::Matrix4d& light_view_proj, const Eigen::Vector3f& eye) {
-  // The ground's lighting is uniform (normal +z, fixed sun), computed here once.
-  const auto display = [](const Eigen::Vector3f& linear) {
-    return Eigen::Vector3f(std::pow(std::clamp(linear.x(), 0.0f, 1.0f), 1.0f / 2.2f),
-                           std::pow(std::clamp(linear.y(), 0.0f, 1.0f), 1.0f / 2.2f),
-                           std::pow(std::clamp(linear.z(), 0.0f, 1.0f), 1.0f / 2.2f));
-  };
-  const Eigen::Vector3d sun = sunDirection_W();
-  const Eigen::Vector3f sky_ambient(0.32f, 0.36f, 0.42f);  // the scene shader's ambient for a +z normal
-  const auto sun_gain = static_cast<float>(0.85 * std::max(sun.z(), 0.0));
-  const Eigen::Vector3f line_rgb(0.20f, 0.24f, 0.20f);
-  const auto setUp = [&](GLuint prog) {
-    glUseProgram(prog);
-    setVec3(prog, "u_eye_W", eye);
-    setVec3(prog, "u_horizon", kHorizon);
-    setVec3(prog, "u_grass_lit", display(kGroundRgb.cwiseProduct(sky_ambient) + sun_gain * kGroundRgb));
-    setVec3(prog, "u_grass_shade", display(kGroundRgb.cwiseProduct(sky_ambient)));
-    setVec3(prog, "u_line_lit", display(line_rgb.cwiseProduct(sky_ambient) + sun_gain * line_rgb));
-    setVec3(prog, "u_line_shade", display(line_rgb.cwiseProduct(sky_ambient)));
-  };
-
   // Shadows fall on the ground only inside the footprint of the casters' boxes swept along the sun
   // down to z = 0. That rectangle (a little wider, for the filter) is drawn first with the shadow
   // lookup and marks the stencil; the backdrop draws the rest of the plane in full sun.
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  if (shadow_px_ > 0 && sun.z() > 0.05) {
-    for (const MeshInstance& obj : snapshot.objects) {
-      if (obj.alpha < 1.0f) continue;  // translucent meshes cast no shadow
-      for (const GpuPart& p : meshes_.at(obj.mesh_path)) {
-        if (!obj.part.empty() && p.name != obj.part) continue;
-        for (int corner = 0; corner < 8; ++corner) {
-          const Eigen::Vector3d w = obj.pose_W * boxCorner(p.lo, p.hi, corner);
-          const Eigen::Vector3d on_ground = w - std::max(w.z(), 0.0) / sun.z() * sun;
-          for (const Eigen::Vector3d* q : {&w, &on_ground}) {
-            x0 = std::min(x0, q->x());
-            x1 = std::max(x1, q->x());
-            y0 = std::min(y0, q->y());
-            y1 = std::max(y1, q->y());
-          }
-        }
-      }
-    }
-  }
-  if (x0 <= x1) {
-    const double m = 0.05;
-    const auto X0 = static_cast<float>(x0 - m), X1 = static_cast<float>(x1 + m);
-    const auto Y0 = static_cast<float>(y0 - m), Y1 = static_cast<float>(y1 + m);
-    const std::array<float, 36> quad{X0, Y0, 0, 0, 0, 1, X1, Y0, 0, 0, 0, 1, X1, Y1, 0, 0, 0, 1,
-                                     X0, Y0, 0, 0, 0, 1, X1, Y1, 0, 0, 0, 1, X0, Y1, 0, 0, 0, 1};
-    glBindBuffer(GL_ARRAY_BUFFER, footprint_vbo_);
-    glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(sizeof(quad)), quad.data());
-    glEnable(GL_STENCIL_TEST);
-    glStencilFunc(GL_ALWAYS, 1, 0xFF);
-    glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
-    setUp(ground_prog_);
-    setMat4(ground_prog_, "u_view_proj", view_proj);
-    setMat4(ground_prog_, "u_light_view_proj", light_view_proj);
-    glUniform1i(loc(ground_prog_, "u_shadows"), 1);
-    glUniform1i(loc(ground_prog_, "u_shadow_map"), 0);
-    glBindVertexArray(footprint_vao_);
-    glDrawArrays(GL_TRIANGLES, 0, 6);
-    glStencilFunc(GL_NOTEQUAL, 1, 0xFF);
-    glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
-  }
+  const GroundBox footprint = shadowFootprint(snapshot);
+  if (footprint.x0 <= footprint.x1) drawShadowedGround(footprint, view_proj, light_view_proj, eye);
   glDepthFunc(GL_LEQUAL);  // the backdrop sits exactly at the far plane (depth 1), where the clear left it
   glDepthMask(GL_FALSE);
   glEnable(GL_CLIP_DISTANCE0);
   glBindVertexArray(empty_vao_);
   const Eigen::Matrix4d inv_view_proj = view_proj.inverse();
-  setUp(backdrop_prog_);
+  setGroundUniforms(backdrop_prog_, eye);
   setMat4(backdrop_prog_, "u_inv_view_proj", inv_view_proj);
   glUniform1f(loc(backdrop_prog_, "u_side"), -1.0f);
   glDrawArrays(GL_TRIANGLES, 0, 3);
@@ -607,6 +577,52 @@ void Renderer::drawBackdrop(const Snapshot& snapshot, const Eigen::Matrix4d& vie
   glDepthMask(GL_TRUE);
   glDepthFunc(GL_LESS);
   glDisable(GL_STENCIL_TEST);
+}
+
+Renderer::GroundBox Renderer::shadowFootprint(const Snapshot& snapshot) const {
+  const Eigen::Vector3d sun = sunDirection_W();
+  GroundBox b;
+  if (shadow_px_ <= 0 || sun.z() <= 0.05) return b;
+  for (const MeshInstance& obj : snapshot.objects) {
+    if (obj.alpha < 1.0f) continue;  // translucent meshes cast no shadow
+    for (const GpuPart& p : meshes_.at(obj.mesh_path)) {
+      if (!obj.part.empty() && p.name != obj.part) continue;
+      for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3d w = obj.pose_W * boxCorner(p.lo, p.hi, corner);
+        const Eigen::Vector3d on_ground = w - std::max(w.z(), 0.0) / sun.z() * sun;
+        for (const Eigen::Vector3d* q : {&w, &on_ground}) {
+          b.x0 = std::min(b.x0, q->x());
+          b.x1 = std::max(b.x1, q->x());
+          b.y0 = std::min(b.y0, q->y());
+          b.y1 = std::max(b.y1, q->y());
+        }
+      }
+    }
+  }
+  return b;
+}
+
+void Renderer::drawShadowedGround(const GroundBox& footprint, const Eigen::Matrix4d& view_proj,
+                                  const Eigen::Matrix4d& light_view_proj, const Eigen::Vector3f& eye) {
+  const double m = 0.05;
+  const auto X0 = static_cast<float>(footprint.x0 - m), X1 = static_cast<float>(footprint.x1 + m);
+  const auto Y0 = static_cast<float>(footprint.y0 - m), Y1 = static_cast<float>(footprint.y1 + m);
+  const std::array<float, 36> quad{X0, Y0, 0, 0, 0, 1, X1, Y0, 0, 0, 0, 1, X1, Y1, 0, 0, 0, 1,
+                                   X0, Y0, 0, 0, 0, 1, X1, Y1, 0, 0, 0, 1, X0, Y1, 0, 0, 0, 1};
+  glBindBuffer(GL_ARRAY_BUFFER, footprint_vbo_);
+  glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(sizeof(quad)), quad.data());
+  glEnable(GL_STENCIL_TEST);
+  glStencilFunc(GL_ALWAYS, 1, 0xFF);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+  setGroundUniforms(ground_prog_, eye);
+  setMat4(ground_prog_, "u_view_proj", view_proj);
+  setMat4(ground_prog_, "u_light_view_proj", light_view_proj);
+  glUniform1i(loc(ground_prog_, "u_shadows"), 1);
+  glUniform1i(loc(ground_prog_, "u_shadow_map"), 0);
+  glBindVertexArray(footprint_vao_);
+  glDrawArrays(GL_TRIANGLES, 0, 6);
+  glStencilFunc(GL_NOTEQUAL, 1, 0xFF);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
 }
 
 void Renderer::drawTranslucent(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, Layer layer,
@@ -738,50 +754,74 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   context_->makeCurrent();
   // Load every mesh before drawing, so a bad asset fails before any GL state is half set.
   for (const MeshInstance& obj : snapshot.objects) mesh(obj.mesh_path);
-
-  const Eigen::Vector3d sun = sunDirection_W();
-  const Eigen::Vector3d c = snapshot.focus_W_m;
-  // The sun's view: an orthographic box around the robot, 30 m up the sun direction.
-  const Eigen::Matrix4d light_view = lookAt(c + 30.0 * sun, c, Eigen::Vector3d::UnitZ());
-  const Eigen::Matrix4d light_proj = orthographic(-kShadowHalf_m, kShadowHalf_m, -kShadowHalf_m, kShadowHalf_m, 1.0, 60.0);
-  const Eigen::Matrix4d light_view_proj = light_proj * light_view;
-
+  const Eigen::Matrix4d light_view_proj = sunViewProj(snapshot.focus_W_m);
   glDisable(GL_CULL_FACE);
   glDisable(GL_BLEND);
-  if (shadow_px_ > 0) {
-    // Only the texels the casters cover change, so only those of this frame and the last are
-    // cleared: outside them the map already holds the far plane.
-    const Rect cur = casterRect(snapshot, light_view_proj);
-    const Rect& prev = shadow_dirty_;
-    const int cx0 = std::min(cur.w > 0 ? cur.x : prev.x, prev.w > 0 ? prev.x : cur.x);
-    const int cy0 = std::min(cur.w > 0 ? cur.y : prev.y, prev.w > 0 ? prev.y : cur.y);
-    const int cx1 = std::max(cur.w > 0 ? cur.x + cur.w : 0, prev.w > 0 ? prev.x + prev.w : 0);
-    const int cy1 = std::max(cur.w > 0 ? cur.y + cur.h : 0, prev.w > 0 ? prev.y + prev.h : 0);
-    glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo_);
-    glViewport(0, 0, shadow_px_, shadow_px_);
-    glEnable(GL_SCISSOR_TEST);
-    glScissor(cx0, cy0, std::max(cx1 - cx0, 0), std::max(cy1 - cy0, 0));
-    glClear(GL_DEPTH_BUFFER_BIT);
-    glDisable(GL_SCISSOR_TEST);
-    shadow_dirty_ = cur;
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
-    glEnable(GL_POLYGON_OFFSET_FILL);
-    glPolygonOffset(2.0f, 4.0f);  // slope-scaled bias against shadow acne on lit faces
-    glUseProgram(depth_prog_);
-    setMat4(depth_prog_, "u_light_view_proj", light_view_proj);
-    drawObjects(snapshot, Pass::Shadow, Layer::All);
-    glDisable(GL_POLYGON_OFFSET_FILL);
-    checkGl("shadow pass");
+  if (shadow_px_ > 0) drawShadowMap(snapshot, light_view_proj);
+  const Eigen::Matrix4d view_proj = cameraViewProj(camera);
+  const Eigen::Vector3f eye = camera.eye.cast<float>();
+  drawBackground(snapshot, view_proj, light_view_proj, eye);
+  if (samples_ == 0) {
+    drawTranslucent(snapshot, view_proj, Layer::All, false);
+  } else {
+    drawObjectLayer(snapshot, view_proj);
   }
+  glFinish();  // the readback would wait for this anyway; finishing here only splits the timing
+  const Clock::time_point t1 = Clock::now();
+  cv::Mat frame = readBack();
+  const Clock::time_point t2 = Clock::now();
+  timings_.draw_s = std::chrono::duration<double>(t1 - t0).count();
+  timings_.readback_s = std::chrono::duration<double>(t2 - t1).count();
+  return frame;
+}
 
+Eigen::Matrix4d Renderer::sunViewProj(const Eigen::Vector3d& focus_W) {
+  // The sun's view: an orthographic box around the robot, 30 m up the sun direction.
+  const Eigen::Vector3d sun = sunDirection_W();
+  const Eigen::Vector3d c = focus_W;
+  const Eigen::Matrix4d light_view = lookAt(c + 30.0 * sun, c, Eigen::Vector3d::UnitZ());
+  const Eigen::Matrix4d light_proj = orthographic(-kShadowHalf_m, kShadowHalf_m, -kShadowHalf_m, kShadowHalf_m, 1.0, 60.0);
+  return light_proj * light_view;
+}
+
+Eigen::Matrix4d Renderer::cameraViewProj(const CameraPose& camera) const {
   const double aspect = static_cast<double>(width_) / height_;
   const Eigen::Matrix4d view = lookAt(camera.eye, camera.target, Eigen::Vector3d::UnitZ());
   const Eigen::Matrix4d proj = perspective(camera.fov_y_rad, aspect, 0.03, 500.0);
-  const Eigen::Matrix4d view_proj = proj * view;
-  const Eigen::Vector3f eye = camera.eye.cast<float>();
+  return proj * view;
+}
 
-  // ---- background, single-sampled, into the frame: scenery, the ground, the sky where nothing is
+void Renderer::drawShadowMap(const Snapshot& snapshot, const Eigen::Matrix4d& light_view_proj) {
+  // Only the texels the casters cover change, so only those of this frame and the last are
+  // cleared: outside them the map already holds the far plane.
+  const Rect cur = casterRect(snapshot, light_view_proj);
+  const Rect& prev = shadow_dirty_;
+  const int cx0 = std::min(cur.w > 0 ? cur.x : prev.x, prev.w > 0 ? prev.x : cur.x);
+  const int cy0 = std::min(cur.w > 0 ? cur.y : prev.y, prev.w > 0 ? prev.y : cur.y);
+  const int cx1 = std::max(cur.w > 0 ? cur.x + cur.w : 0, prev.w > 0 ? prev.x + prev.w : 0);
+  const int cy1 = std::max(cur.w > 0 ? cur.y + cur.h : 0, prev.w > 0 ? prev.y + prev.h : 0);
+  glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo_);
+  glViewport(0, 0, shadow_px_, shadow_px_);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(cx0, cy0, std::max(cx1 - cx0, 0), std::max(cy1 - cy0, 0));
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glDisable(GL_SCISSOR_TEST);
+  shadow_dirty_ = cur;
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glEnable(GL_POLYGON_OFFSET_FILL);
+  glPolygonOffset(2.0f, 4.0f);  // slope-scaled bias against shadow acne on lit faces
+  glUseProgram(depth_prog_);
+  setMat4(depth_prog_, "u_light_view_proj", light_view_proj);
+  drawObjects(snapshot, Pass::Shadow, Layer::All);
+  glDisable(GL_POLYGON_OFFSET_FILL);
+  checkGl("shadow pass");
+}
+
+void Renderer::drawBackground(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj,
+                              const Eigen::Matrix4d& light_view_proj, const Eigen::Vector3f& eye) {
+  // Single-sampled, into the frame: scenery, the ground, the sky where nothing is (without
+  // multisampling, every opaque mesh).
   glBindFramebuffer(GL_FRAMEBUFFER, frame_fbo_);
   glViewport(0, 0, width_, height_);
   glClearColor(kHorizon.x(), kHorizon.y(), kHorizon.z(), 1.0f);
@@ -792,7 +832,7 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   glUseProgram(scene_prog_);
   setMat4(scene_prog_, "u_view_proj", view_proj);
   setMat4(scene_prog_, "u_light_view_proj", light_view_proj);
-  setVec3(scene_prog_, "u_sun_W", sun.cast<float>());
+  setVec3(scene_prog_, "u_sun_W", sunDirection_W().cast<float>());
   setVec3(scene_prog_, "u_eye_W", eye);
   setVec3(scene_prog_, "u_horizon", kHorizon);
   glUniform1i(loc(scene_prog_, "u_shadows"), shadow_px_ > 0 ? 1 : 0);
@@ -803,61 +843,68 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   drawObjects(snapshot, Pass::Opaque, background);
   drawBackdrop(snapshot, view_proj, light_view_proj, eye);
   checkGl("background");
+}
 
-  if (samples_ == 0) {
-    drawTranslucent(snapshot, view_proj, Layer::All, false);
-  } else {
-    // ---- the other meshes, multisampled, inside their rectangles, one at a time: the scenery's
-    // depth first (depth only, so they hide behind the tree as they should), then the meshes over
-    // transparent black, laid over the frame by their coverage. Rectangles may overlap: bit 2 of
-    // the frame's stencil marks what is laid already, so nothing is laid twice.
-    glEnable(GL_SCISSOR_TEST);
-    glEnable(GL_STENCIL_TEST);
-    glStencilMask(2);
-    for (const Rect& r : objectRects(snapshot, view_proj)) {
-      glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo_);
-      glEnable(GL_DEPTH_TEST);
-      glStencilFunc(GL_ALWAYS, 0, 0);
-      glScissor(r.x, r.y, r.w, r.h);
-      glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
-      glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-      glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-      glUseProgram(depth_prog_);
-      setMat4(depth_prog_, "u_light_view_proj", view_proj);  // the depth program, with the camera's matrix
-      drawObjects(snapshot, Pass::DepthOnly, Layer::Scenery);  // not the ground: nothing goes below it
-      glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-      glUseProgram(scene_prog_);
-      drawObjects(snapshot, Pass::Opaque, Layer::Objects);
-      drawTranslucent(snapshot, view_proj, Layer::Objects, true);
-      checkGl("object layer");
-
-      glBindFramebuffer(GL_FRAMEBUFFER, frame_fbo_);
-      glDisable(GL_DEPTH_TEST);
-      glStencilFunc(GL_NOTEQUAL, 2, 2);
-      glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
-      glEnable(GL_BLEND);
-      glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-      glUseProgram(composite_prog_);
-      glActiveTexture(GL_TEXTURE1);
-      glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, msaa_color_tex_);
-      glUniform1i(loc(composite_prog_, "u_layer"), 1);
-      glUniform1i(loc(composite_prog_, "u_samples"), samples_);
-      glBindVertexArray(empty_vao_);
-      glDrawArrays(GL_TRIANGLES, 0, 3);
-      glDisable(GL_BLEND);
-      glActiveTexture(GL_TEXTURE0);
-      glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
-      checkGl("composite");
-    }
-    glStencilMask(0xFF);
-    glDisable(GL_STENCIL_TEST);
-    glDisable(GL_SCISSOR_TEST);
-    glEnable(GL_DEPTH_TEST);
+void Renderer::drawObjectLayer(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj) {
+  // The other meshes, multisampled, inside their rectangles, one at a time, each laid over the
+  // frame by its coverage. Rectangles may overlap: bit 2 of the frame's stencil marks what is laid
+  // already, so nothing is laid twice.
+  glEnable(GL_SCISSOR_TEST);
+  glEnable(GL_STENCIL_TEST);
+  glStencilMask(2);
+  for (const Rect& r : objectRects(snapshot, view_proj)) {
+    drawObjectRect(snapshot, view_proj, r);
+    compositeObjectRect();
   }
-  glFinish();  // the readback would wait for this anyway; finishing here only splits the timing
-  const Clock::time_point t1 = Clock::now();
+  glStencilMask(0xFF);
+  glDisable(GL_STENCIL_TEST);
+  glDisable(GL_SCISSOR_TEST);
+  glEnable(GL_DEPTH_TEST);
+}
 
-  // Read back. GL rows start at the bottom: flip to top-first.
+void Renderer::drawObjectRect(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, const Rect& r) {
+  // The scenery's depth first (depth only, so the meshes hide behind the tree as they should), then
+  // the meshes over transparent black.
+  glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo_);
+  glEnable(GL_DEPTH_TEST);
+  glStencilFunc(GL_ALWAYS, 0, 0);
+  glScissor(r.x, r.y, r.w, r.h);
+  glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  glUseProgram(depth_prog_);
+  setMat4(depth_prog_, "u_light_view_proj", view_proj);  // the depth program, with the camera's matrix
+  drawObjects(snapshot, Pass::DepthOnly, Layer::Scenery);  // not the ground: nothing goes below it
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glUseProgram(scene_prog_);
+  drawObjects(snapshot, Pass::Opaque, Layer::Objects);
+  drawTranslucent(snapshot, view_proj, Layer::Objects, true);
+  checkGl("object layer");
+}
+
+void Renderer::compositeObjectRect() {
+  // Inside the scissor set by drawObjectRect, where the stencil's bit 2 is not yet set.
+  glBindFramebuffer(GL_FRAMEBUFFER, frame_fbo_);
+  glDisable(GL_DEPTH_TEST);
+  glStencilFunc(GL_NOTEQUAL, 2, 2);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  glUseProgram(composite_prog_);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, msaa_color_tex_);
+  glUniform1i(loc(composite_prog_, "u_layer"), 1);
+  glUniform1i(loc(composite_prog_, "u_samples"), samples_);
+  glBindVertexArray(empty_vao_);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDisable(GL_BLEND);
+  glActiveTexture(GL_TEXTURE0);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+  checkGl("composite");
+}
+
+cv::Mat Renderer::readBack() {
+  // GL rows start at the bottom: flip to top-first.
   glBindFramebuffer(GL_READ_FRAMEBUFFER, frame_fbo_);
   cv::Mat bottom_up(height_, width_, CV_8UC3);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
@@ -867,9 +914,6 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   checkGl("readback");
   cv::Mat frame;
   cv::flip(bottom_up, frame, 0);
-  const Clock::time_point t2 = Clock::now();
-  timings_.draw_s = std::chrono::duration<double>(t1 - t0).count();
-  timings_.readback_s = std::chrono::duration<double>(t2 - t1).count();
   return frame;
 }
 

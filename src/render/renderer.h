@@ -77,9 +77,37 @@ class Renderer {
   struct Rect {
     int x = 0, y = 0, w = 0, h = 0;
   };
+  /// A box of the ground plane, in W (x0 > x1 when empty).
+  struct GroundBox {
+    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  };
   enum class Pass { Shadow, DepthOnly, Opaque, Translucent, TranslucentDepth };
   enum class Layer { All, Scenery, Objects };
   enum class Flat { Any, Not, Only };  ///< which translucent parts a Translucent pass draws
+  // Setup, in the constructor's order: the frame (and the multisampled layer), the sun's depth
+  // map (with shadows), the shader programs.
+  void createFrameTargets();
+  void createShadowMap();
+  void linkPrograms();
+
+  // The stages of render(), in their order.
+  /// The sun's view and projection: an orthographic box around focus_W, 30 m up the sun direction.
+  static Eigen::Matrix4d sunViewProj(const Eigen::Vector3d& focus_W);
+  /// The sun's depth map: clears what the casters covered last frame or cover now, draws them.
+  void drawShadowMap(const Snapshot& snapshot, const Eigen::Matrix4d& light_view_proj);
+  Eigen::Matrix4d cameraViewProj(const CameraPose& camera) const;
+  /// Single-sampled into the frame: scenery (without multisampling, every opaque mesh), ground, sky.
+  void drawBackground(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj,
+                      const Eigen::Matrix4d& light_view_proj, const Eigen::Vector3f& eye);
+  /// The non-scenery meshes, multisampled inside objectRects, composited over the frame.
+  void drawObjectLayer(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj);
+  /// One rectangle of the multisampled layer: the scenery's depth, then the meshes over transparent black.
+  void drawObjectRect(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, const Rect& r);
+  /// Lays the layer's rectangle (the scissor) over the frame by its coverage, once per pixel.
+  void compositeObjectRect();
+  /// The frame, top row first.
+  cv::Mat readBack();
+
   const std::vector<GpuPart>& mesh(const std::string& path);
   /// Shadow: opaque meshes into the sun's depth map; DepthOnly and TranslucentDepth: the opaque or
   /// translucent meshes' depth for the depth program's matrix; Opaque and Translucent: the lit meshes
@@ -88,6 +116,12 @@ class Renderer {
   /// Ground and sky behind everything drawn so far (see kBackdropVs in the source).
   void drawBackdrop(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, const Eigen::Matrix4d& light_view_proj,
                     const Eigen::Vector3f& eye);
+  /// Where shadows can fall on the ground: the opaque meshes' boxes swept along the sun down to z = 0
+  /// (empty without shadows or with the sun low).
+  GroundBox shadowFootprint(const Snapshot& snapshot) const;
+  /// The footprint (a little wider, for the filter) with the shadow lookup, marked in the stencil.
+  void drawShadowedGround(const GroundBox& footprint, const Eigen::Matrix4d& view_proj,
+                          const Eigen::Matrix4d& light_view_proj, const Eigen::Vector3f& eye);
   void drawTranslucent(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, Layer layer, bool premultiplied_target);
   /// Rectangles of the frame that cover the non-scenery meshes, for the multisampled layer.
   std::vector<Rect> objectRects(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj);
