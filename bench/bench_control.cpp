@@ -80,10 +80,10 @@ const std::vector<TickInput>& inputTable() {
 // the three observers, the attitude law of `type`, torque limits, rotor and duct allocation and the
 // lag model. The stack keeps its state from one iteration to the next, as in flight; readings come
 // from the table (a tracking manoeuvre at hover), so the work is that of a real tick.
-void flightStackBenchmark(benchmark::State& state, const char* type) {
+void flightStackBenchmark(benchmark::State& state, sim::ControllerType type) {
   sim::Scenario sc;
   sc.controller.type = type;
-  sc.mission.type = "tracking";
+  sc.mission.type = sim::MissionType::Tracking;
   const double control_dt_s = 1.0 / sc.controller.rate_hz;
   const std::unique_ptr<control::FlightStack> stack = sim::makeFlightStack(sc, control_dt_s);
 
@@ -110,9 +110,9 @@ void flightStackBenchmark(benchmark::State& state, const char* type) {
   }
 }
 
-void BM_FlightStackNftsm(benchmark::State& state) { flightStackBenchmark(state, "nftsm"); }
-void BM_FlightStackMpc(benchmark::State& state) { flightStackBenchmark(state, "mpc"); }
-void BM_FlightStackPid(benchmark::State& state) { flightStackBenchmark(state, "pid"); }
+void BM_FlightStackNftsm(benchmark::State& state) { flightStackBenchmark(state, sim::ControllerType::Nftsm); }
+void BM_FlightStackMpc(benchmark::State& state) { flightStackBenchmark(state, sim::ControllerType::Mpc); }
+void BM_FlightStackPid(benchmark::State& state) { flightStackBenchmark(state, sim::ControllerType::Pid); }
 BENCHMARK(BM_FlightStackNftsm);
 BENCHMARK(BM_FlightStackMpc);
 BENCHMARK(BM_FlightStackPid);

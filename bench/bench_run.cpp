@@ -84,13 +84,13 @@ double bareBulletLoop_s(const sim::Scenario& sc, std::int64_t ticks) {
   if (sc.initial.on_ground) {  // placed as runScenario places it: on the skids
     initial.p_WB_m.z() = -assets::meshBounds(assets::loadMeshFile(sc.robot.mesh)).first.z() + physics::kHullMargin_m;
   }
-  if (sc.mission.type == "cut") initial.p_WB_m = sim::cutGeometry(sc).standoff_p_W_m;
+  if (sc.mission.type == sim::MissionType::Cut) initial.p_WB_m = sim::cutGeometry(sc).standoff_p_W_m;
   physics::World world({sc.physics.rate_hz, sc.physics.gravity_mps2});
   world.addAirframe({mass_kg, inertia_kgm2, sc.robot.mesh}, initial);
   // A cut mission's world also holds the saw blade on its hinge, the tree and the branch.
   std::optional<sim::CutScene> scene;
   const auto mesh_dir = std::filesystem::temp_directory_path() / ("skyprune_bench_meshes_" + std::to_string(getpid()));
-  if (sc.mission.type == "cut") scene.emplace(sim::buildCutScene(world, sc, mesh_dir));
+  if (sc.mission.type == sim::MissionType::Cut) scene.emplace(sim::buildCutScene(world, sc, mesh_dir));
   // Level and at rest, so a body-frame force along +z_B stays vertical: the body floats.
   // With a saw, its blade hangs on the arm: carry its weight and its moment too, so the bodies
   // float still as they do under control (a falling airframe would bench the contact solver).
@@ -170,9 +170,9 @@ int benchmarkScenario(const std::filesystem::path& scenario_path, const sim::Sce
   const double rtf = result.sim_time_s / run.best_s;
   const double stepping_ratio = (run.best_s - setup.best_s) / (bare.best_s - setup.best_s);
   std::printf("scenario        %s (%s, %s controller)\n", scenario_path.string().c_str(), sc.name.c_str(),
-              sc.controller.type.c_str());
+              nameOf(sim::kControllerTypeNames, sc.controller.type));
   std::printf("run             %.2f s simulated, %lld ticks at %g Hz, exit %s, best of %d\n", result.sim_time_s,
-              static_cast<long long>(ticks), sc.physics.rate_hz, result.exit_status.c_str(), repeat);
+              static_cast<long long>(ticks), sc.physics.rate_hz, sim::toString(result.exit_status), repeat);
   std::printf("\n%-28s %10s %12s %10s\n", "", "wall s", "us per tick", "x realtime");
   std::printf("%-28s %10.4f %12.3f %10.1f\n", "A  runScenario, headless", run.best_s, run.best_s * per_tick, rtf);
   std::printf("%-28s %10.4f %12.3f %10.1f\n", "B  bare Bullet loop", bare.best_s, bare.best_s * per_tick,

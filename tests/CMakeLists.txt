@@ -105,16 +105,16 @@ foreach(scn ${shipped_scenarios})
 endforeach()
 
 # Controller plugins (tests/plugins/): the loader's refusals, the scenario keys and the command
-# line's exit 2 (label unit), against fixture libraries built here: three broken ones and the
+# line's exit codes (label unit), against fixture libraries built here: four broken ones and the
 # example PD plugin (examples/pd_plugin), built in-tree against skyprune::controller_api.
 set(plugin_fixture_dir ${CMAKE_CURRENT_BINARY_DIR}/plugins)
-foreach(fixture no_factory wrong_abi no_abi_version)
+foreach(fixture no_factory wrong_abi no_abi_version fails_at_run)
   add_library(skyprune_test_plugin_${fixture} MODULE ${CMAKE_CURRENT_SOURCE_DIR}/plugins/${fixture}.cpp)
   target_link_libraries(skyprune_test_plugin_${fixture} PRIVATE skyprune::controller_api)
 endforeach()
 add_library(skyprune_test_plugin_pd MODULE ${PROJECT_SOURCE_DIR}/examples/pd_plugin/pd_controller.cpp)
 target_link_libraries(skyprune_test_plugin_pd PRIVATE skyprune::controller_api)
-foreach(fixture no_factory wrong_abi no_abi_version pd)
+foreach(fixture no_factory wrong_abi no_abi_version fails_at_run pd)
   target_compile_options(skyprune_test_plugin_${fixture} PRIVATE ${SKYPRUNE_WARNINGS})
   set_target_properties(skyprune_test_plugin_${fixture} PROPERTIES
     LIBRARY_OUTPUT_DIRECTORY ${plugin_fixture_dir} CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
@@ -126,10 +126,11 @@ target_compile_definitions(skyprune_plugin_tests PRIVATE
   SKYPRUNE_TEST_PLUGIN_PD="$<TARGET_FILE:skyprune_test_plugin_pd>"
   SKYPRUNE_TEST_PLUGIN_NO_FACTORY="$<TARGET_FILE:skyprune_test_plugin_no_factory>"
   SKYPRUNE_TEST_PLUGIN_WRONG_ABI="$<TARGET_FILE:skyprune_test_plugin_wrong_abi>"
-  SKYPRUNE_TEST_PLUGIN_NO_ABI_VERSION="$<TARGET_FILE:skyprune_test_plugin_no_abi_version>")
+  SKYPRUNE_TEST_PLUGIN_NO_ABI_VERSION="$<TARGET_FILE:skyprune_test_plugin_no_abi_version>"
+  SKYPRUNE_TEST_PLUGIN_FAILS_AT_RUN="$<TARGET_FILE:skyprune_test_plugin_fails_at_run>")
 target_link_libraries(skyprune_plugin_tests PRIVATE skyprune_sim GTest::gtest_main)
 add_dependencies(skyprune_plugin_tests skyprune skyprune_test_plugin_pd skyprune_test_plugin_no_factory
-                 skyprune_test_plugin_wrong_abi skyprune_test_plugin_no_abi_version)
+                 skyprune_test_plugin_wrong_abi skyprune_test_plugin_no_abi_version skyprune_test_plugin_fails_at_run)
 gtest_discover_tests(skyprune_plugin_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 add_dependencies(skyprune_unit_tests skyprune_plugin_tests)
 
@@ -148,3 +149,29 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME golden.shipped_scenarios
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py check $<TARGET_FILE:skyprune>)
 set_tests_properties(golden.shipped_scenarios PROPERTIES LABELS scenario TIMEOUT 600)
+
+# The Python module (label python; python/, built as <build>/python/skyprune): one test per pytest
+# file of tests/python, the examples of examples/python (each exits non-zero unless its checks
+# pass) and, in test_install.py, the package as `cmake --install` lays it out. They run with the
+# interpreter the module was built for (SKYPRUNE_PYTHON), importing it from the build tree.
+if(TARGET skyprune_python_module)
+  set(python_test_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "SKYPRUNE_BINARY=$<TARGET_FILE:skyprune>"
+      "SKYPRUNE_BUILD_DIR=${PROJECT_BINARY_DIR}" "SKYPRUNE_CMAKE=${CMAKE_COMMAND}" PYTHONDONTWRITEBYTECODE=1 MPLBACKEND=Agg)
+  file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(test_file ${python_tests})
+    get_filename_component(test_name ${test_file} NAME_WE)
+    add_test(NAME python.${test_name}
+             COMMAND ${SKYPRUNE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(python.${test_name} PROPERTIES LABELS python TIMEOUT 300 ENVIRONMENT "${python_test_env}")
+  endforeach()
+  set(python_example_dir ${PROJECT_SOURCE_DIR}/examples/python)
+  set(python_example_out ${CMAKE_CURRENT_BINARY_DIR}/python_examples)
+  add_test(NAME python.example.pd_controller
+           COMMAND ${SKYPRUNE_PYTHON_EXECUTABLE} ${python_example_dir}/pd_controller.py --out ${python_example_out}/pd_controller)
+  add_test(NAME python.example.tune_nftsm
+           COMMAND ${SKYPRUNE_PYTHON_EXECUTABLE} ${python_example_dir}/tune_nftsm.py --quick --out ${python_example_out})
+  add_test(NAME python.example.cut_env COMMAND ${SKYPRUNE_PYTHON_EXECUTABLE} ${python_example_dir}/cut_env.py --episodes 2)
+  set_tests_properties(python.example.pd_controller python.example.tune_nftsm python.example.cut_env PROPERTIES
+                       LABELS python TIMEOUT 300 ENVIRONMENT "${python_test_env}")
+endif()

@@ -18,7 +18,10 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
+#include <string>
+#include <vector>
 
 
 namespace skyprune::app {
@@ -47,10 +50,9 @@ std::string xmlEscape(const std::string& s) {
   return out;
 }
 
-}  // namespace
-
-int checkCommand(const CheckOptions& o) {
-  // Everything is validated before anything runs: bad input is exit 2 with nothing written.
+/// Every scenario loaded and validated, each with its run folder (a name given twice gets _1, _2,
+/// ...); none, with the reason on stderr, when any input is bad.
+std::optional<std::vector<Job>> loadJobs(const CheckOptions& o) {
   std::vector<Job> jobs;
   std::map<std::string, int> names;
   for (const std::string& path : o.scenarios) {
@@ -64,25 +66,43 @@ int checkCommand(const CheckOptions& o) {
       jobs.push_back(j);
     } catch (const sim::ConfigError& e) {
       std::cerr << "skyprune: " << e.what() << "\n";
-      return 2;
+      return std::nullopt;
     }
   }
   if (jobs.empty()) {
     std::cerr << "skyprune: check: no scenario given\n";
-    return 2;
+    return std::nullopt;
   }
+  return jobs;
+}
 
-  // ---- run, at most `jobs` at a time
+/// `skyprune run SCENARIO` with extra arguments and the --set overrides, logging into log.
+ProcessTask runTask(const Job& j, std::vector<std::string> args, const std::vector<std::string>& sets,
+                    const std::filesystem::path& log) {
+  ProcessTask t{{"run", j.scenario}, log};
+  t.args.insert(t.args.end(), args.begin(), args.end());
+  for (const std::string& s : sets) {
+    t.args.push_back("--set");
+    t.args.push_back(s);
+  }
+  return t;
+}
+
+/// Whether a run in dir ended (its checks passed or failed) rather than failed: exit 0 or 1 with a
+/// summary written. Exit 1 alone is also a run that failed, so a summary left from an earlier run
+/// is removed before each run.
+bool runEnded(int status, const std::filesystem::path& dir) {
+  return (status == 0 || status == 1) && std::filesystem::exists(dir / "summary.json");
+}
+
+/// Runs every job, at most o.jobs at a time, with a count on a terminal.
+void runJobs(const CheckOptions& o, std::vector<Job>& jobs) {
   const bool tty = isatty(STDERR_FILENO) != 0;
   std::vector<ProcessTask> tasks;
   for (const Job& j : jobs) {
     std::filesystem::create_directories(j.out);
-    ProcessTask t{{"run", j.scenario, "--out", j.out.string(), "--no-progress"}, j.out / "run.log"};
-    for (const std::string& s : o.sets) {
-      t.args.push_back("--set");
-      t.args.push_back(s);
-    }
-    tasks.push_back(t);
+    std::filesystem::remove(j.out / "summary.json");
+    tasks.push_back(runTask(j, {"--out", j.out.string(), "--no-progress"}, o.sets, j.out / "run.log"));
   }
   std::size_t done = 0;
   runProcesses(o.self_exe, tasks, o.jobs, [&](std::size_t i, int code, double wall_s) {
@@ -92,93 +112,114 @@ int checkCommand(const CheckOptions& o) {
     if (tty) std::fprintf(stderr, "\r  check: %zu / %zu scenarios run", done, jobs.size());
   });
   if (tty) std::fprintf(stderr, "\n");
+}
 
-  // ---- one table, in the order given
-  int passed = 0, failed = 0;
-  std::vector<std::size_t> failed_jobs;
-  std::ostringstream junit;
-  std::ostringstream cases;
-  std::printf("%-28s %-26s %-8s %-16s %s\n", "scenario", "check", "result", "value", "limit");
-  for (const Job& j : jobs) {
-    nlohmann::json summary;
-    std::ifstream in(j.out / "summary.json");
-    bool ok = j.status == 0 || j.status == 1;
-    if (ok && in) {
-      try {
-        in >> summary;
-      } catch (const std::exception&) {
-        ok = false;
-      }
-    } else {
+/// Prints the job's rows of the table and returns what failed, one line each ("" when it passed).
+std::string printJobRows(const Job& j) {
+  nlohmann::json summary;
+  bool ok = runEnded(j.status, j.out);
+  if (ok) {
+    try {
+      std::ifstream in(j.out / "summary.json");
+      in >> summary;
+    } catch (const std::exception&) {
       ok = false;
     }
-    std::string failures;
-    int n_checks = 0;
-    if (!ok) {
-      std::printf("%-28s %-26s %-8s %-16s %s\n", j.name.c_str(), "(run)", "ERROR", std::to_string(j.status).c_str(),
-                  (j.out / "run.log").c_str());
-      failures += "run ended with status " + std::to_string(j.status) + " (see " + (j.out / "run.log").string() + ")\n";
-    } else {
-      for (const auto& c : summary["checks"]) {
-        ++n_checks;
-        const bool pass = c["passed"].get<bool>();
-        std::printf("%-28s %-26s %-8s %-16s %s\n", j.name.c_str(), c["name"].get<std::string>().c_str(),
-                    pass ? "pass" : "FAIL", c["value"].dump().c_str(), c["limit"].dump().c_str());
-        if (!pass) failures += c["name"].get<std::string>() + ": value " + c["value"].dump() + ", limit " + c["limit"].dump() + "\n";
-      }
-      if (summary["exit_status"] != "completed" && n_checks == 0) {
-        failures += "exit_status " + summary["exit_status"].get<std::string>() + "\n";
-      }
-      if (!summary["passed"].get<bool>() && failures.empty()) failures = "summary.passed is false\n";
-    }
+  }
+  if (!ok) {
+    std::printf("%-28s %-26s %-8s %-16s %s\n", j.name.c_str(), "(run)", "ERROR", std::to_string(j.status).c_str(),
+                (j.out / "run.log").c_str());
+    return "run ended with status " + std::to_string(j.status) + " (see " + (j.out / "run.log").string() + ")\n";
+  }
+  std::string failures;
+  int n_checks = 0;
+  for (const auto& c : summary["checks"]) {
+    ++n_checks;
+    const bool pass = c["passed"].get<bool>();
+    std::printf("%-28s %-26s %-8s %-16s %s\n", j.name.c_str(), c["name"].get<std::string>().c_str(),
+                pass ? "pass" : "FAIL", c["value"].dump().c_str(), c["limit"].dump().c_str());
+    if (!pass) failures += c["name"].get<std::string>() + ": value " + c["value"].dump() + ", limit " + c["limit"].dump() + "\n";
+  }
+  if (summary["exit_status"] != "completed" && n_checks == 0) {
+    failures += "exit_status " + summary["exit_status"].get<std::string>() + "\n";
+  }
+  if (!summary["passed"].get<bool>() && failures.empty()) failures = "summary.passed is false\n";
+  return failures;
+}
+
+/// The job's <testcase> element, with a <failure> when failures is not empty.
+std::string junitCase(const Job& j, const std::string& failures) {
+  std::ostringstream cases;
+  char time_attr[32];
+  std::snprintf(time_attr, sizeof time_attr, "%.3f", j.wall_s);
+  cases << "  <testcase classname=\"skyprune.scenarios\" name=\"" << xmlEscape(j.name) << "\" time=\"" << time_attr
+        << "\">\n";
+  if (!failures.empty()) {
+    cases << "    <failure message=\"" << xmlEscape(failures.substr(0, failures.find('\n'))) << "\">"
+          << xmlEscape(failures) << "</failure>\n";
+  }
+  cases << "  </testcase>\n";
+  return cases.str();
+}
+
+void writeJunit(const std::string& file, std::size_t tests, int failed, const std::string& cases) {
+  std::ostringstream junit;
+  junit << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"skyprune check\" tests=\"" << tests
+        << "\" failures=\"" << failed << "\" errors=\"0\">\n"
+        << cases << "</testsuite>\n";
+  const std::string tmp = file + ".tmp";
+  std::ofstream out(tmp);
+  out << junit.str();
+  out.close();
+  std::filesystem::rename(tmp, file);
+}
+
+/// A video of each failing scenario, for a CI artifact: the same run again, rendered.
+void recordFailureVideos(const CheckOptions& o, const std::vector<Job>& jobs, const std::vector<std::size_t>& failed) {
+  const std::filesystem::path dir(o.video_on_fail_dir);
+  std::filesystem::create_directories(dir);
+  std::vector<ProcessTask> videos;
+  for (const std::size_t i : failed) {
+    const Job& j = jobs[i];
+    std::filesystem::remove(j.out / "video_run" / "summary.json");
+    videos.push_back(runTask(j,
+                             {"--out", (j.out / "video_run").string(), "--no-progress", "--video",
+                              (dir / (j.name + ".mp4")).string(), "--size", "640x360"},
+                             o.sets, j.out / "video_run.log"));
+  }
+  runProcesses(o.self_exe, videos, o.jobs, [&](std::size_t k, int code, double) {
+    const Job& j = jobs[failed[k]];
+    std::fprintf(stderr, "  video of failing %s: %s\n", j.name.c_str(),
+                 runEnded(code, j.out / "video_run") ? (dir / (j.name + ".mp4")).c_str()
+                                                     : "could not be made (see video_run.log)");
+  });
+}
+
+}  // namespace
+
+int checkCommand(const CheckOptions& o) {
+  // Everything is validated before anything runs: bad input is exit 2 with nothing written.
+  std::optional<std::vector<Job>> jobs = loadJobs(o);
+  if (!jobs) return 2;
+  runJobs(o, *jobs);
+
+  // One table, in the order given.
+  int passed = 0, failed = 0;
+  std::vector<std::size_t> failed_jobs;
+  std::string cases;
+  std::printf("%-28s %-26s %-8s %-16s %s\n", "scenario", "check", "result", "value", "limit");
+  for (std::size_t i = 0; i < jobs->size(); ++i) {
+    const std::string failures = printJobRows((*jobs)[i]);
     if (failures.empty()) {
       ++passed;
     } else {
       ++failed;
-      failed_jobs.push_back(static_cast<std::size_t>(&j - jobs.data()));
+      failed_jobs.push_back(i);
     }
-    char time_attr[32];
-    std::snprintf(time_attr, sizeof time_attr, "%.3f", j.wall_s);
-    cases << "  <testcase classname=\"skyprune.scenarios\" name=\"" << xmlEscape(j.name) << "\" time=\"" << time_attr
-          << "\">\n";
-    if (!failures.empty()) {
-      cases << "    <failure message=\"" << xmlEscape(failures.substr(0, failures.find('\n'))) << "\">"
-            << xmlEscape(failures) << "</failure>\n";
-    }
-    cases << "  </testcase>\n";
+    cases += junitCase((*jobs)[i], failures);
   }
-  if (!o.junit_file.empty()) {
-    junit << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"skyprune check\" tests=\"" << jobs.size()
-          << "\" failures=\"" << failed << "\" errors=\"0\">\n"
-          << cases.str() << "</testsuite>\n";
-    const std::string tmp = o.junit_file + ".tmp";
-    std::ofstream out(tmp);
-    out << junit.str();
-    out.close();
-    std::filesystem::rename(tmp, o.junit_file);
-  }
-  // A video of each failing scenario, for a CI artifact: the same run again, rendered.
-  if (!o.video_on_fail_dir.empty() && !failed_jobs.empty()) {
-    std::filesystem::create_directories(o.video_on_fail_dir);
-    std::vector<ProcessTask> videos;
-    for (const std::size_t i : failed_jobs) {
-      const Job& j = jobs[i];
-      const std::filesystem::path video = std::filesystem::path(o.video_on_fail_dir) / (j.name + ".mp4");
-      ProcessTask t{{"run", j.scenario, "--out", (j.out / "video_run").string(), "--no-progress", "--video",
-                     video.string(), "--size", "640x360"},
-                    j.out / "video_run.log"};
-      for (const std::string& s : o.sets) {
-        t.args.push_back("--set");
-        t.args.push_back(s);
-      }
-      videos.push_back(t);
-    }
-    runProcesses(o.self_exe, videos, o.jobs, [&](std::size_t k, int code, double) {
-      std::fprintf(stderr, "  video of failing %s: %s\n", jobs[failed_jobs[k]].name.c_str(),
-                   code <= 1 ? (std::filesystem::path(o.video_on_fail_dir) / (jobs[failed_jobs[k]].name + ".mp4")).c_str()
-                             : "could not be made (see video_run.log)");
-    });
-  }
+  if (!o.junit_file.empty()) writeJunit(o.junit_file, jobs->size(), failed, cases);
+  if (!o.video_on_fail_dir.empty() && !failed_jobs.empty()) recordFailureVideos(o, *jobs, failed_jobs);
   std::printf("%d passed, %d failed\n", passed, failed);
   return failed == 0 ? 0 : 1;
 }

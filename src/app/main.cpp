@@ -1,26 +1,38 @@
 // skyprune: the command line (design/architecture.md, "The command line").
 //
-// Exit codes: 0 ok; 1 a check failed or the run ended badly; 2 bad input (usage, scenario, asset).
+// Exit codes: 0 ok; 1 a check failed or the run ended badly; 2 bad input (usage, scenario, asset,
+// controller plugin, video options).
 #include "assets/mesh.h"
 #include "sim/config_io.h"
 #include "app/check_command.h"
 #include "app/sweep_command.h"
+#include "sim/controller_plugin.h"
 #include "sim/simulation.h"
+#include "sim/video_recorder.h"
 
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
 
 using namespace skyprune;
+
+/// A command-line value that does not parse (exit 2); the message names the option.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// A one-line progress bar on stderr, redrawn in place; only on a terminal.
 class ProgressBar {
@@ -43,17 +55,128 @@ class ProgressBar {
   int last_ = -1;
 };
 
-int runCommand(const std::string& scenario_path, const std::string& out_dir, const std::vector<std::string>& sets,
-               bool no_progress, std::optional<sim::VideoOptions> video) {
-  sim::Scenario scenario;
-  try {
-    scenario = sim::loadScenario(scenario_path, sets);
-  } catch (const sim::ConfigError& e) {
-    std::cerr << "skyprune: " << e.what() << "\n";
-    return 2;
+// ---------------------------------------------------------------- the options of each command
+
+/// What `skyprune run` was given.
+struct RunArgs {
+  std::string scenario_path, out_dir;
+  std::vector<std::string> sets;
+  bool no_progress = false;
+  std::string video, camera, size, quality, frames_dir;
+  int fps = 0;
+  CLI::Option* video_opt = nullptr;  ///< counts whether --video was given (with or without a file)
+};
+
+struct SweepArgs {
+  app::SweepOptions options;
+  std::string shard;
+};
+
+struct MergeArgs {
+  std::vector<std::string> dirs;
+  std::string out;
+};
+
+CLI::App* addRunCommand(CLI::App& app, RunArgs& a) {
+  CLI::App* run = app.add_subcommand("run", "run one scenario headless and write its output folder");
+  run->add_option("scenario", a.scenario_path, "scenario YAML file")->required();
+  run->add_option("--out", a.out_dir, "output folder (default: out/<scenario name>)");
+  run->add_option("--set", a.sets, "override a scenario key, e.g. --set controller.type=mpc")->take_all();
+  run->add_flag("--no-progress", a.no_progress, "no progress bar");
+  a.video_opt = run->add_option("--video", a.video, "write an H.264 MP4 (default: OUT/video.mp4)")->expected(0, 1);
+  run->add_option("--camera", a.camera, "camera for --video: chase (default), side, saw, composite");
+  run->add_option("--size", a.size, "video size WxH (default 1280x720)");
+  run->add_option("--fps", a.fps, "video frame rate (default 30)");
+  run->add_option("--quality", a.quality,
+                  "video quality: full (default: 4x multisampling, sun shadows) or preview (neither; about twice as fast "
+                  "on a CPU renderer)");
+  run->add_option("--frames", a.frames_dir, "also write every video frame as PNG into this folder");
+  return run;
+}
+
+CLI::App* addCheckCommand(CLI::App& app, app::CheckOptions& o) {
+  CLI::App* check = app.add_subcommand("check", "run scenarios, evaluate their checks, print one table");
+  check->add_option("scenarios", o.scenarios, "scenario YAML files")->required();
+  check->add_option("-j,--jobs", o.jobs, "scenarios run at once (processes)")->check(CLI::Range(1, 256));
+  check->add_option("--junit", o.junit_file, "write JUnit XML here");
+  check->add_option("--out", o.out_dir, "run folders go here (default out/check)");
+  check->add_option("--set", o.sets, "override a key in every scenario")->take_all();
+  check->add_option("--video-on-fail", o.video_on_fail_dir, "keep a video of each failing scenario here");
+  return check;
+}
+
+CLI::App* addSweepCommand(CLI::App& app, SweepArgs& a) {
+  CLI::App* sweep = app.add_subcommand("sweep", "run a grid / Monte Carlo sweep over scenario keys");
+  sweep->add_option("sweep", a.options.sweep_file, "sweep YAML file")->required();
+  sweep->add_option("-j,--jobs", a.options.jobs, "runs at once (processes)")->check(CLI::Range(1, 256));
+  sweep->add_option("--shard", a.shard, "run only slice I of N (I from 1), e.g. --shard 2/4");
+  sweep->add_option("--out", a.options.out_dir, "output folder (default out/sweep/<sweep name>)");
+  sweep->add_flag("--resume", a.options.resume, "keep finished runs, run only what is missing");
+  return sweep;
+}
+
+CLI::App* addMergeCommand(CLI::App& app, MergeArgs& a) {
+  CLI::App* merge = app.add_subcommand("merge", "join the results of a sweep's shards");
+  merge->add_option("dirs", a.dirs, "shard output folders")->required();
+  merge->add_option("--out", a.out, "merged output folder (default out/sweep/merged)");
+  return merge;
+}
+
+/// The video options of `run` (none without --video or --frames). Throws UsageError.
+std::optional<sim::VideoOptions> videoOptions(const RunArgs& a) {
+  if (a.video_opt->count() == 0 && a.frames_dir.empty()) {
+    if (!a.camera.empty() || !a.size.empty() || a.fps != 0 || !a.quality.empty()) {
+      throw UsageError("--camera, --size, --fps and --quality go with --video or --frames");
+    }
+    return std::nullopt;
   }
-  const std::filesystem::path out =
-      out_dir.empty() ? std::filesystem::path("out") / scenario.name : std::filesystem::path(out_dir);
+  sim::VideoOptions vo;
+  vo.file = a.video;
+  vo.frames_dir = a.frames_dir;
+  if (!a.camera.empty()) vo.camera = a.camera;
+  if (!a.quality.empty()) {
+    if (a.quality != "full" && a.quality != "preview") {
+      throw UsageError("--quality " + a.quality + ": expected full or preview");
+    }
+    vo.quality = a.quality;
+  }
+  if (a.fps != 0) {
+    if (a.fps < 1 || a.fps > 240) throw UsageError("--fps " + std::to_string(a.fps) + ": expected 1 to 240");
+    vo.fps = a.fps;
+  }
+  if (!a.size.empty()) {
+    int w = 0, h = 0;
+    char x = 0;
+    std::istringstream ss(a.size);
+    if (!(ss >> w >> x >> h) || x != 'x' || w < 64 || h < 64 || w > 7680 || h > 4320 || w % 2 || h % 2) {
+      throw UsageError("--size " + a.size + ": expected WxH, even, 64..7680 x 64..4320 (e.g. 1280x720)");
+    }
+    vo.width = w;
+    vo.height = h;
+  }
+  vo.mp4 = a.video_opt->count() > 0;
+  return vo;
+}
+
+/// --shard I/N into the sweep's options (none: the one and only shard). Throws UsageError.
+void parseShard(const std::string& shard, app::SweepOptions& o) {
+  if (shard.empty()) {
+    o.shard_index = 1;
+    return;
+  }
+  int i = 0, n = 0;
+  char slash = 0;
+  std::istringstream ss(shard);
+  if (!(ss >> i >> slash >> n) || slash != '/' || n < 1 || i < 1 || i > n) {
+    throw UsageError("--shard " + shard + ": expected I/N with 1 <= I <= N (e.g. 2/4)");
+  }
+  o.shard_index = i;
+  o.shard_count = n;
+}
+
+// ---------------------------------------------------------------- skyprune run
+
+sim::RunOptions runOptions(const std::filesystem::path& out, std::optional<sim::VideoOptions> video) {
   sim::RunOptions options;
   options.out_dir = out;
   if (video) {
@@ -61,43 +184,93 @@ int runCommand(const std::string& scenario_path, const std::string& out_dir, con
     if (!video->mp4) video->file.clear();
     options.video = video;
   }
-  ProgressBar bar(scenario.duration_s);
-  if (!no_progress && isatty(STDERR_FILENO)) options.progress = [&bar](double f) { bar(f); };
-  std::cerr << "skyprune: running " << scenario.name << " (" << scenario.controller.type << ", "
-            << scenario.duration_s << " s at " << scenario.physics.rate_hz << " Hz)\n";
-  sim::RunResult result;
-  try {
-    result = sim::runScenario(scenario, options);
-  } catch (const assets::AssetError& e) {
-    std::cerr << "skyprune: " << e.what() << "\n";
-    return 2;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "skyprune: " << e.what() << "\n";
-    return 2;
-  } catch (const sim::VideoError& e) {
+  return options;
+}
+
+/// Reports a run that threw and returns its exit code: 2 for bad input that shows only as the run
+/// starts (a scenario key, a mesh, a controller plugin, the video options), 1 for anything else (a
+/// numerical or internal failure, output I/O).
+int reportRunFailure(const std::exception& e) {
+  if (dynamic_cast<const sim::VideoError*>(&e) != nullptr) {
     std::cerr << "skyprune: video: " << e.what() << "\n";
     return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "skyprune: run failed: " << e.what() << "\n";
-    return 1;
   }
+  const bool bad_input = dynamic_cast<const sim::ConfigError*>(&e) != nullptr ||
+                         dynamic_cast<const assets::AssetError*>(&e) != nullptr ||
+                         dynamic_cast<const sim::PluginError*>(&e) != nullptr;
+  std::cerr << "skyprune: " << (bad_input ? "" : "run failed: ") << e.what() << "\n";
+  return bad_input ? 2 : 1;
+}
+
+void printRunReport(const sim::Scenario& scenario, const std::filesystem::path& out, const sim::RunOptions& options,
+                    const sim::RunResult& result) {
   const sim::AttitudeStats& a = result.attitude;
   std::printf("%s: %s after %.3f s; rms attitude error roll %.3f deg, pitch %.3f deg, yaw %.3f deg\n",
-              scenario.name.c_str(), result.exit_status.c_str(), result.sim_time_s, a.rms_roll_error_deg,
+              scenario.name.c_str(), sim::toString(result.exit_status), result.sim_time_s, a.rms_roll_error_deg,
               a.rms_pitch_error_deg, a.rms_yaw_error_deg);
   for (const auto& c : result.summary["checks"]) {
     std::printf("  check %-26s %s  value %s  limit %s\n", c["name"].get<std::string>().c_str(),
                 c["passed"].get<bool>() ? "pass" : "FAIL", c["value"].dump().c_str(), c["limit"].dump().c_str());
   }
   std::printf("outputs: %s/{telemetry.csv, summary.json, scenario.yaml%s}\n", out.string().c_str(),
-              scenario.mission.type == "cut" ? ", meshes/" : "");
+              scenario.mission.type == sim::MissionType::Cut ? ", meshes/" : "");
   if (options.video) {
     std::printf("video: %s (%d frames, %dx%d, rendered on %s)\n", options.video->file.string().c_str(),
                 result.video_frames, options.video->width, options.video->height, result.render_device.c_str());
   }
   std::printf("real-time factor: %.1fx (%.3f s simulated in %.3f s wall)\n", result.real_time_factor,
               result.sim_time_s, result.wall_time_s);
+}
+
+int runCommand(const RunArgs& a, std::optional<sim::VideoOptions> video) {
+  sim::Scenario scenario;
+  try {
+    scenario = sim::loadScenario(a.scenario_path, a.sets);
+  } catch (const sim::ConfigError& e) {
+    std::cerr << "skyprune: " << e.what() << "\n";
+    return 2;
+  }
+  const std::filesystem::path out =
+      a.out_dir.empty() ? std::filesystem::path("out") / scenario.name : std::filesystem::path(a.out_dir);
+  sim::RunOptions options = runOptions(out, std::move(video));
+  ProgressBar bar(scenario.duration_s);
+  if (!a.no_progress && isatty(STDERR_FILENO)) options.progress = [&bar](double f) { bar(f); };
+  std::cerr << "skyprune: running " << scenario.name << " (" << nameOf(sim::kControllerTypeNames, scenario.controller.type) << ", "
+            << scenario.duration_s << " s at " << scenario.physics.rate_hz << " Hz)\n";
+  sim::RunResult result;
+  try {
+    result = sim::runScenario(scenario, options);
+  } catch (const std::exception& e) {
+    return reportRunFailure(e);
+  }
+  printRunReport(scenario, out, options, result);
   return result.checks_passed ? 0 : 1;
+}
+
+// ---------------------------------------------------------------- skyprune check, sweep
+
+// Bad input is reported (exit 2) by the commands themselves, before anything runs; what escapes
+// them is a failure of their own (a process that cannot start, a file that cannot be written): 1.
+
+int runCheck(app::CheckOptions o) {
+  o.self_exe = std::filesystem::read_symlink("/proc/self/exe").string();
+  try {
+    return app::checkCommand(o);
+  } catch (const std::exception& e) {
+    std::cerr << "skyprune: check: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+int runSweep(SweepArgs a) {
+  parseShard(a.shard, a.options);
+  a.options.self_exe = std::filesystem::read_symlink("/proc/self/exe").string();
+  try {
+    return app::sweepCommand(a.options);
+  } catch (const std::exception& e) {
+    std::cerr << "skyprune: sweep: " << e.what() << "\n";
+    return 1;
+  }
 }
 
 }  // namespace
@@ -105,125 +278,27 @@ int runCommand(const std::string& scenario_path, const std::string& out_dir, con
 int main(int argc, char** argv) {
   CLI::App app{"skyprune: simulator and flight-control stack of an aerial tree-pruning robot"};
   app.require_subcommand(1);
-
-  std::string scenario_path, out_dir;
-  std::vector<std::string> sets;
-  bool no_progress = false;
-  std::string video, camera, size, quality;
-  int fps = 0;
-  CLI::App* run = app.add_subcommand("run", "run one scenario headless and write its output folder");
-  run->add_option("scenario", scenario_path, "scenario YAML file")->required();
-  run->add_option("--out", out_dir, "output folder (default: out/<scenario name>)");
-  run->add_option("--set", sets, "override a scenario key, e.g. --set controller.type=mpc")->take_all();
-  run->add_flag("--no-progress", no_progress, "no progress bar");
-  auto* video_opt = run->add_option("--video", video, "write an H.264 MP4 (default: OUT/video.mp4)")->expected(0, 1);
-  run->add_option("--camera", camera, "camera for --video: chase (default), side, saw, composite");
-  run->add_option("--size", size, "video size WxH (default 1280x720)");
-  run->add_option("--fps", fps, "video frame rate (default 30)");
-  run->add_option("--quality", quality,
-                  "video quality: full (default: 4x multisampling, sun shadows) or preview (neither; about twice as fast "
-                  "on a CPU renderer)");
-  std::string frames_dir;
-  run->add_option("--frames", frames_dir, "also write every video frame as PNG into this folder");
-
+  RunArgs run_args;
   app::CheckOptions check_options;
-  CLI::App* check = app.add_subcommand("check", "run scenarios, evaluate their checks, print one table");
-  check->add_option("scenarios", check_options.scenarios, "scenario YAML files")->required();
-  check->add_option("-j,--jobs", check_options.jobs, "scenarios run at once (processes)")->check(CLI::Range(1, 256));
-  check->add_option("--junit", check_options.junit_file, "write JUnit XML here");
-  check->add_option("--out", check_options.out_dir, "run folders go here (default out/check)");
-  check->add_option("--set", check_options.sets, "override a key in every scenario")->take_all();
-  check->add_option("--video-on-fail", check_options.video_on_fail_dir, "keep a video of each failing scenario here");
-
-  app::SweepOptions sweep_options;
-  std::string shard;
-  CLI::App* sweep = app.add_subcommand("sweep", "run a grid / Monte Carlo sweep over scenario keys");
-  sweep->add_option("sweep", sweep_options.sweep_file, "sweep YAML file")->required();
-  sweep->add_option("-j,--jobs", sweep_options.jobs, "runs at once (processes)")->check(CLI::Range(1, 256));
-  sweep->add_option("--shard", shard, "run only slice I of N (I from 1), e.g. --shard 2/4");
-  sweep->add_option("--out", sweep_options.out_dir, "output folder (default out/sweep/<sweep name>)");
-  sweep->add_flag("--resume", sweep_options.resume, "keep finished runs, run only what is missing");
-  std::vector<std::string> merge_dirs;
-  std::string merge_out;
-  CLI::App* merge = app.add_subcommand("merge", "join the results of a sweep's shards");
-  merge->add_option("dirs", merge_dirs, "shard output folders")->required();
-  merge->add_option("--out", merge_out, "merged output folder (default out/sweep/merged)");
-
+  SweepArgs sweep_args;
+  MergeArgs merge_args;
+  CLI::App* run = addRunCommand(app, run_args);
+  CLI::App* check = addCheckCommand(app, check_options);
+  CLI::App* sweep = addSweepCommand(app, sweep_args);
+  CLI::App* merge = addMergeCommand(app, merge_args);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return e.get_exit_code() == 0 ? app.exit(e) : (app.exit(e), 2);
   }
-  if (run->parsed()) {
-    std::optional<sim::VideoOptions> vo;
-    if (video_opt->count() > 0 || !frames_dir.empty()) {
-      vo.emplace();
-      vo->file = video;
-      vo->frames_dir = frames_dir;
-      if (!camera.empty()) vo->camera = camera;
-      if (!quality.empty()) {
-        if (quality != "full" && quality != "preview") {
-          std::cerr << "skyprune: --quality " << quality << ": expected full or preview\n";
-          return 2;
-        }
-        vo->quality = quality;
-      }
-      if (fps != 0) {
-        if (fps < 1 || fps > 240) {
-          std::cerr << "skyprune: --fps " << fps << ": expected 1 to 240\n";
-          return 2;
-        }
-        vo->fps = fps;
-      }
-      if (!size.empty()) {
-        int w = 0, h = 0;
-        char x = 0;
-        std::istringstream ss(size);
-        if (!(ss >> w >> x >> h) || x != 'x' || w < 64 || h < 64 || w > 7680 || h > 4320 || w % 2 || h % 2) {
-          std::cerr << "skyprune: --size " << size << ": expected WxH, even, 64..7680 x 64..4320 (e.g. 1280x720)\n";
-          return 2;
-        }
-        vo->width = w;
-        vo->height = h;
-      }
-      vo->mp4 = video_opt->count() > 0;
-    } else if (!camera.empty() || !size.empty() || fps != 0 || !quality.empty()) {
-      std::cerr << "skyprune: --camera, --size, --fps and --quality go with --video or --frames\n";
-      return 2;
-    }
-    return runCommand(scenario_path, out_dir, sets, no_progress, vo);
-  }
-  if (sweep->parsed()) {
-    if (!shard.empty()) {
-      int i = 0, n = 0;
-      char slash = 0;
-      std::istringstream ss(shard);
-      if (!(ss >> i >> slash >> n) || slash != '/' || n < 1 || i < 1 || i > n) {
-        std::cerr << "skyprune: --shard " << shard << ": expected I/N with 1 <= I <= N (e.g. 2/4)\n";
-        return 2;
-      }
-      sweep_options.shard_index = i;
-      sweep_options.shard_count = n;
-    } else {
-      sweep_options.shard_index = 1;
-    }
-    sweep_options.self_exe = std::filesystem::read_symlink("/proc/self/exe").string();
-    try {
-      return app::sweepCommand(sweep_options);
-    } catch (const std::exception& e) {
-      std::cerr << "skyprune: sweep: " << e.what() << "\n";
-      return 2;
-    }
-  }
-  if (merge->parsed()) return app::mergeCommand(merge_dirs, merge_out);
-  if (check->parsed()) {
-    check_options.self_exe = std::filesystem::read_symlink("/proc/self/exe").string();
-    try {
-      return app::checkCommand(check_options);
-    } catch (const std::exception& e) {
-      std::cerr << "skyprune: check: " << e.what() << "\n";
-      return 2;
-    }
+  try {
+    if (run->parsed()) return runCommand(run_args, videoOptions(run_args));
+    if (sweep->parsed()) return runSweep(sweep_args);
+    if (merge->parsed()) return app::mergeCommand(merge_args.dirs, merge_args.out);
+    if (check->parsed()) return runCheck(check_options);
+  } catch (const UsageError& e) {
+    std::cerr << "skyprune: " << e.what() << "\n";
+    return 2;
   }
   return 2;
 }

@@ -17,7 +17,11 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace skyprune::app {
 
@@ -53,6 +57,65 @@ struct Run {
   throw sim::ConfigError(where + ": " + what);
 }
 
+void readGrid(const fs::path& path, const YAML::Node& g, Sweep& s) {
+  if (!g.IsMap()) bad(path, g, "key 'grid': expected a mapping of scenario key -> list of values");
+  for (auto it = g.begin(); it != g.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    const YAML::Node list = it->second;
+    if (!list.IsSequence() || list.size() == 0) {
+      bad(path, list, "key 'grid." + key + "': expected a non-empty list of values");
+    }
+    std::vector<std::string> values;
+    for (const YAML::Node& v : list) {
+      if (!v.IsScalar()) bad(path, v, "key 'grid." + key + "': expected scalar values");
+      values.push_back(v.Scalar());
+    }
+    s.grid.emplace_back(key, values);
+  }
+}
+
+/// monte_carlo.keys.KEY: {uniform: [lo, hi]} or {normal: [mean, sd]}.
+Distribution readDistribution(const fs::path& path, const std::string& key, const YAML::Node& d) {
+  const std::string where = "key 'monte_carlo.keys." + key + "'";
+  if (!d.IsMap() || d.size() != 1) bad(path, d, where + ": expected {uniform: [lo, hi]} or {normal: [mean, sd]}");
+  const std::string kind = d.begin()->first.Scalar();
+  const YAML::Node args = d.begin()->second;
+  if ((kind != "uniform" && kind != "normal") || !args.IsSequence() || args.size() != 2) {
+    bad(path, d, where + ": expected {uniform: [lo, hi]} or {normal: [mean, sd]}");
+  }
+  Distribution dist{kind, 0, 0};
+  try {
+    dist.a = args[0].as<double>();
+    dist.b = args[1].as<double>();
+  } catch (const YAML::Exception&) {
+    bad(path, args, where + ": expected two numbers");
+  }
+  if ((kind == "uniform" && !(dist.a < dist.b)) || (kind == "normal" && !(dist.b >= 0))) {
+    bad(path, args, where + ": expected lo < hi (uniform) or sd >= 0 (normal)");
+  }
+  return dist;
+}
+
+void readMonteCarlo(const fs::path& path, const YAML::Node& mc, Sweep& s) {
+  if (!mc.IsMap()) bad(path, mc, "key 'monte_carlo': expected a mapping with runs and keys");
+  for (auto it = mc.begin(); it != mc.end(); ++it) {
+    if (it->first.Scalar() != "runs" && it->first.Scalar() != "keys") {
+      bad(path, it->first, "unknown key 'monte_carlo." + it->first.Scalar() + "' (expected runs keys)");
+    }
+  }
+  try {
+    s.mc_runs = mc["runs"] ? mc["runs"].as<int>() : 0;
+  } catch (const YAML::Exception&) {
+    bad(path, mc["runs"], "key 'monte_carlo.runs': expected an integer >= 1");
+  }
+  if (s.mc_runs < 1) bad(path, mc["runs"], "key 'monte_carlo.runs': expected an integer >= 1");
+  if (!mc["keys"] || !mc["keys"].IsMap()) bad(path, mc, "key 'monte_carlo.keys': expected a mapping");
+  for (auto it = mc["keys"].begin(); it != mc["keys"].end(); ++it) {
+    const std::string key = it->first.Scalar();
+    s.mc_keys.emplace_back(key, readDistribution(path, key, it->second));
+  }
+}
+
 Sweep loadSweep(const fs::path& path) {
   Sweep s;
   s.file = path;
@@ -74,58 +137,8 @@ Sweep loadSweep(const fs::path& path) {
       bad(path, root["seed"], "key 'seed': expected a non-negative integer");
     }
   }
-  if (const YAML::Node g = root["grid"]) {
-    if (!g.IsMap()) bad(path, g, "key 'grid': expected a mapping of scenario key -> list of values");
-    for (auto it = g.begin(); it != g.end(); ++it) {
-      const std::string key = it->first.Scalar();
-      if (!it->second.IsSequence() || it->second.size() == 0) {
-        bad(path, it->second, "key 'grid." + key + "': expected a non-empty list of values");
-      }
-      std::vector<std::string> values;
-      for (const YAML::Node& v : it->second) {
-        if (!v.IsScalar()) bad(path, v, "key 'grid." + key + "': expected scalar values");
-        values.push_back(v.Scalar());
-      }
-      s.grid.emplace_back(key, values);
-    }
-  }
-  if (const YAML::Node mc = root["monte_carlo"]) {
-    if (!mc.IsMap()) bad(path, mc, "key 'monte_carlo': expected a mapping with runs and keys");
-    for (auto it = mc.begin(); it != mc.end(); ++it) {
-      if (it->first.Scalar() != "runs" && it->first.Scalar() != "keys") {
-        bad(path, it->first, "unknown key 'monte_carlo." + it->first.Scalar() + "' (expected runs keys)");
-      }
-    }
-    try {
-      s.mc_runs = mc["runs"] ? mc["runs"].as<int>() : 0;
-    } catch (const YAML::Exception&) {
-      bad(path, mc["runs"], "key 'monte_carlo.runs': expected an integer >= 1");
-    }
-    if (s.mc_runs < 1) bad(path, mc["runs"], "key 'monte_carlo.runs': expected an integer >= 1");
-    if (!mc["keys"] || !mc["keys"].IsMap()) bad(path, mc, "key 'monte_carlo.keys': expected a mapping");
-    for (auto it = mc["keys"].begin(); it != mc["keys"].end(); ++it) {
-      const std::string key = it->first.Scalar();
-      const YAML::Node d = it->second;
-      const std::string where = "key 'monte_carlo.keys." + key + "'";
-      if (!d.IsMap() || d.size() != 1) bad(path, d, where + ": expected {uniform: [lo, hi]} or {normal: [mean, sd]}");
-      const std::string kind = d.begin()->first.Scalar();
-      const YAML::Node args = d.begin()->second;
-      if ((kind != "uniform" && kind != "normal") || !args.IsSequence() || args.size() != 2) {
-        bad(path, d, where + ": expected {uniform: [lo, hi]} or {normal: [mean, sd]}");
-      }
-      Distribution dist{kind, 0, 0};
-      try {
-        dist.a = args[0].as<double>();
-        dist.b = args[1].as<double>();
-      } catch (const YAML::Exception&) {
-        bad(path, args, where + ": expected two numbers");
-      }
-      if ((kind == "uniform" && !(dist.a < dist.b)) || (kind == "normal" && !(dist.b >= 0))) {
-        bad(path, args, where + ": expected lo < hi (uniform) or sd >= 0 (normal)");
-      }
-      s.mc_keys.emplace_back(key, dist);
-    }
-  }
+  if (const YAML::Node g = root["grid"]) readGrid(path, g, s);
+  if (const YAML::Node mc = root["monte_carlo"]) readMonteCarlo(path, mc, s);
   if (s.grid.empty() && s.mc_runs == 0) bad(path, root, "empty sweep: give a grid, monte_carlo runs, or both");
   std::ifstream in(path);
   std::stringstream text;
@@ -241,68 +254,79 @@ std::string runArgsText(const Run& r) {
   return t;
 }
 
-}  // namespace
-
-int sweepCommand(const SweepOptions& o) {
-  Sweep s;
-  std::vector<Run> runs;
+/// The sweep and its runs, every run loaded and validated; none, with the reason on stderr, when
+/// any input is bad.
+std::optional<std::pair<Sweep, std::vector<Run>>> loadRuns(const SweepOptions& o) {
   try {
-    s = loadSweep(o.sweep_file);
-    runs = expand(s);
-    // Every run loads and validates before any starts.
+    Sweep s = loadSweep(o.sweep_file);
+    std::vector<Run> runs = expand(s);
     for (const Run& r : runs) {
       std::vector<std::string> sets;
       for (const auto& [k, v] : r.values) sets.push_back(k + "=" + v);
       sim::loadScenario(s.base, sets);
     }
+    return std::make_pair(std::move(s), std::move(runs));
   } catch (const sim::ConfigError& e) {
     std::cerr << "skyprune: " << e.what() << "\n";
-    return 2;
+    return std::nullopt;
   }
+}
+
+/// The runs of this shard: every shard_count-th from index shard_index - 1.
+std::vector<Run> shardRuns(const std::vector<Run>& runs, const SweepOptions& o) {
   std::vector<Run> mine;
   for (const Run& r : runs) {
     if (static_cast<int>(r.index % static_cast<std::size_t>(o.shard_count)) == o.shard_index - 1) mine.push_back(r);
   }
-  const fs::path out = o.out_dir.empty() ? fs::path("out/sweep") / fs::path(o.sweep_file).stem() : fs::path(o.out_dir);
-  fs::create_directories(out / "runs");
-  nlohmann::ordered_json meta = {{"sweep", s.file.string()}, {"sweep_id", s.id}, {"runs_total", runs.size()},
-                                 {"shard", std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count)}};
-  writeAtomic(out / "sweep.json", meta.dump(2) + "\n");
+  return mine;
+}
 
-  // ---- run what is missing (or everything), -j at a time, with progress and ETA
+/// OUT/runs/NNNNN, the folder of run r.
+fs::path runDir(const fs::path& out, const Run& r) {
+  char name[16];
+  std::snprintf(name, sizeof name, "%05zu", r.index);
+  return out / "runs" / name;
+}
+
+/// The process that runs r into dir, its folder made ready (set.txt written, an old summary
+/// removed); none when resuming and dir holds a finished run with the same keys.
+std::optional<ProcessTask> prepareRun(const Sweep& s, const Run& r, const fs::path& dir, bool resume) {
+  const std::string args_text = runArgsText(r);
+  if (resume && fs::exists(dir / "summary.json") && fs::exists(dir / "set.txt")) {
+    std::ifstream in(dir / "set.txt");
+    std::stringstream prev;
+    prev << in.rdbuf();
+    if (prev.str() == args_text) return std::nullopt;  // done before, with the same keys
+  }
+  fs::create_directories(dir);
+  fs::remove(dir / "summary.json");
+  writeAtomic(dir / "set.txt", args_text);
+  ProcessTask t{{"run", s.base.string(), "--out", dir.string(), "--no-progress"}, dir / "run.log"};
+  for (const auto& [k, v] : r.values) {
+    t.args.push_back("--set");
+    t.args.push_back(k + "=" + v);
+  }
+  return t;
+}
+
+/// Runs what is missing (or everything), -j at a time, with progress and ETA on a terminal.
+/// Returns each run's wall time (0 for a run kept from before).
+std::vector<double> runMissing(const SweepOptions& o, const Sweep& s, const std::vector<Run>& mine, const fs::path& out) {
   std::vector<ProcessTask> tasks;
   std::vector<std::size_t> task_run;
   for (std::size_t i = 0; i < mine.size(); ++i) {
-    char name[16];
-    std::snprintf(name, sizeof name, "%05zu", mine[i].index);
-    const fs::path dir = out / "runs" / name;
-    const std::string args_text = runArgsText(mine[i]);
-    if (o.resume && fs::exists(dir / "summary.json") && fs::exists(dir / "set.txt")) {
-      std::ifstream in(dir / "set.txt");
-      std::stringstream prev;
-      prev << in.rdbuf();
-      if (prev.str() == args_text) continue;  // done before, with the same keys
+    if (std::optional<ProcessTask> t = prepareRun(s, mine[i], runDir(out, mine[i]), o.resume)) {
+      tasks.push_back(std::move(*t));
+      task_run.push_back(i);
     }
-    fs::create_directories(dir);
-    fs::remove(dir / "summary.json");
-    writeAtomic(dir / "set.txt", args_text);
-    ProcessTask t{{"run", s.base.string(), "--out", dir.string(), "--no-progress"}, dir / "run.log"};
-    for (const auto& [k, v] : mine[i].values) {
-      t.args.push_back("--set");
-      t.args.push_back(k + "=" + v);
-    }
-    tasks.push_back(t);
-    task_run.push_back(i);
   }
   std::vector<double> wall(mine.size(), 0.0);
-  std::vector<int> codes(mine.size(), 0);
   const bool tty = isatty(STDERR_FILENO) != 0;
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t done = 0;
   std::fprintf(stderr, "skyprune: sweep %s: %zu runs (%zu to run), -j %d\n", s.file.string().c_str(), mine.size(),
                tasks.size(), o.jobs);
-  runProcesses(o.self_exe, tasks, o.jobs, [&](std::size_t ti, int code, double wall_s) {
-    codes[task_run[ti]] = code;
+  runProcesses(o.self_exe, tasks, o.jobs, [&](std::size_t ti, int, double wall_s) {
     wall[task_run[ti]] = wall_s;
     ++done;
     if (tty) {
@@ -317,64 +341,85 @@ int sweepCommand(const SweepOptions& o) {
     std::fprintf(stderr, "skyprune: sweep: %zu runs in %.2f s, %.2f runs per second with -j %d\n", tasks.size(), ran_s,
                  static_cast<double>(tasks.size()) / ran_s, o.jobs);
   }
+  return wall;
+}
 
-  // ---- results.csv in index order, whatever order the runs finished in
-  std::string csv = header(runs);
-  int errors = 0;
-  for (std::size_t i = 0; i < mine.size(); ++i) {
-    char name[16];
-    std::snprintf(name, sizeof name, "%05zu", mine[i].index);
-    const fs::path dir = out / "runs" / name;
-    nlohmann::json summary;
-    std::ifstream in(dir / "summary.json");
-    bool ok = static_cast<bool>(in);
-    if (ok) {
-      try {
-        in >> summary;
-      } catch (const std::exception&) {
-        ok = false;
-      }
+/// Run r's row of results.csv from its summary in dir (exit_status "error" and empty cells without
+/// one, which counts in errors).
+std::string resultsRow(const Run& r, const fs::path& dir, double wall_s, int& errors) {
+  nlohmann::json summary;
+  std::ifstream in(dir / "summary.json");
+  bool ok = static_cast<bool>(in);
+  if (ok) {
+    try {
+      in >> summary;
+    } catch (const std::exception&) {
+      ok = false;
     }
-    csv += std::to_string(mine[i].index);
-    for (const auto& [k, v] : mine[i].values) {
-      csv += ',';
-      csv += csvCell(v);
-    }
-    for (const char* c : kColumns) {
-      csv += ',';
-      csv += csvCell(ok ? field(summary, c) : (std::string(c) == "exit_status" ? "error" : ""));
-    }
-    if (!ok) ++errors;
-    const std::string w = ok ? field(summary, "wall_time_s") : std::to_string(wall[i]);
-    csv += ',';
-    csv += w;
-    csv += '\n';
   }
-  writeAtomic(out / "results.csv", csv);
-  std::printf("results: %s (%zu runs, %d without a summary)\n", (out / "results.csv").c_str(), mine.size(), errors);
+  std::string row = std::to_string(r.index);
+  for (const auto& [k, v] : r.values) {
+    row += ',';
+    row += csvCell(v);
+  }
+  for (const char* c : kColumns) {
+    row += ',';
+    row += csvCell(ok ? field(summary, c) : (std::string(c) == "exit_status" ? "error" : ""));
+  }
+  if (!ok) ++errors;
+  row += ',';
+  row += ok ? field(summary, "wall_time_s") : std::to_string(wall_s);
+  row += '\n';
+  return row;
+}
 
-  // The envelope figure, when the sweep maps diameter x speed: drawn by the project's matplotlib
-  // script (next to the build folder in a source checkout), left out with a note otherwise.
+/// The envelope figure, when the sweep maps diameter x speed: drawn by the project's matplotlib
+/// script (next to the build folder in a source checkout), left out with a note otherwise.
+void drawEnvelope(const SweepOptions& o, const Sweep& s, const fs::path& out) {
   bool maps_envelope = false, has_speed = false;
   for (const auto& [k, v] : s.grid) {
     maps_envelope |= k == "branch.diameter_m";
     has_speed |= k == "mission.approach_speed_mps";
   }
-  if (maps_envelope && has_speed) {
-    const fs::path script = fs::path(o.self_exe).parent_path().parent_path() / "scripts/plot_envelope.py";
-    const fs::path figure = out / "envelope.png";
-    if (fs::exists(script) && fs::exists("/usr/bin/python3")) {
-      const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + (out / "results.csv").string() + "' '" +
-                              figure.string() + "'";
-      if (std::system(cmd.c_str()) == 0) {
-        std::printf("envelope figure: %s\n", figure.c_str());
-      } else {
-        std::printf("envelope figure: not drawn (needs python3-matplotlib; %s)\n", script.c_str());
-      }
-    } else {
-      std::printf("envelope figure: not drawn (scripts/plot_envelope.py not found beside this build)\n");
-    }
+  if (!maps_envelope || !has_speed) return;
+  const fs::path script = fs::path(o.self_exe).parent_path().parent_path() / "scripts/plot_envelope.py";
+  const fs::path figure = out / "envelope.png";
+  if (!fs::exists(script) || !fs::exists("/usr/bin/python3")) {
+    std::printf("envelope figure: not drawn (scripts/plot_envelope.py not found beside this build)\n");
+    return;
   }
+  const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + (out / "results.csv").string() + "' '" +
+                          figure.string() + "'";
+  if (std::system(cmd.c_str()) == 0) {
+    std::printf("envelope figure: %s\n", figure.c_str());
+  } else {
+    std::printf("envelope figure: not drawn (needs python3-matplotlib; %s)\n", script.c_str());
+  }
+}
+
+}  // namespace
+
+int sweepCommand(const SweepOptions& o) {
+  // Every run loads and validates before any starts.
+  std::optional<std::pair<Sweep, std::vector<Run>>> loaded = loadRuns(o);
+  if (!loaded) return 2;
+  const auto& [s, runs] = *loaded;
+  const std::vector<Run> mine = shardRuns(runs, o);
+  const fs::path out = o.out_dir.empty() ? fs::path("out/sweep") / fs::path(o.sweep_file).stem() : fs::path(o.out_dir);
+  fs::create_directories(out / "runs");
+  nlohmann::ordered_json meta = {{"sweep", s.file.string()}, {"sweep_id", s.id}, {"runs_total", runs.size()},
+                                 {"shard", std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count)}};
+  writeAtomic(out / "sweep.json", meta.dump(2) + "\n");
+
+  const std::vector<double> wall = runMissing(o, s, mine, out);
+
+  // results.csv in index order, whatever order the runs finished in
+  std::string csv = header(runs);
+  int errors = 0;
+  for (std::size_t i = 0; i < mine.size(); ++i) csv += resultsRow(mine[i], runDir(out, mine[i]), wall[i], errors);
+  writeAtomic(out / "results.csv", csv);
+  std::printf("results: %s (%zu runs, %d without a summary)\n", (out / "results.csv").c_str(), mine.size(), errors);
+  drawEnvelope(o, s, out);
   return 0;
 }
 

@@ -20,27 +20,6 @@ constexpr double kClampSlack = 1e-12;
 
 }  // namespace
 
-double RotorGeometry::halfSpan_m() const { return arm_length_m / std::sqrt(2.0); }
-
-void RotorGeometry::validate() const {
-  using detail::require;
-  require(arm_length_m > 0.0 && std::isfinite(arm_length_m), "rotors.arm_length_m", arm_length_m,
-          "> 0");
-  require(k_f > 0.0 && std::isfinite(k_f), "rotors.k_f", k_f, "> 0");
-  require(k_m > 0.0 && std::isfinite(k_m), "rotors.k_m", k_m, "> 0");
-  require(omega_min_radps >= 0.0, "rotors.omega_min_radps", omega_min_radps, ">= 0");
-  require(omega_max_radps > omega_min_radps && std::isfinite(omega_max_radps),
-          "rotors.omega_max_radps", omega_max_radps, "> omega_min_radps");
-}
-
-void DuctGeometry::validate() const {
-  using detail::require;
-  require(half_spacing_m > 0.0 && std::isfinite(half_spacing_m), "ducts.half_spacing_m",
-          half_spacing_m, "> 0");
-  require(max_thrust_N >= 0.0 && std::isfinite(max_thrust_N), "ducts.max_thrust_N",
-          max_thrust_N, ">= 0");
-}
-
 Eigen::Matrix4d rotorEffectiveness(const RotorGeometry& g) {
   const double a = g.halfSpan_m();
   Eigen::Matrix4d M;

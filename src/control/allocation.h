@@ -9,21 +9,14 @@
 // The effectiveness matrix follows PX4 ActuatorEffectivenessRotors: geometry in, matrix out.
 #pragma once
 
+#include "common/rotor_spec.h"
+
 #include <Eigen/Core>
 
 namespace skyprune::control {
 
-struct RotorGeometry {
-  double arm_length_m = 0.55;      // CoM to rotor axis, L
-  double k_f = 1.35e-4;            // thrust coefficient, N/(rad/s)^2
-  double k_m = 4.0e-6;             // reaction-torque coefficient, N m/(rad/s)^2
-  double omega_min_radps = 50.0;   // idle speed
-  double omega_max_radps = 577.0;  // full speed (k_f w_max^2 ~ 45 N)
-  double halfSpan_m() const;       // a = L / sqrt(2)
-  double thrustMin_N() const { return k_f * omega_min_radps * omega_min_radps; }
-  double thrustMax_N() const { return k_f * omega_max_radps * omega_max_radps; }
-  void validate() const;           // throws std::invalid_argument naming the key ("rotors.*")
-};
+/// The rotors as the allocator sees them (the robot file's `robot.rotors`).
+using RotorGeometry = RotorSpec;
 
 // U = M w^2 with M exactly the matrix of model.md §3.
 Eigen::Matrix4d rotorEffectiveness(const RotorGeometry& g);
@@ -43,11 +36,8 @@ struct MixerResult {
 // (clipped to what is left).
 MixerResult mixRotors(const RotorGeometry& g, const Eigen::Vector4d& U);
 
-struct DuctGeometry {
-  double half_spacing_m = 0.30;  // d: duct axes at y = +-d
-  double max_thrust_N = 15.0;    // per duct
-  void validate() const;         // throws std::invalid_argument naming the key ("ducts.*")
-};
+/// The ducts as the allocator sees them (the robot file's `robot.ducts`).
+using DuctGeometry = DuctSpec;
 
 struct DuctResult {
   double left_N, right_N;   // thrust of the duct at y = +d and at y = -d

@@ -7,15 +7,6 @@
 
 namespace skyprune::control {
 
-const char* toString(AllocationMode mode) {
-  switch (mode) {
-    case AllocationMode::Free: return "free";
-    case AllocationMode::Blend: return "blend";
-    case AllocationMode::Contact: return "contact";
-  }
-  return "free";
-}
-
 namespace {
 
 /// The step response weight of a first-order low-pass at cutoff_hz sampled every dt_s (1: no filter).

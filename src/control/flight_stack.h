@@ -10,6 +10,7 @@
 // Pure: Eigen only, no Bullet, no I/O, no clock. The loop owns time and hands in t_s.
 #pragma once
 
+#include "common/config_fields.h"
 #include "control/allocation.h"
 #include "control/attitude_controller.h"
 #include "control/eso.h"
@@ -26,9 +27,13 @@ namespace skyprune::control {
 
 /// How the allocation moves to the saw's contact point once contact is sensed.
 enum class AllocationSwitching { Off, Step, Blend };
+inline constexpr EnumNames<AllocationSwitching, 3> kAllocationSwitchingNames{
+    {{"step", AllocationSwitching::Step}, {"blend", AllocationSwitching::Blend}, {"off", AllocationSwitching::Off}}};
 /// The allocation frame in use: the CoM, the contact point, or a blend between them.
 enum class AllocationMode { Free, Blend, Contact };
-const char* toString(AllocationMode mode);
+inline constexpr EnumNames<AllocationMode, 3> kAllocationModeNames{
+    {{"free", AllocationMode::Free}, {"blend", AllocationMode::Blend}, {"contact", AllocationMode::Contact}}};
+inline const char* toString(AllocationMode mode) { return nameOf(kAllocationModeNames, mode); }
 
 struct FlightStackConfig {
   double control_dt_s = 0.002;        ///< control period, > 0

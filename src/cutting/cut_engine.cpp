@@ -179,14 +179,14 @@ void CutEngine::afterStep(double t_s) {
   const Geometry g = measure();
 
   if (!status_.engaged && status_.contact && g.valid && g.depth_m > 0.0 && status_.failure == CutFailure::None &&
-      status_.separation.empty()) {
+      !status_.separated()) {
     engage(g, t_s);
   }
   if (status_.engaged) {
     if (!status_.min_blade_speed_radps || omega < *status_.min_blade_speed_radps) status_.min_blade_speed_radps = omega;
     if (!g.valid || g.depth_m <= 0.0) {
       release();  // backed out of the kerf
-    } else if (status_.separation.empty()) {
+    } else if (!status_.separated()) {
       const double depth = std::clamp(g.depth_m, 0.0, g.diameter_m);
       const bool through = depth >= kThroughFraction * g.diameter_m;
       // A moment that opens the kerf breaks the ligament in bending; one that closes it presses the
@@ -194,7 +194,7 @@ void CutEngine::afterStep(double t_s) {
       const bool opening = status_.kerf_closure_m <= 0.0;
       const bool snapped = !through && opening && status_.ligament_stress_Pa >= p_.snap_kn * p_.species.mor_Pa;
       if ((through || snapped) && status_.failure == CutFailure::None) {
-        status_.separation = through ? "cut_through" : "snapped";
+        status_.separation = through ? Separation::CutThrough : Separation::Snapped;
         status_.separation_s = t_s;
         release();
         tree_.separate(g.cut_centre_W, saw_.axis_W());
@@ -214,13 +214,13 @@ void CutEngine::afterStep(double t_s) {
   // ---- saw state for telemetry
   const double noload = p_.motor.noLoadSpeed_radps();
   if (status_.failure != CutFailure::None) {
-    status_.saw_state = status_.engaged ? "jammed" : "stalled";
+    status_.saw_state = status_.engaged ? SawState::Jammed : SawState::Stalled;
   } else if (!motor_on_) {
-    status_.saw_state = omega > kAtRest_radps ? "coasting" : "off";
+    status_.saw_state = omega > kAtRest_radps ? SawState::Coasting : SawState::Off;
   } else if (status_.engaged) {
-    status_.saw_state = "cutting";
+    status_.saw_state = SawState::Cutting;
   } else {
-    status_.saw_state = omega < 0.9 * noload ? "spin_up" : "running";
+    status_.saw_state = omega < 0.9 * noload ? SawState::SpinUp : SawState::Running;
   }
 }
 

@@ -10,6 +10,8 @@
 // robot pivots about the contact, as the source paper assumes. It is released at separation.
 #pragma once
 
+#include "common/config_fields.h"
+
 #include "cutting/cutting_force.h"
 #include "cutting/jam.h"
 #include "cutting/saw_motor.h"
@@ -42,6 +44,20 @@ struct CutEngineParams {
 };
 
 /// What the cut is doing after the last step.
+/// What the saw motor is doing (telemetry `saw_state`).
+enum class SawState { Off, SpinUp, Running, Cutting, Stalled, Jammed, Coasting };
+inline constexpr EnumNames<SawState, 7> kSawStateNames{{{"off", SawState::Off},
+                                                        {"spin_up", SawState::SpinUp},
+                                                        {"running", SawState::Running},
+                                                        {"cutting", SawState::Cutting},
+                                                        {"stalled", SawState::Stalled},
+                                                        {"jammed", SawState::Jammed},
+                                                        {"coasting", SawState::Coasting}}};
+/// How the branch came off (summary `cut.separation`), None while it holds.
+enum class Separation { None, CutThrough, Snapped };
+inline constexpr EnumNames<Separation, 3> kSeparationNames{
+    {{"none", Separation::None}, {"cut_through", Separation::CutThrough}, {"snapped", Separation::Snapped}}};
+
 struct CutStatus {
   bool contact = false;          ///< Bullet reports blade-branch contact
   bool engaged = false;          ///< the kerf joint holds the blade
@@ -60,10 +76,11 @@ struct CutStatus {
   double brake_Nm = 0.0;         ///< binding / pinch friction on the blade
   double kerf_closure_m = 0.0;
   double ligament_stress_Pa = 0.0;
-  std::string saw_state = "off"; ///< off | spin_up | running | cutting | stalled | jammed | coasting
+  SawState saw_state = SawState::Off;
   CutFailure failure = CutFailure::None;
   std::optional<double> first_contact_s, separation_s, failure_s;
-  std::string separation;        ///< "" | cut_through | snapped
+  Separation separation = Separation::None;
+  bool separated() const { return separation != Separation::None; }
   double peak_main_force_N = 0.0;
   std::optional<double> min_blade_speed_radps;  ///< while engaged
 };

@@ -12,10 +12,7 @@ namespace skyprune::cutting {
 
 void SawGeometry::validate() const {
   using detail::require;
-  require(blade_radius_m > 0.0 && std::isfinite(blade_radius_m), "saw.blade_radius_m",
-          blade_radius_m, "> 0 (m)");
-  require(teeth >= 1, "saw.teeth", teeth, ">= 1");
-  require(plate_m > 0.0 && std::isfinite(plate_m), "saw.plate_m", plate_m, "> 0 (m)");
+  checkFields(*this, "saw");
   require(kerf_m > plate_m && kerf_m < blade_radius_m, "saw.kerf_m", kerf_m,
           "plate_m < kerf_m < blade_radius_m");
   require(gullet_chip_m > 0.0 && std::isfinite(gullet_chip_m), "saw.gullet_chip_m", gullet_chip_m,

@@ -20,6 +20,8 @@
 // absorb is for the kerf contact of the simulator to resist.
 #pragma once
 
+#include "common/config_fields.h"
+
 #include "cutting/specific_energy.h"
 
 namespace skyprune::cutting {
@@ -30,7 +32,14 @@ struct SawGeometry {
   double kerf_m = 2.0e-3;         // b: width cut by the set teeth, m, > plate_m
   double plate_m = 1.4e-3;        // t: body thickness, m, > 0
   double gullet_chip_m = 0.2e-3;  // h_g: thickest chip a tooth's gullet carries, m, > 0
-  void validate() const;          // throws std::invalid_argument naming the key ("saw.*")
+  /// Scenario keys `robot.saw.*` (the gullet's chip is the cut's `max_feed_per_tooth_m`).
+  template <class V> void fields(V& v) {
+    v.field("blade_radius_m", blade_radius_m, Range::closed(0.01, 0.5));
+    v.field("teeth", teeth, 1, 200);
+    v.field("kerf_m", kerf_m, Range{0.0, 0.01, true});
+    v.field("plate_m", plate_m, Range{0.0, 0.01, true});
+  }
+  void validate() const;          // the ranges and plate_m < kerf_m < blade_radius_m ("saw.*")
 };
 
 // Instantaneous state of the cut. depth in [0, D] (outside it nothing is engaged), feed speed of the

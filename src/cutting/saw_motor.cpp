@@ -9,21 +9,6 @@
 
 namespace skyprune::cutting {
 
-void SawMotorConfig::validate() const {
-  using detail::require;
-  auto positive = [](double x) { return x > 0.0 && std::isfinite(x); };
-  auto nonnegative = [](double x) { return x >= 0.0 && std::isfinite(x); };
-  require(positive(supply_V), "saw_motor.supply_V", supply_V, "> 0 (V)");
-  require(positive(kv_rpm_per_V), "saw_motor.kv_rpm_per_V", kv_rpm_per_V, "> 0 (rpm/V)");
-  require(positive(resistance_ohm), "saw_motor.resistance_ohm", resistance_ohm, "> 0 (ohm)");
-  require(positive(current_limit_A), "saw_motor.current_limit_A", current_limit_A, "> 0 (A)");
-  require(positive(inertia_kgm2), "saw_motor.inertia_kgm2", inertia_kgm2, "> 0 (kg m^2)");
-  require(nonnegative(viscous_Nmspr), "saw_motor.viscous_Nmspr", viscous_Nmspr, ">= 0 (N m s/rad)");
-  require(nonnegative(coulomb_Nm), "saw_motor.coulomb_Nm", coulomb_Nm, ">= 0 (N m)");
-  require(stall_fraction > 0.0 && stall_fraction < 1.0, "saw_motor.stall_fraction", stall_fraction,
-          "0 < stall_fraction < 1");
-}
-
 double SawMotorConfig::torqueConstant_NmpA() const {
   return 60.0 / (2.0 * std::numbers::pi * kv_rpm_per_V);
 }

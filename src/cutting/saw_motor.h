@@ -14,6 +14,8 @@
 // is resolved with ~dt/tau ~ 2 % error per step in a transient. Resisting torques are held over the step.
 #pragma once
 
+#include "common/config_fields.h"
+
 namespace skyprune::cutting {
 
 struct SawMotorConfig {
@@ -25,7 +27,18 @@ struct SawMotorConfig {
   double viscous_Nmspr = 1e-5;    // viscous drag c, N m s/rad, >= 0
   double coulomb_Nm = 0.02;       // bearing / seal friction, N m, >= 0
   double stall_fraction = 0.25;   // omega below this fraction of the no-load speed = stalled, (0, 1)
-  void validate() const;          // throws std::invalid_argument naming the key ("saw_motor.*")
+  /// Scenario keys `robot.saw.*`.
+  template <class V> void fields(V& v) {
+    v.field("supply_V", supply_V, Range::positive());
+    v.field("kv_rpm_per_V", kv_rpm_per_V, Range::positive());
+    v.field("resistance_ohm", resistance_ohm, Range::positive());
+    v.field("current_limit_A", current_limit_A, Range::positive());
+    v.field("inertia_kgm2", inertia_kgm2, Range::positive());
+    v.field("coulomb_Nm", coulomb_Nm, Range::nonNegative());
+    v.field("viscous_Nmspr", viscous_Nmspr, Range::nonNegative());
+    v.field("stall_fraction", stall_fraction, Range{0.0, 1.0, true, true});
+  }
+  void validate() const { checkFields(*this, "saw"); }  ///< throws std::invalid_argument naming the key
   double torqueConstant_NmpA() const;  // K_t = K_e = 60 / (2 pi Kv)
   double noLoadSpeed_radps() const;    // ideal no-load speed V / K_e (friction not subtracted)
 };

@@ -10,10 +10,14 @@
 // At drone chip loads (h ~ 12 um) hardwood gives K ~ 0.25 J/mm^3; sawmill chips (0.1 mm) ~ 0.09.
 #pragma once
 
+#include "common/config_fields.h"
+
 namespace skyprune::cutting {
 
 struct SpecificEnergyConfig {
   enum class Model { Constant, SizeEffect };
+  /// How the scenario names the models (`cutting.specific_energy`).
+  static constexpr EnumNames<Model, 2> kModelNames{{{"constant", Model::Constant}, {"size_effect", Model::SizeEffect}}};
   Model model = Model::SizeEffect;
   double constant_Jpm3 = 0.2e9;  // K of the Constant model (0.2 J/mm^3), J/m^3, > 0
   double k_E_Nmm15 = 33.0;       // Ettelt coefficient, N/mm^1.5: ~22 softwood, ~33 hardwood, > 0

@@ -28,7 +28,7 @@ void RotorBank::step(const Eigen::Vector4d& omega_cmd_radps, double dt_s) {
 
 double RotorBank::angularMomentum_z() const {
   double h = 0.0;
-  for (int i = 0; i < 4; ++i) h += kRotorSpin[static_cast<std::size_t>(i)] * p_.rotor_inertia_kgm2 * omega_radps_[i];
+  for (int i = 0; i < 4; ++i) h += kRotorSpin[static_cast<std::size_t>(i)] * p_.inertia_kgm2 * omega_radps_[i];
   return h;
 }
 

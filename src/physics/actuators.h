@@ -8,19 +8,14 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "common/rotor_spec.h"
+
 #include <array>
 
 namespace skyprune::physics {
 
-struct RotorBankParams {
-  double arm_length_m = 0.55;
-  double k_f = 1.35e-4;
-  double k_m = 4.0e-6;
-  double omega_min_radps = 80.0;
-  double omega_max_radps = 577.0;
-  double time_constant_s = 0.04;
-  double rotor_inertia_kgm2 = 1.5e-3;
-};
+/// The rotors as the plant flies them (the robot file's `robot.rotors`, with the true numbers).
+using RotorBankParams = RotorSpec;
 
 /// Hub positions p_i in B (z = 0 plane), index 0 = rotor 1.
 std::array<Eigen::Vector3d, 4> rotorPositions_B(double arm_length_m);
@@ -57,12 +52,8 @@ class RotorBank {
   Eigen::Vector4d omega_radps_ = Eigen::Vector4d::Zero();
 };
 
-struct DuctParams {
-  double half_spacing_m = 0.30;
-  double max_thrust_N = 15.0;
-  double time_constant_s = 0.05;
-  double height_m = 0.0;
-};
+/// The ducts as the plant flies them (the robot file's `robot.ducts`).
+using DuctParams = DuctSpec;
 
 /// Two unidirectional ducts at y = +-d, thrust along +x_B, first-order lag on thrust.
 class DuctPair {

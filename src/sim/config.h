@@ -8,7 +8,12 @@
 #pragma once
 
 #include "common/config_fields.h"
+#include "common/rotor_spec.h"
 #include "control/eso.h"
+#include "control/flight_stack.h"
+#include "cutting/cutting_force.h"
+#include "cutting/saw_motor.h"
+#include "cutting/specific_energy.h"
 #include "control/mpc.h"
 #include "control/nftsm.h"
 #include "control/px4_pid.h"
@@ -28,37 +33,7 @@ namespace skyprune::sim {
 
 // ---------------------------------------------------------------- robot (assets/robots/*.yaml)
 
-struct RotorsConfig {
-  double arm_length_m = 0.55;            ///< CoM to rotor hub (X layout, half-span L/sqrt 2)
-  double k_f = 1.35e-4;                  ///< thrust coefficient, N/(rad/s)^2
-  double k_m = 4.0e-6;                   ///< reaction torque coefficient, N m/(rad/s)^2
-  double omega_min_radps = 80.0;         ///< idle speed (assumed)
-  double omega_max_radps = 577.0;        ///< F_max = 45 N
-  double time_constant_s = 0.04;         ///< first-order motor lag
-  double inertia_kgm2 = 1.5e-3;          ///< J_r, rotor + motor bell about its axis
-  template <class V> void fields(V& v) {
-    v.field("arm_length_m", arm_length_m, Range::positive());
-    v.field("k_f", k_f, Range::positive());
-    v.field("k_m", k_m, Range::positive());
-    v.field("omega_min_radps", omega_min_radps, Range::nonNegative());
-    v.field("omega_max_radps", omega_max_radps, Range::positive());
-    v.field("time_constant_s", time_constant_s, Range::positive());
-    v.field("inertia_kgm2", inertia_kgm2, Range::nonNegative());
-  }
-};
 
-struct DuctsConfig {
-  double half_spacing_m = 0.30;          ///< d: ducts at y = +-d
-  double max_thrust_N = 15.0;            ///< each, unidirectional along +x_B
-  double time_constant_s = 0.05;         ///< thrust lag (assumed)
-  double height_m = 0.0;                 ///< z of the thrust line in B (h_d)
-  template <class V> void fields(V& v) {
-    v.field("half_spacing_m", half_spacing_m, Range::positive());
-    v.field("max_thrust_N", max_thrust_N, Range::positive());
-    v.field("time_constant_s", time_constant_s, Range::positive());
-    v.field("height_m", height_m);
-  }
-};
 
 struct DragConfig {
   Eigen::Vector3d linear_Nspm{0.25, 0.25, 0.4};       ///< per body axis, N/(m/s) (assumed)
@@ -71,40 +46,22 @@ struct DragConfig {
   }
 };
 
+/// The saw on the cutter arm (robot file `saw:`): its meshes and where it sits, the blade's cutting
+/// geometry and its motor (the cutting module's own configs, read from the same flat mapping).
 struct SawConfig {
   std::string blade_mesh;                       ///< blade mesh (blade frame), relative to the robot file
   std::string blade_marks_mesh;  ///< optional, video only: teeth/stripe/nut drawn on the blade (blade frame)
   Eigen::Vector3d blade_centre_m{0.625, 0.0, -0.12};  ///< in B; spin axis z_B; contact at centre + R x_B
   double blade_mass_kg = 0.25;
-  double blade_radius_m = 0.075;
-  int teeth = 24;
-  double kerf_m = 2.0e-3;
-  double plate_m = 1.4e-3;
-  double supply_V = 22.2;          ///< 6S pack
-  double kv_rpm_per_V = 400.0;
-  double resistance_ohm = 0.04;
-  double current_limit_A = 30.0;
-  double inertia_kgm2 = 6.5e-4;    ///< blade + motor rotor about the spin axis
-  double coulomb_Nm = 0.02;
-  double viscous_Nmspr = 1e-5;
-  double stall_fraction = 0.25;    ///< below this fraction of no-load speed the saw has stalled
+  cutting::SawGeometry blade;     ///< radius, teeth, kerf, plate
+  cutting::SawMotorConfig motor;  ///< supply, Kv, resistance, current limit, inertia, friction, stall
   template <class V> void fields(V& v) {
     v.path("blade_mesh", blade_mesh);
     v.path("blade_marks_mesh", blade_marks_mesh);
     v.field("blade_centre_m", blade_centre_m);
     v.field("blade_mass_kg", blade_mass_kg, Range::positive());
-    v.field("blade_radius_m", blade_radius_m, {0.01, 0.5, false});
-    v.field("teeth", teeth, 1, 200);
-    v.field("kerf_m", kerf_m, {0.0, 0.01, true});
-    v.field("plate_m", plate_m, {0.0, 0.01, true});
-    v.field("supply_V", supply_V, Range::positive());
-    v.field("kv_rpm_per_V", kv_rpm_per_V, Range::positive());
-    v.field("resistance_ohm", resistance_ohm, Range::positive());
-    v.field("current_limit_A", current_limit_A, Range::positive());
-    v.field("inertia_kgm2", inertia_kgm2, Range::positive());
-    v.field("coulomb_Nm", coulomb_Nm, Range::nonNegative());
-    v.field("viscous_Nmspr", viscous_Nmspr, Range::nonNegative());
-    v.field("stall_fraction", stall_fraction, {0.0, 1.0, true});
+    blade.fields(v);
+    motor.fields(v);
   }
 };
 
@@ -118,8 +75,8 @@ struct RobotConfig {
   /// angle inside its translucent disc, in place of the airframe's rotor parts.
   std::string propeller_mesh;
   Eigen::Vector3d contact_point_m{0.70, 0.0, -0.12};  ///< r_T, saw contact point in B
-  RotorsConfig rotors;
-  DuctsConfig ducts;
+  RotorSpec rotors;
+  DuctSpec ducts;
   DragConfig drag;
   SawConfig saw;
   template <class V> void fields(V& v) {
@@ -187,8 +144,14 @@ struct PositionSection {
 /// null clears the list.
 using PluginParams = std::vector<std::pair<std::string, double>>;
 
+enum class ControllerType { Nftsm, Mpc, Pid, Plugin };
+inline constexpr EnumNames<ControllerType, 4> kControllerTypeNames{{{"nftsm", ControllerType::Nftsm},
+                                                                    {"mpc", ControllerType::Mpc},
+                                                                    {"pid", ControllerType::Pid},
+                                                                    {"plugin", ControllerType::Plugin}}};
+
 struct ControllerConfig {
-  std::string type = "nftsm";  ///< nftsm | mpc | pid | plugin
+  ControllerType type = ControllerType::Nftsm;  ///< nftsm | mpc | pid | plugin
   /// type plugin: the shared library with the attitude law (control/attitude_controller.h),
   /// relative to the scenario file. Required with type plugin, an error with any other type.
   std::string plugin;
@@ -203,7 +166,7 @@ struct ControllerConfig {
   control::Px4PidConfig pid;
   PositionSection position;
   template <class V> void fields(V& v) {
-    v.choice("type", type, {"nftsm", "mpc", "pid", "plugin"});
+    v.choice("type", type, kControllerTypeNames);
     v.path("plugin", plugin, &plugin_where);
     v.field("plugin_params", plugin_params);
     v.field("rate_hz", rate_hz, Range::closed(50.0, 20000.0));
@@ -291,7 +254,7 @@ struct BranchConfig {
 struct CuttingConfig {
   std::string species_file;                 ///< wood species table (YAML); required for a cut
   /// constant (the paper's Pc = K V0) | size_effect (Ettelt's K(h), with the species' k_E)
-  std::string specific_energy = "constant";
+  cutting::SpecificEnergyConfig::Model specific_energy = cutting::SpecificEnergyConfig::Model::Constant;
   /// The constant K, J/mm^3 (= 1e9 J/m^3): the size-effect law for hardwood (k_E 33, C_green 0.85)
   /// at the default saw's chip at full speed and 3 cm/s (h = 8.4 um), model.md section 8.
   double constant_K_Jpmm3 = 0.30;
@@ -302,7 +265,7 @@ struct CuttingConfig {
   double binding_stiffness_Npm = 1.5e5;     ///< plate-wall contact stiffness when the blade tilts in the kerf
   template <class V> void fields(V& v) {
     v.path("species_file", species_file);
-    v.choice("specific_energy", specific_energy, {"size_effect", "constant"});
+    v.choice("specific_energy", specific_energy, cutting::SpecificEnergyConfig::kModelNames);
     v.field("constant_K_Jpmm3", constant_K_Jpmm3, {0.0, 1.0, true});
     v.field("c_green", c_green, Range::positive());
     v.field("feed_force_ratio", feed_force_ratio, Range::closed(0.0, 2.0));
@@ -312,8 +275,14 @@ struct CuttingConfig {
   }
 };
 
+enum class MissionType { Tracking, Hover, Path, Cut };
+inline constexpr EnumNames<MissionType, 4> kMissionTypeNames{{{"tracking", MissionType::Tracking},
+                                                              {"hover", MissionType::Hover},
+                                                              {"path", MissionType::Path},
+                                                              {"cut", MissionType::Cut}}};
+
 struct MissionConfig {
-  std::string type = "tracking";  ///< tracking | hover | path | cut
+  MissionType type = MissionType::Tracking;  ///< tracking | hover | path | cut
   Eigen::Vector3d hover_point_m{0.0, 0.0, 2.0};   ///< hover: target; tracking: altitude hold
   Eigen::Vector3d path_end_m{5.0, 0.0, 2.0};      ///< path: straight line from hover_point_m
   double path_speed_mps = 0.5;
@@ -330,7 +299,7 @@ struct MissionConfig {
   /// Error of the branch position the mission flies to (perception), W: the truth is branch.base_m.
   Eigen::Vector3d branch_position_error_m{0.0, 0.0, 0.0};
   template <class V> void fields(V& v) {
-    v.choice("type", type, {"tracking", "hover", "path", "cut"});
+    v.choice("type", type, kMissionTypeNames);
     v.field("duct_feed_N", duct_feed_N, Range::closed(0.0, 30.0));
     v.field("hover_point_m", hover_point_m);
     v.field("path_end_m", path_end_m);
@@ -359,8 +328,12 @@ struct InitialConfig {
 };
 
 /// One axis of the attitude reference: a constant, a step or a sine (plus offset).
+enum class ReferenceType { Constant, Step, Sine };
+inline constexpr EnumNames<ReferenceType, 3> kReferenceTypeNames{
+    {{"constant", ReferenceType::Constant}, {"step", ReferenceType::Step}, {"sine", ReferenceType::Sine}}};
+
 struct AxisReference {
-  std::string type = "constant";  ///< constant | step | sine
+  ReferenceType type = ReferenceType::Constant;  ///< constant | step | sine
   double value_rad = 0.0;         ///< constant and step: the value (step: after at_s)
   double at_s = 0.0;              ///< step time
   double amplitude_rad = 0.0;     ///< sine
@@ -369,7 +342,7 @@ struct AxisReference {
   double fade_in_s = 0.0;         ///< sine: amplitude eased in over this time (smoothstep), 0 = none
   double offset_rad = 0.0;        ///< added to every type
   template <class V> void fields(V& v) {
-    v.choice("type", type, {"constant", "step", "sine"});
+    v.choice("type", type, kReferenceTypeNames);
     v.field("value_rad", value_rad, Range::closed(-3.2, 3.2));
     v.field("at_s", at_s, Range::nonNegative());
     v.field("amplitude_rad", amplitude_rad, Range::closed(-1.5, 1.5));
@@ -496,7 +469,7 @@ struct Scenario {
   ControllerConfig controller;
   SensorsConfig sensors;
   ContactDetectionConfig contact_detection;
-  std::string allocation_switching = "step";  ///< step | blend | off
+  control::AllocationSwitching allocation_switching = control::AllocationSwitching::Step;  ///< step | blend | off
   double allocation_blend_s = 0.3;            ///< ramp time of the blended switch
   BranchConfig branch;
   CuttingConfig cutting;
@@ -517,7 +490,7 @@ struct Scenario {
     v.section("controller", controller);
     v.section("sensors", sensors);
     v.section("contact_detection", contact_detection);
-    v.choice("allocation_switching", allocation_switching, {"step", "blend", "off"});
+    v.choice("allocation_switching", allocation_switching, control::kAllocationSwitchingNames);
     v.field("allocation_blend_s", allocation_blend_s, Range::closed(0.0, 5.0));
     v.section("branch", branch);
     v.section("cutting", cutting);

@@ -363,14 +363,14 @@ void validatePluginController(const Scenario& s, const std::string& label) {
   // Where controller.plugin was set; a --set is named after the scenario it applies to.
   std::string where = c.plugin_where.empty() ? label : c.plugin_where;
   if (where.compare(0, label.size(), label) != 0) where = label + ": " + where;
-  if (c.type != "plugin") {
+  if (c.type != ControllerType::Plugin) {
     if (!c.plugin.empty()) {
       throw ConfigError(where + ": key 'controller.plugin': only read with controller.type plugin, got type " +
-                        c.type + " (set controller.type: plugin, or drop the key)");
+                        nameOf(kControllerTypeNames, c.type) + " (set controller.type: plugin, or drop the key)");
     }
     if (!c.plugin_params.empty()) {
       throw ConfigError(label + ": key 'controller.plugin_params': only read with controller.type plugin, got type " +
-                        c.type + " (set controller.type: plugin, or drop the key)");
+                        nameOf(kControllerTypeNames, c.type) + " (set controller.type: plugin, or drop the key)");
     }
     return;
   }
@@ -419,6 +419,10 @@ void validateScenario(const Scenario& s, const std::string& label) {
         "expected bandwidth_radps / controller.rate_hz <= 0.6 for a stable discrete observer, got " +
             formatValue(s.controller.eso.bandwidth_radps.maxCoeff() / s.controller.rate_hz));
   }
+  if (s.controller.type == ControllerType::Mpc && s.controller.mpc.horizon_s * s.controller.rate_hz > 1000.0) {
+    bad("controller.mpc.horizon_s", "expected at most 1000 control periods (horizon_s * controller.rate_hz), got " +
+                                        formatValue(s.controller.mpc.horizon_s * s.controller.rate_hz));
+  }
   // The rules each controller config owns beyond its ranges (g1 > g2 per axis, ...).
   try {
     s.controller.eso.validate();
@@ -428,7 +432,7 @@ void validateScenario(const Scenario& s, const std::string& label) {
   } catch (const std::invalid_argument& e) {
     throw ConfigError(label + ": controller." + e.what());
   }
-  if (s.mission.type == "cut") {
+  if (s.mission.type == MissionType::Cut) {
     if (s.cutting.species_file.empty()) {
       bad("cutting.species_file", "required for a cut mission (e.g. ../assets/wood_species.yaml)");
     }
@@ -440,7 +444,11 @@ void validateScenario(const Scenario& s, const std::string& label) {
                                 s.branch.species + "'");
     }
     if (s.robot.saw.blade_mesh.empty()) bad("robot.saw.blade_mesh", "required for a cut mission");
-    if (s.robot.saw.plate_m >= s.robot.saw.kerf_m) bad("robot.saw.plate_m", "expected less than robot.saw.kerf_m");
+    try {
+      s.robot.saw.blade.validate();
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(label + ": robot." + e.what());
+    }
     if (s.branch.cut_height_m >= s.branch.length_m.value_or(1e9)) {
       bad("branch.cut_height_m", "expected less than branch.length_m");
     }

@@ -21,7 +21,7 @@ CutGeometry cutGeometry(const Scenario& s) {
   const double diameter_at_cut =
       s.branch.diameter_m + (g.tip_diameter_m - s.branch.diameter_m) * s.branch.cut_height_m / g.branch_length_m;
   g.standoff_p_W_m = Eigen::Vector3d(
-      g.cut_point_W_m.x() - diameter_at_cut / 2.0 - s.mission.standoff_m - s.robot.saw.blade_radius_m - c.x(),
+      g.cut_point_W_m.x() - diameter_at_cut / 2.0 - s.mission.standoff_m - s.robot.saw.blade.blade_radius_m - c.x(),
       g.cut_point_W_m.y() - c.y(), g.cut_point_W_m.z() - c.z());
   return g;
 }
@@ -29,22 +29,11 @@ CutGeometry cutGeometry(const Scenario& s) {
 cutting::CutEngineParams cutEngineParams(const Scenario& s) {
   cutting::CutEngineParams p;
   const SawConfig& saw = s.robot.saw;
-  p.saw.blade_radius_m = saw.blade_radius_m;
-  p.saw.teeth = saw.teeth;
-  p.saw.kerf_m = saw.kerf_m;
-  p.saw.plate_m = saw.plate_m;
-  p.motor.supply_V = saw.supply_V;
-  p.motor.kv_rpm_per_V = saw.kv_rpm_per_V;
-  p.motor.resistance_ohm = saw.resistance_ohm;
-  p.motor.current_limit_A = saw.current_limit_A;
-  p.motor.inertia_kgm2 = saw.inertia_kgm2;
-  p.motor.coulomb_Nm = saw.coulomb_Nm;
-  p.motor.viscous_Nmspr = saw.viscous_Nmspr;
-  p.motor.stall_fraction = saw.stall_fraction;
+  p.saw = saw.blade;
+  p.motor = saw.motor;
   const auto table = loadSpeciesTable(s.cutting.species_file);
   p.species = table.at(s.branch.species);
-  p.energy.model = s.cutting.specific_energy == "constant" ? cutting::SpecificEnergyConfig::Model::Constant
-                                                           : cutting::SpecificEnergyConfig::Model::SizeEffect;
+  p.energy.model = s.cutting.specific_energy;
   p.energy.constant_Jpm3 = s.cutting.constant_K_Jpmm3 * 1e9;
   p.energy.k_E_Nmm15 = p.species.k_E_Nmm15;
   p.energy.c_green = s.cutting.c_green;
@@ -62,7 +51,7 @@ CutScene buildCutScene(physics::World& world, const Scenario& s, const std::file
   physics::SawBodyParams sp;
   sp.centre_B_m = s.robot.saw.blade_centre_m;
   sp.mass_kg = s.robot.saw.blade_mass_kg;
-  sp.spin_inertia_kgm2 = s.robot.saw.inertia_kgm2;
+  sp.spin_inertia_kgm2 = s.robot.saw.motor.inertia_kgm2;
   sp.mesh_path = s.robot.saw.blade_mesh;
   scene.saw = std::make_unique<physics::SawBody>(world, sp);
 

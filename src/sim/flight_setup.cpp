@@ -19,14 +19,12 @@ control::FlightStackConfig flightStackConfig(const Scenario& s, double control_d
   f.inertia_kgm2 = s.robot.inertia_kgm2;
   f.mass_kg = s.robot.mass_kg;
   f.contact_point_B_m = s.robot.contact_point_m;
-  f.switching = s.mission.type != "cut" || s.allocation_switching == "off" ? control::AllocationSwitching::Off
-                : s.allocation_switching == "blend"                       ? control::AllocationSwitching::Blend
-                                                                          : control::AllocationSwitching::Step;
+  f.switching = s.mission.type == MissionType::Cut ? s.allocation_switching : control::AllocationSwitching::Off;
   f.blend_s = s.allocation_blend_s;
   f.torque_limit_Nm = hoverTorqueAuthority_Nm(s.robot, s.physics.gravity_mps2);
   f.eso = c.eso;
-  f.rotors = rotorGeometry(s.robot);
-  f.ducts = ductGeometry(s.robot);
+  f.rotors = s.robot.rotors;
+  f.ducts = s.robot.ducts;
   f.position.mass_kg = s.robot.mass_kg;
   f.position.gravity_mps2 = s.physics.gravity_mps2;
   f.position.pos_p = c.position.pos_p;
@@ -42,9 +40,9 @@ control::FlightStackConfig flightStackConfig(const Scenario& s, double control_d
 std::unique_ptr<control::AttitudeController> makeAttitudeController(const Scenario& s) {
   const ControllerConfig& c = s.controller;
   const control::ControllerContext context = controllerContext(s);
-  if (c.type == "plugin") return makePluginController(c.plugin, context, c.plugin_params);
-  if (c.type == "mpc") return std::make_unique<control::MpcAttitudeController>(c.mpc, context);
-  if (c.type == "pid") return std::make_unique<control::PidAttitudeController>(c.pid, context);
+  if (c.type == ControllerType::Plugin) return makePluginController(c.plugin, context, c.plugin_params);
+  if (c.type == ControllerType::Mpc) return std::make_unique<control::MpcAttitudeController>(c.mpc, context);
+  if (c.type == ControllerType::Pid) return std::make_unique<control::PidAttitudeController>(c.pid, context);
   return std::make_unique<control::NftsmAttitudeController>(c.nftsm);
 }
 
@@ -56,7 +54,7 @@ std::unique_ptr<control::FlightStack> makeFlightStack(const Scenario& s, double 
 
 MissionPoint missionPoint(const MissionConfig& m, double t_s) {
   MissionPoint out{m.hover_point_m, Eigen::Vector3d::Zero(), false};
-  if (m.type != "path" || t_s < m.path_start_s) return out;
+  if (m.type != MissionType::Path || t_s < m.path_start_s) return out;
   const Eigen::Vector3d d = m.path_end_m - m.hover_point_m;
   const double length_m = d.norm();
   if (length_m <= 0.0) return out;

@@ -50,7 +50,7 @@ void MetricsObserver::onSample(const Simulation& sim) {
     ++eso_samples_;
   }
   const Eigen::Vector3d& p_ref_W_m = st.targets.p_ref_W_m;
-  if (sc.mission.type != "tracking") {
+  if (sc.mission.type != MissionType::Tracking) {
     pos_err_sq_ += (st.truth.p_WB_m - p_ref_W_m).squaredNorm();
     ++pos_samples_;
   }

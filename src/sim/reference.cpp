@@ -7,11 +7,11 @@ namespace skyprune::sim {
 AxisTarget evaluateReference(const AxisReference& r, double t_s) {
   AxisTarget out;
   out.angle_rad = r.offset_rad;
-  if (r.type == "constant") {
+  if (r.type == ReferenceType::Constant) {
     out.angle_rad += r.value_rad;
-  } else if (r.type == "step") {
+  } else if (r.type == ReferenceType::Step) {
     if (t_s >= r.at_s) out.angle_rad += r.value_rad;
-  } else if (r.type == "sine") {
+  } else if (r.type == ReferenceType::Sine) {
     const double w = 2.0 * M_PI * r.frequency_hz;
     // Envelope h(t) = smoothstep(t / T) eases the amplitude in, so the reference starts at rest.
     double h = 1.0, dh = 0.0, ddh = 0.0;

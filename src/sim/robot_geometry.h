@@ -1,5 +1,4 @@
-// The robot file's rotor and duct numbers as the allocator's geometry (control/allocation.h): one
-// conversion, for the loop and for the benchmarks.
+// What the robot file's numbers give the attitude laws: the torque each axis has at hover.
 #pragma once
 
 #include "control/allocation.h"
@@ -11,28 +10,8 @@
 
 namespace skyprune::sim {
 
-inline control::RotorGeometry rotorGeometry(const RobotConfig& r) {
-  control::RotorGeometry g;
-  g.arm_length_m = r.rotors.arm_length_m;
-  g.k_f = r.rotors.k_f;
-  g.k_m = r.rotors.k_m;
-  g.omega_min_radps = r.rotors.omega_min_radps;
-  g.omega_max_radps = r.rotors.omega_max_radps;
-  return g;
-}
-
-inline control::DuctGeometry ductGeometry(const RobotConfig& r) {
-  control::DuctGeometry d;
-  d.half_spacing_m = r.ducts.half_spacing_m;
-  d.max_thrust_N = r.ducts.max_thrust_N;
-  return d;
-}
-
-/// Torque each axis can get at hover (nominal mass) without touching the rotor limits, N m: roll
-/// and pitch move all four rotors by +-dF (4 a dF), yaw by the rotor yaw authority. The attitude
-/// law's torque limit about the hover point (control::ControllerContext::torque_limit_Nm).
 inline Eigen::Vector3d hoverTorqueAuthority_Nm(const RobotConfig& r, double gravity_mps2) {
-  const control::RotorGeometry g = rotorGeometry(r);
+  const RotorSpec& g = r.rotors;
   const double f_hover_N = r.mass_kg * gravity_mps2;
   const double F_bar = f_hover_N / 4.0;
   const double F_max = g.k_f * g.omega_max_radps * g.omega_max_radps;

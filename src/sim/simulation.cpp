@@ -12,35 +12,12 @@
 
 namespace skyprune::sim {
 
-const char* toString(ExitStatus s) {
-  switch (s) {
-    case ExitStatus::Running: return "running";
-    case ExitStatus::Completed: return "completed";
-    case ExitStatus::Crashed: return "crashed";
-    case ExitStatus::Diverged: return "diverged";
-    case ExitStatus::ControllerError: return "controller_error";
-  }
-  return "running";
-}
-
 namespace {
 
 /// Body rate beyond which the state is treated as numerically gone (rad/s).
 constexpr double kDivergedRate_radps = 60.0;
 /// Tilt beyond which the airframe cannot recover (80 deg): the run ends as crashed.
 const double kCosCrashTilt = std::cos(80.0 * M_PI / 180.0);
-
-physics::RotorBankParams rotorParams(const RobotConfig& r) {
-  physics::RotorBankParams p;
-  p.arm_length_m = r.rotors.arm_length_m;
-  p.k_f = r.rotors.k_f;
-  p.k_m = r.rotors.k_m;
-  p.omega_min_radps = r.rotors.omega_min_radps;
-  p.omega_max_radps = r.rotors.omega_max_radps;
-  p.time_constant_s = r.rotors.time_constant_s;
-  p.rotor_inertia_kgm2 = r.rotors.inertia_kgm2;
-  return p;
-}
 
 physics::BodyState initialState(const Scenario& sc) {
   physics::BodyState initial;
@@ -50,7 +27,7 @@ physics::BodyState initialState(const Scenario& sc) {
     // Rest on the skids: the lowest point of the mesh just above the ground plane.
     initial.p_WB_m.z() = -assets::meshBounds(assets::loadMeshFile(sc.robot.mesh)).first.z() + physics::kHullMargin_m;
   }
-  if (sc.mission.type == "cut") initial.p_WB_m = cutGeometry(sc).standoff_p_W_m;  // the mission starts at the stand-off
+  if (sc.mission.type == MissionType::Cut) initial.p_WB_m = cutGeometry(sc).standoff_p_W_m;  // the mission starts at the stand-off
   return initial;
 }
 
@@ -71,9 +48,8 @@ std::filesystem::path makeTempMeshDir() {
 
 Simulation::Plant::Plant(const Scenario& sc, const std::filesystem::path& mesh_dir)
     : world({sc.physics.rate_hz, sc.physics.gravity_mps2}),
-      rotors(rotorParams(sc.robot)),
-      ducts({sc.robot.ducts.half_spacing_m, sc.robot.ducts.max_thrust_N, sc.robot.ducts.time_constant_s,
-             sc.robot.ducts.height_m}),
+      rotors(sc.robot.rotors),
+      ducts(sc.robot.ducts),
       drag{sc.robot.drag.linear_Nspm, sc.robot.drag.quadratic_Ns2pm2, sc.robot.drag.angular_Nmspr},
       wind{sc.disturbance.wind.velocity_mps, sc.disturbance.wind.gust_amplitude_mps, sc.disturbance.wind.gust_frequency_hz},
       has_wind(!sc.disturbance.wind.velocity_mps.isZero() || !sc.disturbance.wind.gust_amplitude_mps.isZero()),
@@ -87,7 +63,7 @@ Simulation::Plant::Plant(const Scenario& sc, const std::filesystem::path& mesh_d
   // The plant: the truth may differ from the robot file the controllers know.
   world.addAirframe({sc.robot.mass_kg * sc.plant.mass_scale, sc.robot.inertia_kgm2 * sc.plant.inertia_scale, sc.robot.mesh},
                     initialState(sc));
-  if (sc.mission.type == "cut") scene.emplace(buildCutScene(world, sc, mesh_dir));
+  if (sc.mission.type == MissionType::Cut) scene.emplace(buildCutScene(world, sc, mesh_dir));
   const double omega_hover_radps =
       std::sqrt(sc.robot.mass_kg * sc.plant.mass_scale * sc.physics.gravity_mps2 / (4.0 * sc.robot.rotors.k_f));
   rotors.setSpeeds(Eigen::Vector4d::Constant(sc.initial.on_ground ? sc.robot.rotors.omega_min_radps : omega_hover_radps));
@@ -100,7 +76,7 @@ Simulation::Simulation(const Scenario& sc, SimulationOptions options)
       control_dt_s_(dt_s_ * static_cast<double>(control_div_)),
       total_ticks_(std::llround(sc.duration_s * sc.physics.rate_hz)),
       mesh_dir_(std::move(options.mesh_dir)) {
-  if (sc.mission.type == "cut" && mesh_dir_.empty()) mesh_dir_ = temp_mesh_dir_ = makeTempMeshDir();
+  if (sc.mission.type == MissionType::Cut && mesh_dir_.empty()) mesh_dir_ = temp_mesh_dir_ = makeTempMeshDir();
   user_law_ = options.controller != nullptr;
   build(std::move(options.controller));
 }
@@ -320,7 +296,7 @@ void Simulation::planMission() {
     cutting::CutEngine& engine = *plant_->scene->engine;
     const cutting::CutStatus& cs = engine.status();
     mission_->plan = mission_->cut->update({t_s, state_.readings.p_W_m, state_.readings.v_W_mps, cs.blade_speed_radps,
-                                            state_.contact_sensed, !cs.separation.empty(),
+                                            state_.contact_sensed, cs.separated(),
                                             cs.failure != cutting::CutFailure::None},
                                            control_dt_s_);
     const CutMission::Output& plan = *mission_->plan;
@@ -336,7 +312,7 @@ void Simulation::planMission() {
     }
     if (plan.missed) engine.markMissed(t_s);
   }
-  const bool tracking = sc.mission.type == "tracking";
+  const bool tracking = sc.mission.type == MissionType::Tracking;
   const AxisTarget yaw = evaluateReference(sc.reference.yaw, t_s);
   // The ducts' feed thrust is a known force: cancel it by feed-forward rather than integrator (in a
   // cut the feed is the point: it pushes the blade through the wood).
@@ -365,7 +341,7 @@ void Simulation::recordSample() {
   row.t_s = state_.t_s;
   if (state_.cut_phase) {
     row.phase = CutMission::name(static_cast<CutMission::Phase>(*state_.cut_phase));
-  } else if (sc.mission.type == "tracking") {
+  } else if (sc.mission.type == MissionType::Tracking) {
     row.phase = "tracking";
   } else if (!airborne_) {
     row.phase = "takeoff";
@@ -390,7 +366,7 @@ void Simulation::recordSample() {
   row.disturbance_torque_y_Nm = state_.disturbance_torque_B_Nm.y();
   row.disturbance_torque_z_Nm = state_.disturbance_torque_B_Nm.z();
   row.gamma = cmd.gamma;
-  row.allocation_mode = control::toString(flight_->allocationMode());
+  row.allocation_mode = flight_->allocationMode();
   if (const cutting::CutStatus* cs = cutStatus()) {
     row.saw_contact = cs->contact ? 1 : 0;
     row.cut_depth_m = cs->depth_m;

@@ -37,7 +37,12 @@ namespace skyprune::sim {
 
 /// How a run ended (strings only in the summary).
 enum class ExitStatus { Running, Completed, Crashed, Diverged, ControllerError };
-const char* toString(ExitStatus s);
+inline constexpr EnumNames<ExitStatus, 5> kExitStatusNames{{{"running", ExitStatus::Running},
+                                                            {"completed", ExitStatus::Completed},
+                                                            {"crashed", ExitStatus::Crashed},
+                                                            {"diverged", ExitStatus::Diverged},
+                                                            {"controller_error", ExitStatus::ControllerError}}};
+inline const char* toString(ExitStatus s) { return nameOf(kExitStatusNames, s); }
 
 class Simulation;
 
@@ -80,7 +85,7 @@ struct SimulationOptions {
 class Simulation {
  public:
   /// Builds the world, the scene and the flight stack. Throws assets::AssetError for a bad mesh,
-  /// ConfigError for a plugin that cannot be made.
+  /// PluginError for a plugin that cannot be made.
   explicit Simulation(const Scenario& scenario, SimulationOptions options = {});
   ~Simulation();
   Simulation(const Simulation&) = delete;
@@ -180,7 +185,7 @@ struct AttitudeStats {
 };
 
 struct RunResult {
-  std::string exit_status = "completed";  ///< completed | crashed | diverged | controller_error
+  ExitStatus exit_status = ExitStatus::Completed;
   std::string exit_reason;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;

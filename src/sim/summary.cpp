@@ -36,11 +36,12 @@ void addLimitCheck(nlohmann::ordered_json& checks, const char* name, const std::
 nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
   nlohmann::ordered_json s;
   s["scenario"] = sc.name;
-  s["controller"] = sc.controller.type;
+  s["controller"] = nameOf(kControllerTypeNames, sc.controller.type);
   s["seed"] = sc.seed;
-  s["exit_status"] = r.exit_status;
+  const std::string exit_status = toString(r.exit_status);
+  s["exit_status"] = exit_status;
   s["exit_reason"] = r.exit_reason.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.exit_reason);
-  s["mission"] = sc.mission.type;
+  s["mission"] = nameOf(kMissionTypeNames, sc.mission.type);
   s["sim_time_s"] = tidy(r.sim_time_s);
   s["wall_time_s"] = tidy(r.wall_time_s);
   s["real_time_factor"] = tidy(r.real_time_factor);
@@ -53,7 +54,7 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
     return v ? nlohmann::ordered_json(tidy(*v)) : nlohmann::ordered_json(nullptr);
   };
   const bool attempted = r.cut.has_value();
-  const bool success = attempted && !r.cut->separation.empty();
+  const bool success = attempted && r.cut->separated();
   std::optional<double> duration;
   if (success && r.cut->first_contact_s) duration = *r.cut->separation_s - *r.cut->first_contact_s;
   cut["attempted"] = attempted;
@@ -61,7 +62,8 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
   cut["contact_time_s"] = attempted ? opt(r.cut->first_contact_s) : nullptr;
   cut["separation_time_s"] = attempted ? opt(r.cut->separation_s) : nullptr;
   cut["cut_duration_s"] = opt(duration);
-  cut["separation"] = success ? nlohmann::ordered_json(r.cut->separation) : nlohmann::ordered_json(nullptr);
+  cut["separation"] = success ? nlohmann::ordered_json(nameOf(cutting::kSeparationNames, r.cut->separation))
+                             : nlohmann::ordered_json(nullptr);
   cut["failure"] = attempted && r.cut->failure != cutting::CutFailure::None
                        ? nlohmann::ordered_json(cutting::toString(r.cut->failure))
                        : nlohmann::ordered_json(nullptr);
@@ -103,8 +105,8 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
   nlohmann::ordered_json checks = nlohmann::ordered_json::array();
   const ChecksConfig& c = sc.checks;
   if (c.exit_status) {
-    checks.push_back({{"name", "exit_status"}, {"passed", r.exit_status == *c.exit_status},
-                      {"value", r.exit_status}, {"limit", *c.exit_status}});
+    checks.push_back({{"name", "exit_status"}, {"passed", exit_status == *c.exit_status},
+                      {"value", exit_status}, {"limit", *c.exit_status}});
   }
   if (c.cut_success) {
     checks.push_back({{"name", "cut_success"}, {"passed", *c.cut_success == success},
@@ -141,7 +143,7 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
     checks.push_back({{"name", "max_cut_duration_s"}, {"passed", duration && *duration <= *c.max_cut_duration_s},
                       {"value", opt(duration)}, {"limit", *c.max_cut_duration_s}});
   }
-  bool passed = r.exit_status == "completed" || (c.exit_status && *c.exit_status == r.exit_status);
+  bool passed = r.exit_status == ExitStatus::Completed || (c.exit_status && *c.exit_status == exit_status);
   for (const auto& chk : checks) passed = passed && chk["passed"].get<bool>();
   s["checks"] = checks;
   s["passed"] = passed;

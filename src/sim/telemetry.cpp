@@ -30,7 +30,7 @@ TelemetryWriter::~TelemetryWriter() {
 }
 
 void TelemetryWriter::write(const TelemetryRow& r) {
-  std::fprintf(file_, "%.4f,%s", r.t_s, r.phase.c_str());
+  std::fprintf(file_, "%.4f,%s", r.t_s, r.phase);
   auto v3 = [&](const Eigen::Vector3d& v) { std::fprintf(file_, ",%.7g,%.7g,%.7g", v[0], v[1], v[2]); };
   v3(r.euler_rad);
   v3(r.euler_ref_rad);
@@ -42,8 +42,8 @@ void TelemetryWriter::write(const TelemetryRow& r) {
   v3(r.torque_cmd_Nm);
   v3(r.eso_dist);
   v3(r.dist_true);
-  std::fprintf(file_, ",%s,%d,%.6g,%.6g,%.6g,%.6g,%s", r.allocation_mode.c_str(), r.saw_contact, r.cut_depth_m,
-               r.cutting_force_N, r.feed_force_N, r.blade_speed_radps, r.saw_state.c_str());
+  std::fprintf(file_, ",%s,%d,%.6g,%.6g,%.6g,%.6g,%s", control::toString(r.allocation_mode), r.saw_contact, r.cut_depth_m,
+               r.cutting_force_N, r.feed_force_N, r.blade_speed_radps, nameOf(cutting::kSawStateNames, r.saw_state));
   std::fprintf(file_, ",%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%.6g,%.6g\n", r.collective_N, r.disturbance_torque_x_Nm,
                r.disturbance_torque_y_Nm, r.disturbance_torque_z_Nm, r.gamma, r.saturated, r.contact_sensed,
                r.blade_tilt_rad, r.motor_current_A);

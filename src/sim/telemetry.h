@@ -2,6 +2,9 @@
 // Numbers are printed with a fixed format, so equal runs give equal bytes.
 #pragma once
 
+#include "control/flight_stack.h"
+#include "cutting/cut_engine.h"
+
 #include <Eigen/Core>
 
 #include <cstdio>
@@ -12,7 +15,7 @@ namespace skyprune::sim {
 
 struct TelemetryRow {
   double t_s = 0.0;
-  std::string phase;
+  const char* phase = "";  ///< the phase's name (static storage)
   Eigen::Vector3d euler_rad = Eigen::Vector3d::Zero();      ///< truth
   Eigen::Vector3d euler_ref_rad = Eigen::Vector3d::Zero();
   Eigen::Vector3d w_B_radps = Eigen::Vector3d::Zero();      ///< truth, p q r
@@ -23,10 +26,10 @@ struct TelemetryRow {
   Eigen::Vector3d torque_cmd_Nm = Eigen::Vector3d::Zero();
   Eigen::Vector3d eso_dist = Eigen::Vector3d::Zero();       ///< rad/s^2
   Eigen::Vector3d dist_true = Eigen::Vector3d::Zero();      ///< rad/s^2
-  std::string allocation_mode = "free";
+  control::AllocationMode allocation_mode = control::AllocationMode::Free;
   int saw_contact = 0;
   double cut_depth_m = 0.0, cutting_force_N = 0.0, feed_force_N = 0.0, blade_speed_radps = 0.0;
-  std::string saw_state = "off";
+  cutting::SawState saw_state = cutting::SawState::Off;
   double collective_N = 0.0;
   double disturbance_torque_x_Nm = 0.0, disturbance_torque_y_Nm = 0.0, disturbance_torque_z_Nm = 0.0;
   double gamma = 1.0;

@@ -52,8 +52,8 @@ render::Overlay VideoObserver::overlay(const Simulation& sim) const {
   ov.t_s = sim.state().t_s;
   ov.phase = row.phase;
   ov.controller = sim.flightStack().law().name();
-  ov.saw_state = row.saw_state;
-  ov.allocation_mode = row.allocation_mode;
+  ov.saw_state = nameOf(cutting::kSawStateNames, row.saw_state);
+  ov.allocation_mode = control::toString(row.allocation_mode);
   ov.euler_rad = row.euler_rad;
   ov.euler_ref_rad = row.euler_ref_rad;
   ov.cut_depth_m = row.cut_depth_m;
@@ -62,7 +62,7 @@ render::Overlay VideoObserver::overlay(const Simulation& sim) const {
   ov.eso_history = eso_history_;
   if (const cutting::CutStatus* cs = sim.cutStatus()) {
     ov.cut_diameter_m = cs->diameter_m;
-    ov.checks_status = !cs->separation.empty() ? "cut: " + cs->separation
+    ov.checks_status = cs->separated() ? std::string("cut: ") + nameOf(cutting::kSeparationNames, cs->separation)
                        : cs->failure != cutting::CutFailure::None ? std::string("cut: FAIL ") + cutting::toString(cs->failure)
                                                                   : "cut: in progress";
   } else {

@@ -144,7 +144,7 @@ TEST(YawSplit, GammaFromAuthorities) {
   // 4 (km/kf) min(Fmax - Fbar, Fbar - Fmin) at hover.
   const double F_bar = hoverCollective() / 4.0;
   const double expected = 4.0 * (4.0e-6 / 1.35e-4) *
-                          std::min(1.35e-4 * 577.0 * 577.0 - F_bar, F_bar - 1.35e-4 * 2500.0);
+                          std::min(1.35e-4 * 577.0 * 577.0 - F_bar, F_bar - 1.35e-4 * 80.0 * 80.0);  // idle 80 rad/s
   EXPECT_NEAR(rotor, expected, kWrenchTol);
   EXPECT_EQ(rotorYawAuthority_Nm(kRotors, 1000.0), 0.0);
 }
@@ -268,7 +268,7 @@ TEST(AllocationConfig, ValidateNamesKeyAndValue) {
     g.validate();
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "rotors.omega_max_radps = 10: expected > omega_min_radps");
+    EXPECT_STREQ(e.what(), "rotors.omega_max_radps = 10: expected > omega_min_radps (80.0)");
   }
   DuctGeometry d;
   d.half_spacing_m = -0.3;

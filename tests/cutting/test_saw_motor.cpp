@@ -180,7 +180,7 @@ TEST(SawMotorConfig, ValidateNamesKeyAndValue) {
     c.validate();
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "saw_motor.stall_fraction = 1.5: expected 0 < stall_fraction < 1");
+    EXPECT_STREQ(e.what(), "saw.stall_fraction = 1.5: expected a number in (0.0, 1.0)");
   }
   c = {};
   c.resistance_ohm = 0.0;

@@ -97,12 +97,12 @@ TEST(RotorBankTest, GyroscopicTermIsMinusRateCrossRotorMomentum) {
     const Eigen::Vector3d w_B(rate(rng), rate(rng), rate(rng));
     SCOPED_TRACE("omega " + str(omega) + " w_B " + str(w_B));
     bank.setSpeeds(omega);
-    const double h = p.rotor_inertia_kgm2 * (omega[0] - omega[1] + omega[2] - omega[3]);
-    EXPECT_NEAR(bank.angularMomentum_z(), h, kRelExact * p.rotor_inertia_kgm2 * omega.sum());
+    const double h = p.inertia_kgm2 * (omega[0] - omega[1] + omega[2] - omega[3]);
+    EXPECT_NEAR(bank.angularMomentum_z(), h, kRelExact * p.inertia_kgm2 * omega.sum());
     const Eigen::Vector3d expected = -w_B.cross(Eigen::Vector3d(0.0, 0.0, h));
     const RotorWrench still = bank.wrench(Eigen::Vector3d::Zero());
     const RotorWrench moving = bank.wrench(w_B);
-    const double tol = kRelExact * (1.0 + w_B.norm() * p.rotor_inertia_kgm2 * omega.sum() + still.torque_B_Nm.norm());
+    const double tol = kRelExact * (1.0 + w_B.norm() * p.inertia_kgm2 * omega.sum() + still.torque_B_Nm.norm());
     EXPECT_LT((moving.gyroscopic_B_Nm - expected).norm(), tol);
     EXPECT_LT((moving.torque_B_Nm - still.torque_B_Nm - expected).norm(), tol);
     EXPECT_EQ(moving.force_B_N, still.force_B_N);

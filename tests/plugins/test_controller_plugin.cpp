@@ -1,6 +1,7 @@
 // Controller plugins: the loader's refusals (each names the library and what is wrong), the
 // scenario keys controller.type plugin / plugin / plugin_params, the command line's exit 2 for a bad
-// plugin, and the example PD plugin flying a rigid axis.
+// plugin (also one refused only as the run starts) and exit 1 for any other failure inside a run,
+// and the example PD plugin flying a rigid axis.
 #include "sim/config_io.h"
 #include "sim/controller_plugin.h"
 
@@ -21,6 +22,7 @@ using skyprune::control::AttitudeController;
 using skyprune::control::AttitudeObservation;
 using skyprune::control::ControllerContext;
 using skyprune::sim::ConfigError;
+using skyprune::sim::ControllerType;
 using skyprune::sim::PluginError;
 using skyprune::sim::Scenario;
 
@@ -32,6 +34,7 @@ const std::string kPd = SKYPRUNE_TEST_PLUGIN_PD;
 const std::string kNoFactory = SKYPRUNE_TEST_PLUGIN_NO_FACTORY;
 const std::string kWrongAbi = SKYPRUNE_TEST_PLUGIN_WRONG_ABI;
 const std::string kNoAbiVersion = SKYPRUNE_TEST_PLUGIN_NO_ABI_VERSION;
+const std::string kFailsAtRun = SKYPRUNE_TEST_PLUGIN_FAILS_AT_RUN;
 
 struct BinaryResult {
   int code;
@@ -243,7 +246,7 @@ TEST(PdPluginTest, DefaultGainsSettleARigidAxisWithMotorLagWithoutOvershoot) {
 
 TEST(PluginScenarioTest, PluginAndOrderedParamsAreReadAndWrittenBack) {
   const Scenario s = parse(pluginScenario(kPd, "  plugin_params: {kd: 10.0, kp: 30, feed_forward: 0}\n"));
-  EXPECT_EQ(s.controller.type, "plugin");
+  EXPECT_EQ(s.controller.type, ControllerType::Plugin);
   EXPECT_EQ(s.controller.plugin, kPd);
   ASSERT_EQ(s.controller.plugin_params.size(), 3u);
   EXPECT_EQ(s.controller.plugin_params[0], std::make_pair(std::string("kd"), 10.0));
@@ -303,7 +306,7 @@ TEST(PluginScenarioTest, TypePluginNeedsAPluginAndAPluginNeedsTypePlugin) {
   // A scenario flying a plugin can be flown with a built-in law by clearing both keys.
   const Scenario s = parse(pluginScenario(kPd, "  plugin_params: {kp: 30}\n"),
                            {"controller.type=nftsm", "controller.plugin=null", "controller.plugin_params=null"});
-  EXPECT_EQ(s.controller.type, "nftsm");
+  EXPECT_EQ(s.controller.type, ControllerType::Nftsm);
   EXPECT_TRUE(s.controller.plugin.empty());
 }
 
@@ -353,4 +356,34 @@ TEST(PluginCommandLineTest, BadPluginsExitWithTwoNamingTheLibraryAndTheProblem) 
     }
   }
   EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(out) / "summary.json"));
+}
+
+// Validation builds one controller; the run builds its own. A plugin refusing that one is still bad
+// input (exit 2); any other exception out of a run is a run failure (exit 1), whatever its type.
+TEST(PluginCommandLineTest, APluginRefusedAtRunIsBadInputAndOtherRunFailuresExitOne) {
+  const std::string scenario = (kRoot / "scenarios" / "paper_step.yaml").string();
+  const std::string out = (scratchDir() / "out_at_run").string();
+  const auto command = [&](const char* name, int fail) {
+    return std::string(name) + " '" + scenario + "' --set controller.type=plugin --set 'controller.plugin=" +
+           kFailsAtRun + "' --set controller.plugin_params.fail=" + std::to_string(fail) +
+           " --set duration_s=0.2 --out '" + out + "'";
+  };
+  BinaryResult r = runSkyprune(command("run", 1));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_TRUE(contains(r.out, "skyprune: " + kFailsAtRun + ": the plugin refused to make a controller")) << r.out;
+  r = runSkyprune(command("run", 2));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_TRUE(contains(r.out, "skyprune: run failed: an internal check of the run failed")) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(out) / "summary.json"));
+  // check reports either as an error row of the failed scenario (its run's status), exit 1, even
+  // where an earlier run that ended left its summary in the same folder.
+  r = runSkyprune(command("check", 0));
+  EXPECT_EQ(r.code, 0) << r.out;  // no torque, no disturbance: the robot stays level
+  EXPECT_TRUE(contains(r.out, "1 passed, 0 failed")) << r.out;
+  for (const int fail : {2, 1}) {
+    r = runSkyprune(command("check", fail));
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_TRUE(contains(r.out, "ERROR    " + std::to_string(3 - fail))) << r.out;
+    EXPECT_TRUE(contains(r.out, "0 passed, 1 failed")) << r.out;
+  }
 }

@@ -48,16 +48,16 @@ const cutting::CutStatus& cut(const Flown& f) { return *f.result.cut; }
 
 TEST(CutScenarioTest, PaperCutSucceedsWithinTheFeedTimeAndHoldsAttitude) {
   const Flown f = fly("paper_cut_45mm.yaml");
-  ASSERT_EQ(f.result.exit_status, "completed");
+  ASSERT_EQ(f.result.exit_status, ExitStatus::Completed);
   ASSERT_TRUE(f.result.cut);
   const cutting::CutStatus& c = cut(f);
-  ASSERT_FALSE(c.separation.empty()) << "failure " << cutting::toString(c.failure);
+  ASSERT_TRUE(c.separated()) << "failure " << cutting::toString(c.failure);
   ASSERT_TRUE(c.first_contact_s && c.separation_s);
   const double duration_s = *c.separation_s - *c.first_contact_s;
   // D/u at the cut (the branch tapers: D there is 4.07 cm) bounds the cut; a snap ends it sooner.
   const double D_cut = c.diameter_m, u = 0.03;
   EXPECT_LE(duration_s, 1.1 * D_cut / u);
-  if (c.separation == "snapped") {
+  if (c.separation == cutting::Separation::Snapped) {
     EXPECT_LT(duration_s, D_cut / u);
   } else {
     EXPECT_NEAR(duration_s, D_cut / u, 0.1 * D_cut / u);
@@ -84,7 +84,7 @@ TEST(CutScenarioTest, EveryDiameterFromOneToFourAndAHalfCentimetresCutsAtThreeCe
     SCOPED_TRACE(d);
     const Flown f = fly("paper_cut_45mm.yaml", {std::string("branch.diameter_m=") + d});
     ASSERT_TRUE(f.result.cut);
-    EXPECT_FALSE(cut(f).separation.empty()) << "failure " << cutting::toString(cut(f).failure);
+    EXPECT_TRUE(cut(f).separated()) << "failure " << cutting::toString(cut(f).failure);
   }
 }
 
@@ -97,10 +97,10 @@ TEST(CutScenarioTest, EachFailureModeHasItsScenarioAndItsName) {
     SCOPED_TRACE(scenario);
     const Flown f = fly(scenario);
     ASSERT_TRUE(f.result.cut);
-    EXPECT_TRUE(cut(f).separation.empty());
+    EXPECT_FALSE(cut(f).separated());
     EXPECT_STREQ(cutting::toString(cut(f).failure), failure.c_str());
     EXPECT_TRUE(cut(f).failure_s.has_value());
-    EXPECT_EQ(f.result.exit_status, "completed");  // the mission backs off and hovers
+    EXPECT_EQ(f.result.exit_status, ExitStatus::Completed);  // the mission backs off and hovers
     EXPECT_EQ(f.rows.back().phase, "hover");
   }
 }
@@ -123,7 +123,7 @@ TEST(CutScenarioTest, SwitchingOffOrTheBaselinesHoldTheCutWorse) {
   const Flown off = fly("paper_cut_45mm.yaml", {"allocation_switching=off"});
   const Flown mpc = fly("paper_cut_45mm.yaml", {"controller.type=mpc"});
   const Flown pid = fly("paper_cut_45mm.yaml", {"controller.type=pid"});
-  for (const Flown* f : {&nftsm, &off, &mpc, &pid}) ASSERT_FALSE(f->result.cut->separation.empty());
+  for (const Flown* f : {&nftsm, &off, &mpc, &pid}) ASSERT_TRUE(f->result.cut->separated());
   const double base = cutPitchRms_deg(nftsm);
   EXPECT_GT(cutPitchRms_deg(off), 1.2 * base);
   EXPECT_GT(cutPitchRms_deg(mpc), 5.0 * base);
@@ -140,7 +140,7 @@ TEST(CutScenarioTest, TheDetectionLagShakesTheRobotAtSeparation) {
   const Flown lag0 = fly("paper_cut_45mm.yaml", {"contact_detection.lag_s=0"});
   const Flown lag = fly("paper_cut_45mm.yaml");
   const Flown lag2 = fly("paper_cut_45mm.yaml", {"contact_detection.lag_s=0.2"});
-  for (const Flown* f : {&lag0, &lag, &lag2}) ASSERT_FALSE(f->result.cut->separation.empty());
+  for (const Flown* f : {&lag0, &lag, &lag2}) ASSERT_TRUE(f->result.cut->separated());
   EXPECT_LT(exitPeak(lag0), exitPeak(lag));
   EXPECT_LT(exitPeak(lag), exitPeak(lag2));
 }
@@ -151,7 +151,7 @@ TEST(CutScenarioTest, AnUprightBranchIsCutThroughInDOverU) {
   const Flown f = fly("paper_cut_45mm.yaml", {"branch.lean_deg=0"});
   ASSERT_TRUE(f.result.cut);
   const cutting::CutStatus& c = cut(f);
-  ASSERT_EQ(c.separation, "cut_through") << "failure " << cutting::toString(c.failure);
+  ASSERT_EQ(c.separation, cutting::Separation::CutThrough) << "failure " << cutting::toString(c.failure);
   const double expected_s = c.diameter_m / 0.03;
   EXPECT_NEAR(*c.separation_s - *c.first_contact_s, expected_s, 0.1 * expected_s);
 }
@@ -169,6 +169,6 @@ TEST(CutScenarioTest, ABranchMeshFromTheScenarioIsCutLikeTheGeneratedOne) {
                                               "branch.tip_diameter_m=0.04"});
   std::filesystem::remove_all(dir);
   ASSERT_TRUE(f.result.cut);
-  EXPECT_FALSE(cut(f).separation.empty()) << "failure " << cutting::toString(cut(f).failure);
+  EXPECT_TRUE(cut(f).separated()) << "failure " << cutting::toString(cut(f).failure);
   EXPECT_NEAR(cut(f).diameter_m, 0.04, 1e-9);
 }

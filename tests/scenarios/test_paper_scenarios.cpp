@@ -76,7 +76,7 @@ TEST(PaperScenarioTest, StepsAreTrackedWithoutOvershootByNftsmAndMpc) {
   constexpr double kSettledFraction = 0.02;
   for (const char* controller : {"nftsm", "mpc"}) {
     const FlownRun run = fly("paper_step.yaml", controller);
-    ASSERT_EQ(run.result.exit_status, "completed");
+    ASSERT_EQ(run.result.exit_status, ExitStatus::Completed);
     for (int axis = 0; axis < 3; ++axis) {
       SCOPED_TRACE(std::string(controller) + " " + kAxis[axis]);
       EXPECT_LT(overshoot_pct(run, axis), kMaxOvershoot_pct);
@@ -144,7 +144,7 @@ TEST(FlightScenarioTest, TakeOffAndHoverNeedsMgOfThrust) {
     SCOPED_TRACE(controller);
     const Scenario s = loadScenario(kRoot / "scenarios/takeoff_hover.yaml", {std::string("controller.type=") + controller});
     const RunResult r = runScenario(s);
-    ASSERT_EQ(r.exit_status, "completed");
+    ASSERT_EQ(r.exit_status, ExitStatus::Completed);
     const double mg = s.robot.mass_kg * s.physics.gravity_mps2;
     EXPECT_NEAR(r.hover_thrust_N, mg, kThrustTolerance * mg);
     EXPECT_LT(r.final_position_error_m, 0.05);
@@ -158,7 +158,7 @@ TEST(FlightScenarioTest, StraightPathIsFlownAtItsSpeedInWind) {
   RunOptions o;
   o.on_sample = [&run](const TelemetryRow& r) { run.rows.push_back(r); };
   run.result = runScenario(s, o);
-  ASSERT_EQ(run.result.exit_status, "completed");
+  ASSERT_EQ(run.result.exit_status, ExitStatus::Completed);
   EXPECT_LT(run.result.final_position_error_m, 0.1);
   EXPECT_LT(run.result.rms_position_error_m, 0.2);
   // Mid-path the ground speed matches the set speed within 10 %.

@@ -7,6 +7,7 @@
 
 using skyprune::sim::AxisReference;
 using skyprune::sim::evaluateReference;
+using skyprune::sim::ReferenceType;
 
 namespace {
 // Central differences at h = 1e-5 s are accurate to ~h^2 * f''' plus rounding ~1e-16/h.
@@ -15,7 +16,7 @@ constexpr double kDerivativeTol = 1e-6;
 
 TEST(ReferenceTest, StepSwitchesAtItsTime) {
   AxisReference r;
-  r.type = "step";
+  r.type = ReferenceType::Step;
   r.value_rad = 0.2;
   r.at_s = 1.0;
   EXPECT_DOUBLE_EQ(evaluateReference(r, 0.999).angle_rad, 0.0);
@@ -25,7 +26,7 @@ TEST(ReferenceTest, StepSwitchesAtItsTime) {
 
 TEST(ReferenceTest, SineDerivativesMatchFiniteDifferencesThroughTheFadeIn) {
   AxisReference r;
-  r.type = "sine";
+  r.type = ReferenceType::Sine;
   r.amplitude_rad = 0.15;
   r.frequency_hz = 0.5;
   r.phase_rad = 0.3;

@@ -8,6 +8,7 @@
 #include <string>
 
 using skyprune::sim::ConfigError;
+using skyprune::sim::ControllerType;
 using skyprune::sim::emitScenario;
 using skyprune::sim::loadScenario;
 using skyprune::sim::parseScenario;
@@ -41,7 +42,7 @@ TEST(ScenarioConfigTest, DefaultsComeFromTheRobotFileAndModel) {
   EXPECT_DOUBLE_EQ(s.robot.inertia_kgm2.y(), 0.80);
   EXPECT_DOUBLE_EQ(s.robot.rotors.k_f, 1.35e-4);
   EXPECT_DOUBLE_EQ(s.physics.rate_hz, 1000.0);
-  EXPECT_EQ(s.controller.type, "nftsm");
+  EXPECT_EQ(s.controller.type, ControllerType::Nftsm);
   EXPECT_TRUE(std::filesystem::exists(s.robot.mesh)) << s.robot.mesh;
 }
 
@@ -122,7 +123,7 @@ TEST(ScenarioConfigTest, RobotOverridesInTheScenarioOverlayTheFile) {
 TEST(ScenarioConfigTest, SetOverridesUseTheSameValidation) {
   Scenario s = parse("name: t\n", {"branch.diameter_m=0.03", "controller.type=mpc", "robot.mass_kg=8"});
   EXPECT_DOUBLE_EQ(s.branch.diameter_m, 0.03);
-  EXPECT_EQ(s.controller.type, "mpc");
+  EXPECT_EQ(s.controller.type, ControllerType::Mpc);
   EXPECT_DOUBLE_EQ(s.robot.mass_kg, 8.0);
 
   std::string msg = errorOf(kRobotLine, {"branch.diameter_m=abc"});
@@ -143,7 +144,7 @@ TEST(ScenarioConfigTest, ExpandedScenarioReadsBackToTheSameScenario) {
   const Scenario back = parseScenario(once, "expanded.yaml", kRoot, {});
   EXPECT_EQ(emitScenario(back), once);  // a fixed point: every key written, nothing lost
   EXPECT_EQ(back.seed, 42u);
-  EXPECT_EQ(back.controller.type, "pid");
+  EXPECT_EQ(back.controller.type, ControllerType::Pid);
   ASSERT_EQ(back.disturbance.torque_steps.size(), 1u);
   EXPECT_DOUBLE_EQ(back.disturbance.torque_steps[0].torque_Nm.z(), 0.3);
   EXPECT_NE(once.find("rate_hz"), std::string::npos);  // defaults are written out

@@ -44,7 +44,7 @@ constexpr const char* kShortStep =
 TEST(SimulationTest, WritesTheContractFilesAndNoTemporaries) {
   const auto dir = freshDir("files");
   const RunResult r = runScenario(inlineScenario(kShortStep), {dir, {}, {}, {}, {}});
-  EXPECT_EQ(r.exit_status, "completed");
+  EXPECT_EQ(r.exit_status, ExitStatus::Completed);
   for (const char* f : {"telemetry.csv", "summary.json", "scenario.yaml"}) {
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   }
@@ -91,13 +91,13 @@ TEST(SimulationTest, LevelHoverStaysLevelWithEveryController) {
   // Tolerance: sensor noise (0.5 mrad attitude, 2 mrad/s gyro) keeps the truth within a few
   // hundredths of a degree; 0.5 deg would mean the loop itself is wrong.
   constexpr double kMaxTilt_deg = 0.5;
-  for (const char* type : {"nftsm", "mpc", "pid"}) {
-    SCOPED_TRACE(type);
+  for (const ControllerType type : {ControllerType::Nftsm, ControllerType::Mpc, ControllerType::Pid}) {
+    SCOPED_TRACE(nameOf(kControllerTypeNames, type));
     Scenario s = inlineScenario("name: hover\nduration_s: 2.0\ninitial: {position_m: [0, 0, 5]}\n"
                                 "mission: {type: hover, hover_point_m: [0, 0, 5]}\n");
     s.controller.type = type;
     const RunResult r = runScenario(s);
-    EXPECT_EQ(r.exit_status, "completed");
+    EXPECT_EQ(r.exit_status, ExitStatus::Completed);
     EXPECT_LT(r.attitude.max_abs_roll_deg, kMaxTilt_deg);
     EXPECT_LT(r.attitude.max_abs_pitch_deg, kMaxTilt_deg);
     EXPECT_LT(r.final_position_error_m, 0.05);
@@ -111,7 +111,7 @@ TEST(SimulationTest, AnOverwhelmingTorqueEndsAsCrashedNotAsACrash) {
                               "disturbance:\n  torque_steps: [{start_s: 0.1, torque_Nm: [60, 0, 0]}]\n"
                               "checks: {exit_status: completed}\n");
   const RunResult r = runScenario(s);
-  EXPECT_EQ(r.exit_status, "crashed");
+  EXPECT_EQ(r.exit_status, ExitStatus::Crashed);
   EXPECT_LT(r.sim_time_s, 3.0);
   EXPECT_FALSE(r.checks_passed);
   EXPECT_EQ(r.summary["exit_status"], "crashed");
@@ -147,7 +147,7 @@ TEST(SimulationTest, DuctFeedSharesYawAndIsCancelledByFeedForward) {
     ducts_sum_N = r.duct_left_N + r.duct_right_N;
   };
   const RunResult r = runScenario(s, o);
-  EXPECT_EQ(r.exit_status, "completed");
+  EXPECT_EQ(r.exit_status, ExitStatus::Completed);
   EXPECT_LT(gamma_min, 0.9);
   EXPECT_NEAR(ducts_sum_N, 6.0, 0.3);  // the feed reaches the ducts (lag settled)
   EXPECT_LT(r.final_position_error_m, 0.1);

@@ -86,7 +86,7 @@ TEST(SimulationSteppingTest, AdvanceToStopsAtTheNearestTickAndTheStateIsInspecta
   EXPECT_FALSE(sim.done());
   ASSERT_NE(sim.cutStatus(), nullptr);
   EXPECT_FALSE(sim.cutStatus()->contact);  // still at the stand-off, settling
-  EXPECT_EQ(sim.state().sample.phase, "settle");
+  EXPECT_STREQ(sim.state().sample.phase, "settle");
   // Hovering at the stand-off: within 5 cm of where the mission holds it.
   EXPECT_LT((sim.state().truth.p_WB_m - sim.state().targets.p_ref_W_m).norm(), 0.05);
   sim.advanceTo(0.5);  // already there: nothing happens
