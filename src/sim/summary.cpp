@@ -31,32 +31,30 @@ void addLimitCheck(nlohmann::ordered_json& checks, const char* name, const std::
   checks.push_back({{"name", name}, {"passed", value <= *limit}, {"value", tidy(value)}, {"limit", *limit}});
 }
 
-}  // namespace
+nlohmann::ordered_json optTidy(const std::optional<double>& v) {
+  return v ? nlohmann::ordered_json(tidy(*v)) : nlohmann::ordered_json(nullptr);
+}
 
-nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
-  nlohmann::ordered_json s;
-  s["scenario"] = sc.name;
-  s["controller"] = nameOf(kControllerTypeNames, sc.controller.type);
-  s["seed"] = sc.seed;
-  const std::string exit_status = toString(r.exit_status);
-  s["exit_status"] = exit_status;
-  s["exit_reason"] = r.exit_reason.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.exit_reason);
-  s["mission"] = nameOf(kMissionTypeNames, sc.mission.type);
-  s["sim_time_s"] = tidy(r.sim_time_s);
-  s["wall_time_s"] = tidy(r.wall_time_s);
-  s["real_time_factor"] = tidy(r.real_time_factor);
-  s["physics_rate_hz"] = sc.physics.rate_hz;
-  s["controller_rate_hz"] = sc.controller.rate_hz;
+/// What the cut achieved, as the summary and its checks judge it.
+struct CutOutcome {
+  bool attempted = false, success = false;
+  std::optional<double> duration_s;  ///< first contact to separation
+};
 
-  // The cut block: filled by a cut mission, present with nothing attempted otherwise.
+CutOutcome cutOutcome(const RunResult& r) {
+  CutOutcome o;
+  o.attempted = r.cut.has_value();
+  o.success = o.attempted && r.cut->separated();
+  if (o.success && r.cut->first_contact_s) o.duration_s = *r.cut->separation_s - *r.cut->first_contact_s;
+  return o;
+}
+
+/// The cut block: filled by a cut mission, present with nothing attempted otherwise.
+nlohmann::ordered_json cutJson(const Scenario& sc, const RunResult& r, const CutOutcome& outcome) {
   nlohmann::ordered_json cut;
-  auto opt = [](const std::optional<double>& v) {
-    return v ? nlohmann::ordered_json(tidy(*v)) : nlohmann::ordered_json(nullptr);
-  };
-  const bool attempted = r.cut.has_value();
-  const bool success = attempted && r.cut->separated();
-  std::optional<double> duration;
-  if (success && r.cut->first_contact_s) duration = *r.cut->separation_s - *r.cut->first_contact_s;
+  const bool attempted = outcome.attempted, success = outcome.success;
+  const std::optional<double>& duration = outcome.duration_s;
+  auto opt = optTidy;
   cut["attempted"] = attempted;
   cut["success"] = success;
   cut["contact_time_s"] = attempted ? opt(r.cut->first_contact_s) : nullptr;
@@ -76,11 +74,10 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
                                                        tidy(r.free_piece_final_W_m->z())})
                              : nlohmann::ordered_json(nullptr);
   cut["approach_speed_mps"] = sc.mission.approach_speed_mps;
-  s["cut"] = cut;
-  nlohmann::ordered_json phases = nlohmann::ordered_json::array();
-  for (const auto& [name, start_s] : r.phases) phases.push_back({{"phase", name}, {"start_s", tidy(start_s)}});
-  s["phases"] = phases;
+  return cut;
+}
 
+nlohmann::ordered_json attitudeSection(const RunResult& r) {
   nlohmann::ordered_json att = attitudeJson(r.attitude);
   if (r.cutting_attitude && r.cutting_attitude->samples > 0) {
     att["cutting"] = attitudeJson(*r.cutting_attitude);
@@ -92,16 +89,15 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
     }
     att["cutting"] = cutting;
   }
-  s["attitude"] = att;
+  return att;
+}
 
-  s["eso"] = {{"rms_error_roll_radps2", tidy(r.eso_rms_error_radps2[0])},
-              {"rms_error_pitch_radps2", tidy(r.eso_rms_error_radps2[1])},
-              {"rms_error_yaw_radps2", tidy(r.eso_rms_error_radps2[2])}};
-  s["position"] = {{"rms_error_m", tidy(r.rms_position_error_m)},
-                   {"final_error_m", tidy(r.final_position_error_m)},
-                   {"mean_collective_last_1s_N", tidy(r.hover_collective_N)},
-                   {"mean_thrust_last_1s_N", tidy(r.hover_thrust_N)}};
-
+/// The scenario's `checks:` evaluated on the run.
+nlohmann::ordered_json checksJson(const Scenario& sc, const RunResult& r, const CutOutcome& outcome,
+                                  const std::string& exit_status) {
+  const bool attempted = outcome.attempted, success = outcome.success;
+  const std::optional<double>& duration = outcome.duration_s;
+  auto opt = optTidy;
   nlohmann::ordered_json checks = nlohmann::ordered_json::array();
   const ChecksConfig& c = sc.checks;
   if (c.exit_status) {
@@ -143,7 +139,40 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
     checks.push_back({{"name", "max_cut_duration_s"}, {"passed", duration && *duration <= *c.max_cut_duration_s},
                       {"value", opt(duration)}, {"limit", *c.max_cut_duration_s}});
   }
-  bool passed = r.exit_status == ExitStatus::Completed || (c.exit_status && *c.exit_status == exit_status);
+  return checks;
+}
+
+}  // namespace
+
+nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
+  nlohmann::ordered_json s;
+  s["scenario"] = sc.name;
+  s["controller"] = nameOf(kControllerTypeNames, sc.controller.type);
+  s["seed"] = sc.seed;
+  const std::string exit_status = toString(r.exit_status);
+  s["exit_status"] = exit_status;
+  s["exit_reason"] = r.exit_reason.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.exit_reason);
+  s["mission"] = nameOf(kMissionTypeNames, sc.mission.type);
+  s["sim_time_s"] = tidy(r.sim_time_s);
+  s["wall_time_s"] = tidy(r.wall_time_s);
+  s["real_time_factor"] = tidy(r.real_time_factor);
+  s["physics_rate_hz"] = sc.physics.rate_hz;
+  s["controller_rate_hz"] = sc.controller.rate_hz;
+  const CutOutcome outcome = cutOutcome(r);
+  s["cut"] = cutJson(sc, r, outcome);
+  nlohmann::ordered_json phases = nlohmann::ordered_json::array();
+  for (const auto& [name, start_s] : r.phases) phases.push_back({{"phase", name}, {"start_s", tidy(start_s)}});
+  s["phases"] = phases;
+  s["attitude"] = attitudeSection(r);
+  s["eso"] = {{"rms_error_roll_radps2", tidy(r.eso_rms_error_radps2[0])},
+              {"rms_error_pitch_radps2", tidy(r.eso_rms_error_radps2[1])},
+              {"rms_error_yaw_radps2", tidy(r.eso_rms_error_radps2[2])}};
+  s["position"] = {{"rms_error_m", tidy(r.rms_position_error_m)},
+                   {"final_error_m", tidy(r.final_position_error_m)},
+                   {"mean_collective_last_1s_N", tidy(r.hover_collective_N)},
+                   {"mean_thrust_last_1s_N", tidy(r.hover_thrust_N)}};
+  const nlohmann::ordered_json checks = checksJson(sc, r, outcome, exit_status);
+  bool passed = r.exit_status == ExitStatus::Completed || (sc.checks.exit_status && *sc.checks.exit_status == exit_status);
   for (const auto& chk : checks) passed = passed && chk["passed"].get<bool>();
   s["checks"] = checks;
   s["passed"] = passed;
