@@ -1,4 +1,4 @@
-// skyprune: the command line (design/architecture.md, "The command line").
+// skyprune: the command line (docs/reference.md, "The command line").
 //
 // Exit codes: 0 ok; 1 a check failed or the run ended badly; 2 bad input (usage, scenario, asset,
 // controller plugin, video options).

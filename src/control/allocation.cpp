@@ -10,7 +10,7 @@
 namespace skyprune::control {
 namespace {
 
-// Sign patterns of model.md §3 (rotor order 1..4).
+// Sign patterns of docs/model.md §3 (rotor order 1..4).
 const Eigen::Vector4d kSignRoll(-1.0, 1.0, 1.0, -1.0);
 const Eigen::Vector4d kSignPitch(-1.0, -1.0, 1.0, 1.0);
 const Eigen::Vector4d kSignYaw(-1.0, 1.0, -1.0, 1.0);

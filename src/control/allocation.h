@@ -1,5 +1,5 @@
 // Control allocation: rotors, ducted thrusters, the yaw split between them, and the switch to
-// moments about the saw contact (model.md §3 and §7).
+// moments about the saw contact (docs/model.md §3 and §7).
 //
 // Frames and units: body frame B is FLU with its origin at the CoM. Rotors on an X, numbered from
 // above 1 front-right (CCW), 2 front-left (CW), 3 rear-left (CCW), 4 rear-right (CW); rotor thrust
@@ -18,7 +18,7 @@ namespace skyprune::control {
 /// The rotors as the allocator sees them (the robot file's `robot.rotors`).
 using RotorGeometry = RotorSpec;
 
-// U = M w^2 with M exactly the matrix of model.md §3.
+// U = M w^2 with M exactly the matrix of docs/model.md §3.
 Eigen::Matrix4d rotorEffectiveness(const RotorGeometry& g);
 // The closed form of M^-1 (columns of M are orthogonal):
 // w_i^2 = 1/4 [f/k_f + s_phi_i U_phi/(a k_f) + s_theta_i U_theta/(a k_f) + s_psi_i U_psi/k_m].
@@ -45,18 +45,18 @@ struct DuctResult {
   double achieved_yaw_Nm;   // d (right - left)
 };
 
-// model.md §3: f_l = f/2 - U_dz/(2d), f_r = f/2 + U_dz/(2d). The feed is clamped to
+// docs/model.md §3: f_l = f/2 - U_dz/(2d), f_r = f/2 + U_dz/(2d). The feed is clamped to
 // [0, 2 f_max] first, then the yaw to the authority left at that feed.
 DuctResult allocateDucts(const DuctGeometry& g, double feed_N, double yaw_Nm);
 // d min(f, 2 f_max - f), clipped at 0: zero when the ducts are off.
 double ductYawAuthority_Nm(const DuctGeometry& g, double feed_N);
 // 4 (k_m/k_f) min(F_max - F_bar, F_bar - F_min), F_bar = collective/4, clipped at 0.
 double rotorYawAuthority_Nm(const RotorGeometry& g, double collective_N);
-// gamma = rotor / (rotor + duct), the rotors' share of the yaw torque (model.md §3, paper eq. 15);
+// gamma = rotor / (rotor + duct), the rotors' share of the yaw torque (docs/model.md §3, paper eq. 15);
 // 1 when the duct authority is 0.
 double yawSplitGamma(double rotor_yaw_max_Nm, double duct_yaw_max_Nm);
 
-// Moments about the saw contact O_T at x_T along x_B (model.md §7): M_T = E M, E the identity
+// Moments about the saw contact O_T at x_T along x_B (docs/model.md §7): M_T = E M, E the identity
 // except E(pitch, f) = x_T, so the pitch row becomes [l, l, l + 2a, l + 2a] k_f, l = x_T - a.
 // det(E) = 1: M_T is invertible whenever M is.
 Eigen::Matrix4d contactEffectiveness(const RotorGeometry& g, double x_T_m);

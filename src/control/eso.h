@@ -1,4 +1,4 @@
-// Extended state observer for one rotational axis (model.md §4).
+// Extended state observer for one rotational axis (docs/model.md §4).
 //
 // Plant in ESO form: theta_dd = b0 * u + F(t), with b0 = 1 / J_axis (1/(kg m^2)) and F (rad/s^2)
 // the lumped disturbance: inertia error, cross couplings, cutting and wind torques.
@@ -43,7 +43,7 @@ struct EsoConfig {
 
 // Observer gains. Linear: beta = (3 w, 3 w^2, w^3). Nonlinear: beta1 = 3 w,
 // beta2 = 3 w^2 delta^(1 - alpha1), beta3 = w^3 delta^(1 - alpha2), so that inside |e| <= delta
-// the nonlinear observer is exactly the linear one with all three poles at -w (model.md §4).
+// the nonlinear observer is exactly the linear one with all three poles at -w (docs/model.md §4).
 struct EsoGains {
   double beta1, beta2, beta3;
 };
@@ -70,7 +70,7 @@ class Eso {
   void reset(double angle_rad, double rate_radps = 0.0, double disturbance_radps2 = 0.0);
 
   // Change the input gain (e.g. when the allocation switches to moments about the saw contact and
-  // the inertia about the pivot replaces the CoM inertia, model.md §7). The state is kept, so z3
+  // the inertia about the pivot replaces the CoM inertia, docs/model.md §7). The state is kept, so z3
   // absorbs the mismatch transient without a bump in z1, z2.
   void setB0(double b0);  // precondition b0 > 0 (assert)
   double b0() const { return b0_; }

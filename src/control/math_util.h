@@ -1,6 +1,6 @@
 // Scalar helpers shared by the flight-control laws.
 //
-// Pure functions, no state. Angles in rad. See model.md §4 (fal) and §5 (sig, sat).
+// Pure functions, no state. Angles in rad. See docs/model.md §4 (fal) and §5 (sig, sat).
 #pragma once
 
 #include <algorithm>
@@ -18,7 +18,7 @@ inline double powNonNegative(double x, double a) {
   if (a == 2.0) return x * x;
   if (a == 0.5) return std::sqrt(x);
   if (a == 0.25) return std::sqrt(std::sqrt(x));
-  // g2 = 5/3 (model.md section 5) puts 5/3 and 2 - 5/3 = 1/3 in every tick: cube roots, to within
+  // g2 = 5/3 (docs/model.md section 5) puts 5/3 and 2 - 5/3 = 1/3 in every tick: cube roots, to within
   // the rounding of the exponent itself.
   if (std::abs(a - 1.0 / 3.0) < 1e-12) return std::cbrt(x);
   if (std::abs(a - 5.0 / 3.0) < 1e-12) {
@@ -28,16 +28,16 @@ inline double powNonNegative(double x, double a) {
   return std::pow(x, a);
 }
 
-// sig^a(x) = |x|^a sign(x) (model.md §5). Defined for a >= 0; sig(0, a) = 0.
+// sig^a(x) = |x|^a sign(x) (docs/model.md §5). Defined for a >= 0; sig(0, a) = 0.
 inline double sig(double x, double a) {
   if (x == 0.0) return 0.0;
   return std::copysign(powNonNegative(std::abs(x), a), x);
 }
 
-// Unit saturation: clamp to [-1, 1]. The boundary-layer replacement of sign() (model.md §5).
+// Unit saturation: clamp to [-1, 1]. The boundary-layer replacement of sign() (docs/model.md §5).
 inline double sat(double x) { return std::clamp(x, -1.0, 1.0); }
 
-// Han's fal function (model.md §4): |e|^alpha sign(e) outside the band |e| <= delta and the
+// Han's fal function (docs/model.md §4): |e|^alpha sign(e) outside the band |e| <= delta and the
 // straight line e / delta^(1 - alpha) inside it. The two pieces meet at |e| = delta, so fal is
 // continuous and odd; inside the band its slope is delta^(alpha - 1), which is what lets the
 // bandwidth-tuned nonlinear ESO coincide with the linear one for small errors.

@@ -1,4 +1,4 @@
-// Linear MPC baseline for one rotational axis (model.md §6).
+// Linear MPC baseline for one rotational axis (docs/model.md §6).
 //
 // Model: the double integrator J theta_dd = u, state x = [theta (rad), theta_dot (rad/s)], input u
 // (torque, N m), discretised with zero-order hold at the control period T:

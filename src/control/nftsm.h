@@ -1,5 +1,5 @@
 // Nonsingular fast terminal sliding mode (NFTSM) attitude law for one axis, with ESO
-// compensation of the lumped disturbance (model.md §5).
+// compensation of the lumped disturbance (docs/model.md §5).
 //
 // Surface after L. Yang and J. Yang, "Nonsingular fast terminal sliding-mode control for
 // nonlinear dynamical systems", Int. J. Robust Nonlinear Control 21(16), 2011:
@@ -59,7 +59,7 @@ class NftsmAxis {
   // The law of one axis (0 roll, 1 pitch, 2 yaw); throws std::invalid_argument on a bad config.
   NftsmAxis(const NftsmConfig& c, int axis);
 
-  // The model.md §5 law:
+  // The docs/model.md §5 law:
   //   u = (1/b0) [ theta_dd_d - z3 - (1/(k2 g2)) (1 + k1 g1 |e1|^(g1-1)) |e2|^(2-g2) sign(e2)
   //               - eps sat(s/phi) - k s ]
   // which makes s_dot = k2 g2 |e2|^(g2-1) (-eps sat(s/phi) - k s) on the nominal plant.
@@ -75,7 +75,7 @@ class NftsmAxis {
   Gains gains_;
 };
 
-// Upper bound on the time for e1 to reach 0 once on s = 0 (model.md §5):
+// Upper bound on the time for e1 to reach 0 once on s = 0 (docs/model.md §5):
 //   t_s <= g2/(g2-1) * k2^(1/g2) * |e1(0)|^(1 - 1/g2)
 // obtained by dropping the k1 term, which only speeds the motion up. Seconds.
 double nftsmSlidingTimeBound_s(const NftsmConfig& c, int axis, double e1_0_rad);

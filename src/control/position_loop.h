@@ -1,5 +1,5 @@
 // Outer position/velocity loop that turns a position reference into roll/pitch references and a
-// collective thrust (model.md §5 last bullet; not part of the paper, but needed to fly).
+// collective thrust (docs/model.md §5 last bullet; not part of the paper, but needed to fly).
 //
 // Frames: world W z up (gravity -g e3), body B FLU, ZYX Euler angles (yaw psi, pitch theta,
 // roll phi). With R_WB = Rz(psi) Ry(theta) Rx(phi) the thrust axis is

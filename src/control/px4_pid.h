@@ -1,4 +1,4 @@
-// PX4-style cascaded attitude controller, the second baseline of model.md §6.
+// PX4-style cascaded attitude controller, the second baseline of docs/model.md §6.
 //
 // Outer loop: quaternion attitude P with reduced-attitude (tilt) priority and a yaw weight, as in
 // PX4 src/modules/mc_att_control/AttitudeControl (after D. Brescianini, M. Hehn and R. D'Andrea,
@@ -65,7 +65,7 @@ class Px4AttitudeP {
 
 // Body-rate PID (PX4 RateControl::update):
 //   tau_n = P (w_sp - w) + I - D dw_f/dt + FF w_sp,     tau_Nm = tau_n .* torque_authority_Nm
-// The D term opposes the filtered measured angular acceleration (model.md §6's "D w_dot_f" with
+// The D term opposes the filtered measured angular acceleration (docs/model.md §6's "D w_dot_f" with
 // the damping sign of PX4): it acts on the measurement only, so setpoint steps do not kick.
 // Integrator: I += i_factor * rate_i * e * dt, clamped to +-integrator_limit, with PX4's
 // i_factor = max(0, 1 - (e / 400 deg/s)^2); in an axis where the allocator left torque unallocated

@@ -1,4 +1,4 @@
-// Branch geometry and strength for the break-before-through criterion (model.md §9).
+// Branch geometry and strength for the break-before-through criterion (docs/model.md §9).
 //
 // A cut of depth d from one side of a round branch (diameter D = 2R) leaves a circular segment as
 // the ligament. With cos(alpha) = (d - R) / R (alpha = half-angle of the segment's arc, pi uncut,
@@ -32,7 +32,7 @@ LigamentSection ligamentSection(double diameter_m, double depth_m);
 double bendingStress_Pa(double moment_Nm, const LigamentSection& section);
 
 // Allometry of fresh hardwood branches for scenario generation, fitted to 21 measured branches
-// (model.md §9); the fit is in D in centimetres.
+// (docs/model.md §9); the fit is in D in centimetres.
 struct BranchAllometry {
   double length_coeff_m = 1.02;  // L[m] = length_coeff * D[cm]^length_exponent
   double length_exponent = 0.78;

@@ -1,4 +1,4 @@
-// Cutting force of a circular saw in a round branch (model.md §8).
+// Cutting force of a circular saw in a round branch (docs/model.md §8).
 //
 //   w = common chord of blade and branch at depth s      (kerf_geometry.h)
 //   h = f_z = u / (z n)                                  chip thickness = feed per tooth
@@ -64,7 +64,7 @@ struct CuttingForces {
   bool chip_capped;             // true when h > gullet_chip_m: the feed outruns the blade
 };
 
-// Forces of the cut (model.md §8). Preconditions: geometry and config valid, diameter > 0,
+// Forces of the cut (docs/model.md §8). Preconditions: geometry and config valid, diameter > 0,
 // 0 <= feed_force_ratio (0.6 per the paper). Pure; no state.
 CuttingForces cuttingForces(const SawGeometry& geometry, const SpecificEnergyConfig& energy,
                             const CutState& state, double feed_force_ratio = 0.6);

@@ -1,4 +1,4 @@
-// How a cut fails: binding, pinch, stall, gullet overload (model.md §8).
+// How a cut fails: binding, pinch, stall, gullet overload (docs/model.md §8).
 //
 // Binding. The set teeth cut a kerf b wider than the plate t, leaving a side clearance
 // s_c = (b - t) / 2 each side. Tilting the blade plane by psi against the kerf, about an axis in the
@@ -13,7 +13,7 @@
 // ~ 50 N m) clamped at ~20 mm and loaded ~60 mm out gives a few 1e4 to 1e5 N/m; the upper end is taken
 // since the wood around the engaged arc also stiffens the plate. With mu = 0.3 the braking torque
 // passes the 30 A motor torque (0.72 N m) about 0.3 deg past contact at l = 4 cm, so the motor stalls
-// almost at once; it reaches 5 N m only ~2 deg past contact (model.md's "5-30 N m" needs a wall
+// almost at once; it reaches 5 N m only ~2 deg past contact (docs/model.md's "5-30 N m" needs a wall
 // stiffness of ~1e6 N/m or more, i.e. a blade held rigidly; set binding.lateral_stiffness_Npm).
 //
 // Pinch. Cutting from the compression side of a branch bent by its own weight (from below, for a
@@ -69,7 +69,7 @@ struct JamState {
   bool motor_stalled;       // SawMotor::Output::stalled
 };
 
-// First failure present, in the order they matter for a drone (model.md §8): bind, pinch, power
+// First failure present, in the order they matter for a drone (docs/model.md §8): bind, pinch, power
 // stall, gullet overload; None otherwise. A stall caused by binding or pinch reports the cause.
 // (Missed, the blade leaving the branch without cutting through, is for the caller to decide.)
 CutFailure assess(const SawGeometry& geometry, const JamLimits& limits, const JamState& state);

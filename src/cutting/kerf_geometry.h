@@ -1,4 +1,4 @@
-// Kerf geometry of a circular saw crossing a round branch (model.md §8).
+// Kerf geometry of a circular saw crossing a round branch (docs/model.md §8).
 //
 // The blade plane is perpendicular to the branch axis, so in that plane the blade is a disc of radius
 // R and the branch cross-section a disc of diameter D = 2 r. The feed moves the blade along the line

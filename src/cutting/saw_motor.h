@@ -1,4 +1,4 @@
-// Saw motor and blade: a BLDC on a fixed supply, modelled as a DC machine (model.md §8).
+// Saw motor and blade: a BLDC on a fixed supply, modelled as a DC machine (docs/model.md §8).
 //
 //   V = R i + K_e omega,  i clamped to [-I_max, I_max] (the ESC's current limit),
 //   tau_m = K_t i,  K_t = K_e = 60 / (2 pi Kv)  (SI, N m/A = V s/rad),

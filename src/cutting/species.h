@@ -1,4 +1,4 @@
-// Wood species properties, SI (model.md §9). Values are data: the scenario loader reads them from
+// Wood species properties, SI (docs/model.md §9). Values are data: the scenario loader reads them from
 // a species file and converts there (e.g. MOR given in MPa becomes Pa once, at load).
 // Typical green values: density ~900 kg/m^3; MOR pine 40, poplar 37, willow 33, camphor 42,
 // eucalyptus 55 MPa; MOE 5-12 GPa; k_E ~22 N/mm^1.5 softwood, ~33 hardwood; steel on green wood

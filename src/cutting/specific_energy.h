@@ -1,11 +1,11 @@
-// Specific cutting energy K of green wood, J/m^3 (model.md §8).
+// Specific cutting energy K of green wood, J/m^3 (docs/model.md §8).
 //
 // Units trap: the wood-cutting literature quotes K in N/mm^2, and
 //   1 N/mm^2 = 1 J/cm^3 = 0.001 J/mm^3 = 1e6 J/m^3,
 // and the size-effect law below is a fit with h in mm and k_E in N/mm^1.5, giving N/mm^2. Everything
 // outside this file is SI (J/m^3); the conversion happens once, in specificEnergy_Jpm3().
 //
-// Size effect (Ettelt's law, in the form model.md §8 gives): thin chips cost more energy per unit
+// Size effect (Ettelt's law, in the form docs/model.md §8 gives): thin chips cost more energy per unit
 // volume, K(h) = C_green k_E / sqrt(h), with C_green the correction from dry to green wood.
 // At drone chip loads (h ~ 12 um) hardwood gives K ~ 0.25 J/mm^3; sawmill chips (0.1 mm) ~ 0.09.
 #pragma once
@@ -29,7 +29,7 @@ struct SpecificEnergyConfig {
 
 // Mean chip thickness h = u / (z n), metres, with n = omega / (2 pi) the blade's rev/s: the feed per
 // tooth, which for a blade crossing the branch at right angles to the feed is also the chip's
-// thickness (model.md §8). u = feed speed (m/s, a negative feed is treated as 0), z = teeth (>= 1),
+// thickness (docs/model.md §8). u = feed speed (m/s, a negative feed is treated as 0), z = teeth (>= 1),
 // omega = blade speed (rad/s). A stopped blade under feed gives +infinity; no feed gives 0.
 double chipThickness_m(double feed_mps, int teeth, double blade_speed_radps);
 

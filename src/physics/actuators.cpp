@@ -44,7 +44,7 @@ RotorWrench RotorBank::wrench(const Eigen::Vector3d& w_WB_B_radps) const {
   }
   // Spinning rotors are gyroscopes. With h the rotors' angular momentum in B (a CCW rotor, seen from
   // above, carries +z), conservation of the total momentum J w + h gives J w' = tau - w x J w - w x h.
-  // model.md writes the term with Omega_r = -w1 + w2 - w3 + w4, i.e. CW rotors positive; taken with
+  // docs/model.md writes the term with Omega_r = -w1 + w2 - w3 + w4, i.e. CW rotors positive; taken with
   // its reaction-torque row (rotor 1 CCW pushes the airframe to -z) that sign would make h point
   // against the rotors' spin, so the physical one is used here.
   const Eigen::Vector3d h_B(0.0, 0.0, angularMomentum_z());

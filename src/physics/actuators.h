@@ -1,4 +1,4 @@
-// Rotors and ducted thrusters as force generators (design/model.md section 2). Pure: Eigen only.
+// Rotors and ducted thrusters as force generators (docs/model.md section 2). Pure: Eigen only.
 //
 // Rotor i at p_i in B (X layout, numbering seen from above: 1 front-right CCW, 2 front-left CW,
 // 3 rear-left CCW, 4 rear-right CW). Thrust k_f w^2 along +z_B; reaction torque k_m w^2 about z_B
@@ -36,7 +36,7 @@ class RotorBank {
   void setSpeeds(const Eigen::Vector4d& omega_radps);
   const Eigen::Vector4d& speeds_radps() const { return omega_radps_; }
   /// Forces and torques on the airframe at body rate w_B (the rotor gyroscopic term
-  /// -w x (J_r Omega_r e3) with Omega_r = sum spin_i w_i, sign as in model.md section 2).
+  /// -w x (J_r Omega_r e3) with Omega_r = sum spin_i w_i, sign as in docs/model.md section 2).
   RotorWrench wrench(const Eigen::Vector3d& w_WB_B_radps) const;
   /// Sum of the rotors' spin angular momentum about z_B, kg m^2/s (for the gyroscopic term).
   double angularMomentum_z() const;

@@ -1,4 +1,4 @@
-// Body drag in the air mass and the wind that moves it (design/model.md section 2, "body drag").
+// Body drag in the air mass and the wind that moves it (docs/model.md section 2, "body drag").
 #pragma once
 
 #include <Eigen/Core>

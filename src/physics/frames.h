@@ -1,4 +1,4 @@
-// Frames, conventions and the few conversions everything shares (design/model.md section 1).
+// Frames, conventions and the few conversions everything shares (docs/model.md section 1).
 //
 //  W  world frame: x east/forward of the scene, y north/left, z up; gravity is -g e3.
 //  B  body frame of the airframe, origin at the CoM: x forward along the cutter arm, y left, z up (FLU).

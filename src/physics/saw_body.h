@@ -1,4 +1,4 @@
-// The saw blade as its own Bullet body on a hinge at the cutter-arm tip (design/model.md sections
+// The saw blade as its own Bullet body on a hinge at the cutter-arm tip (docs/model.md sections
 // 1, 2, 8). Bullet integrates its spin; the motor and every load are torques and forces applied to
 // it each step, with their reactions on the airframe, so the blade's angular momentum (~0.6 N m s at
 // speed) acts on the airframe through the hinge as a real gyroscope.

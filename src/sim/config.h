@@ -226,7 +226,7 @@ struct ContactDetectionConfig {
   template <class V> void fields(V& v) { v.field("lag_s", lag_s, Range::closed(0.0, 2.0)); }
 };
 
-/// The branch to cut and where it grows (model.md section 9). Unset sizes follow the allometry.
+/// The branch to cut and where it grows (docs/model.md section 9). Unset sizes follow the allometry.
 struct BranchConfig {
   double diameter_m = 0.045;
   std::string species = "eucalyptus";        ///< a name in the species table
@@ -250,13 +250,13 @@ struct BranchConfig {
   }
 };
 
-/// The cutting model's options (model.md section 8).
+/// The cutting model's options (docs/model.md section 8).
 struct CuttingConfig {
   std::string species_file;                 ///< wood species table (YAML); required for a cut
   /// constant (the paper's Pc = K V0) | size_effect (Ettelt's K(h), with the species' k_E)
   cutting::SpecificEnergyConfig::Model specific_energy = cutting::SpecificEnergyConfig::Model::Constant;
   /// The constant K, J/mm^3 (= 1e9 J/m^3): the size-effect law for hardwood (k_E 33, C_green 0.85)
-  /// at the default saw's chip at full speed and 3 cm/s (h = 8.4 um), model.md section 8.
+  /// at the default saw's chip at full speed and 3 cm/s (h = 8.4 um), docs/model.md section 8.
   double constant_K_Jpmm3 = 0.30;
   double c_green = 0.85;
   double feed_force_ratio = 0.6;            ///< Fy / Fx
@@ -401,7 +401,7 @@ struct WindConfig {
 
 /// A rotor that loses part of its thrust (a chipped propeller, a failing motor) from start_s on.
 struct RotorFault {
-  int rotor = 1;               ///< 1-4, numbering of model.md section 1
+  int rotor = 1;               ///< 1-4, numbering of docs/model.md section 1
   double start_s = 0.0;
   double thrust_scale = 0.7;   ///< thrust and reaction torque made, as a fraction of nominal
   template <class V> void fields(V& v) {

@@ -1,4 +1,4 @@
-// The scene of a cut mission built from the scenario: tree and branch (allometry of model.md
+// The scene of a cut mission built from the scenario: tree and branch (allometry of docs/model.md
 // section 9 unless the scenario sizes them), the saw body, the cutting engine, and the stand-off
 // pose the mission starts from.
 #pragma once

@@ -1,4 +1,4 @@
-// Telemetry: one CSV row per sample, the columns of the output contract (design/architecture.md).
+// Telemetry: one CSV row per sample, the columns of the output contract (docs/reference.md).
 // Numbers are printed with a fixed format, so equal runs give equal bytes.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Control allocation (model.md §3, §7): effectiveness matrix and its closed-form inverse, mixer
+// Control allocation (docs/model.md §3, §7): effectiveness matrix and its closed-form inverse, mixer
 // priorities, ducts, yaw split, contact-point switch, parallel-axis inertia, the Allocator.
 #include <gtest/gtest.h>
 
@@ -183,7 +183,7 @@ TEST(ContactSwitch, InertiaAboutPointMatchesParallelAxis) {
   EXPECT_NEAR(JT(2, 0), JT(0, 2), kTol);
   EXPECT_NEAR(JT(0, 1), 0.0, kTol);
   EXPECT_NEAR(JT(1, 2), 0.0, kTol);
-  EXPECT_GT(JT(1, 1) / J(1, 1), 6.0);  // "pitch inertia rises ~7x" (model.md §7)
+  EXPECT_GT(JT(1, 1) / J(1, 1), 6.0);  // "pitch inertia rises ~7x" (docs/model.md §7)
 }
 
 TEST(Allocator, UnsaturatedAchievesRequestInEachFrame) {

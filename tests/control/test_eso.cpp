@@ -1,4 +1,4 @@
-// Extended state observer (model.md §4): gains, convergence on a known plant, wrapping.
+// Extended state observer (docs/model.md §4): gains, convergence on a known plant, wrapping.
 #include <gtest/gtest.h>
 
 #include <cmath>

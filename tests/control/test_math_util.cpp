@@ -1,4 +1,4 @@
-// Golden values and properties of the scalar helpers (model.md §4, §5).
+// Golden values and properties of the scalar helpers (docs/model.md §4, §5).
 #include <gtest/gtest.h>
 
 #include <cmath>

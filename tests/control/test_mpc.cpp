@@ -1,4 +1,4 @@
-// Linear MPC baseline (model.md §6): horizon, terminal weight, the condensed solution written out
+// Linear MPC baseline (docs/model.md §6): horizon, terminal weight, the condensed solution written out
 // independently, closed-loop step response.
 #include <gtest/gtest.h>
 

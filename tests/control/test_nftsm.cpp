@@ -1,4 +1,4 @@
-// NFTSM attitude law (model.md §5) on the nominal double integrator: closed-loop convergence,
+// NFTSM attitude law (docs/model.md §5) on the nominal double integrator: closed-loop convergence,
 // finite time on the surface, step response of the default gains, and ESO-NFTSM disturbance
 // rejection.
 #include <gtest/gtest.h>
@@ -14,7 +14,7 @@
 namespace skyprune::control {
 namespace {
 
-constexpr double kInertia_kgm2 = 0.8;  // pitch, model.md §10
+constexpr double kInertia_kgm2 = 0.8;  // pitch, docs/model.md §10
 constexpr double kB0 = 1.0 / kInertia_kgm2;
 
 struct Plant {
@@ -58,7 +58,7 @@ TEST(Nftsm, ValidateNamesKeyAndValue) {
 }
 
 TEST(Nftsm, LawMatchesModelEquation) {
-  // One evaluation of the model.md §5 formula written out by hand.
+  // One evaluation of the docs/model.md §5 formula written out by hand.
   constexpr double kTol = 1e-12;
   const NftsmConfig c = reference();
   const NftsmAxis law(c, 0);
@@ -142,7 +142,7 @@ TEST(Nftsm, OnSurfaceReachesOriginWithinBound) {
 }
 
 TEST(Nftsm, StepResponseOfDefaultGains) {
-  // model.md §5: the default set settles a 0.2 rad step in ~0.3 s without overshoot.
+  // docs/model.md §5: the default set settles a 0.2 rad step in ~0.3 s without overshoot.
   constexpr double kDt_s = 0.001;  // 1 kHz attitude loop
   constexpr double kStep_rad = 0.2;
   constexpr double kMaxOvershoot = 0.02;  // fraction of the step

@@ -1,4 +1,4 @@
-// Outer position loop (model.md §5 last bullet): hover thrust, tilt sign conventions (FLU body,
+// Outer position loop (docs/model.md §5 last bullet): hover thrust, tilt sign conventions (FLU body,
 // z-up world, ZYX), limits, altitude-only mode, closed loop on a point mass.
 #include <gtest/gtest.h>
 

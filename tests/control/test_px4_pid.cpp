@@ -1,4 +1,4 @@
-// PX4-style cascade (model.md §6): attitude P along the error axis with its gains, tilt priority,
+// PX4-style cascade (docs/model.md §6): attitude P along the error axis with its gains, tilt priority,
 // convergence from many attitudes; rate PID terms and integrator anti-windup.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Branch ligament and the break-before-through criterion (model.md §9): section properties against
+// Branch ligament and the break-before-through criterion (docs/model.md §9): section properties against
 // golden values and against an independent quadrature, allometry, and where allometric branches snap.
 #include <gtest/gtest.h>
 
@@ -164,7 +164,7 @@ TEST(SnapDepth, AllometricBranchesHeldHorizontally) {
   // Uncut, the root stress M / S0 grows as D^(2.79 + 0.78 - 3) = D^0.57 (2.3 MPa at 2 cm, 3.6 MPa
   // at 4.5 cm), far below k_n MOR (26-44 MPa): S must shrink 7-19x before the ligament fails, which
   // takes a cut past 60 % of D. Hence: bigger branches and weaker wood snap at shallower depths, and all of
-  // them within model.md's "56-77 %". The fractions themselves, against the quadrature section:
+  // them within docs/model.md's "56-77 %". The fractions themselves, against the quadrature section:
   //   eucalyptus (55 MPa): 2 cm 0.737, 3 cm 0.711, 4.5 cm 0.682
   //   willow     (33 MPa): 2 cm 0.676, 3 cm 0.643, 4.5 cm 0.607
   constexpr double kFractionTol = 1e-3;  // rounding of the table

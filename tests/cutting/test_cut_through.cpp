@@ -1,8 +1,8 @@
-// Closed loop of the blade alone (model.md §8): the saw motor integrated at 1 ms against the cutting
+// Closed loop of the blade alone (docs/model.md §8): the saw motor integrated at 1 ms against the cutting
 // load of a steady feed (depth = u t), hardwood K(h), no snapping. Checks the envelope the default
 // robot must show: at 3 cm/s a 4.5 cm branch cuts through, bigger ones stall.
 //
-// What this model gives (30 A unless noted), against model.md's toy table:
+// What this model gives (30 A unless noted), against docs/model.md's toy table:
 //   4.5 cm: through, blade down to ~4800 rpm (table: 5500 rpm)
 //   5.5 cm: stall at ~62 % of D (table: 57 %)
 //   7 cm:   stall at ~41 % (table: 28-35 % for 7-8 cm; 8 cm here stalls at ~33 %)
@@ -72,7 +72,7 @@ TEST(CutThrough, PaperBranchAtPaperFeedCutsThroughOnTheFlywheel) {
   EXPECT_TRUE(r.through);
   EXPECT_GT(r.min_speed_radps, mc.stall_fraction * mc.noLoadSpeed_radps());
   EXPECT_LT(r.min_speed_radps, 0.75 * mc.noLoadSpeed_radps());
-  // Measured here: ~4800 rpm (model.md's toy: 5500, see the header comment).
+  // Measured here: ~4800 rpm (docs/model.md's toy: 5500, see the header comment).
   EXPECT_NEAR(r.min_speed_radps * kRpmPerRadps, 4800.0, 300.0);
   // The cut's energy is ~ K b pi D^2 / 4 = 0.27 J/mm^3 * 2 mm * 1590 mm^2 ~ 0.9 kJ: about three
   // flywheels (280 J), "of the order of one cut".
@@ -101,7 +101,7 @@ TEST(CutThrough, SmallBranchesAndBiggerMotor) {
     SCOPED_TRACE(D);
     EXPECT_TRUE(cutAtSteadyFeed(D, 0.03).through);
   }
-  // model.md: at 60 A everything up to 7 cm cuts at 3 cm/s.
+  // docs/model.md: at 60 A everything up to 7 cm cuts at 3 cm/s.
   EXPECT_TRUE(cutAtSteadyFeed(0.07, 0.03, 60.0).through);
   // A fast feed is carried by the flywheel: 4.5 cm at 25 cm/s takes 0.18 s and ~0.3 kJ.
   EXPECT_TRUE(cutAtSteadyFeed(0.045, 0.25).through);

@@ -1,4 +1,4 @@
-// Cutting force (model.md §8): power at the operating point (a units check), the force identities,
+// Cutting force (docs/model.md §8): power at the operating point (a units check), the force identities,
 // and the force cap of a slow or stopped blade.
 #include <gtest/gtest.h>
 
@@ -20,7 +20,7 @@ constexpr double kFeed = 0.03;    // m/s, the paper's feed
 const double kNoLoad_radps = SawMotorConfig{}.noLoadSpeed_radps();
 
 TEST(CuttingForces, PowerAtOperatingPointIsOfTheMotorsOrder) {
-  // model.md: K ~ 0.25 J/mm^3 gives Pc ~ 0.25e9 * 2e-3 * 0.045 * 0.03 ~ 675 W at mid-depth, the order
+  // docs/model.md: K ~ 0.25 J/mm^3 gives Pc ~ 0.25e9 * 2e-3 * 0.045 * 0.03 ~ 675 W at mid-depth, the order
   // of the 0.63 kW the 30 A motor gives. At full speed the chip is 8.4 um, K = 0.305 J/mm^3 and the
   // exact chord 44.5 mm, so Pc ~ 815 W. A units slip (J/mm^3 read as J/m^3, or mm chips read as m)
   // moves it by 1000x or ~30x: a factor-2 band around 0.63 kW catches either.

@@ -1,4 +1,4 @@
-// Jams (model.md §8): tilt binding threshold and friction, kerf closure, the failure order.
+// Jams (docs/model.md §8): tilt binding threshold and friction, kerf closure, the failure order.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,7 +14,7 @@ namespace skyprune::cutting {
 namespace {
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-constexpr double kEngaged_m = 0.04;  // model.md's example engaged length
+constexpr double kEngaged_m = 0.04;  // docs/model.md's example engaged length
 
 TEST(CutFailure, Names) {
   EXPECT_STREQ(toString(CutFailure::None), "none");
@@ -27,7 +27,7 @@ TEST(CutFailure, Names) {
 
 TEST(Binding, TiltThresholdFromSideClearance) {
   // s_c = (2.0 - 1.4) / 2 = 0.3 mm; psi_crit = 2 s_c / l = 0.015 rad = 0.859 deg at l = 4 cm
-  // (model.md: "about 0.9 deg").
+  // (docs/model.md: "about 0.9 deg").
   const SawGeometry g;
   const double psi = bindingTiltThreshold_rad(g, kEngaged_m);
   EXPECT_NEAR(psi, 0.015, 1e-15);

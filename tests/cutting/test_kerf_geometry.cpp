@@ -1,4 +1,4 @@
-// Kerf geometry (model.md §8): chord and common chord against their closed forms, removal rate,
+// Kerf geometry (docs/model.md §8): chord and common chord against their closed forms, removal rate,
 // time to cut through.
 #include <gtest/gtest.h>
 
@@ -82,7 +82,7 @@ TEST(RemovalRate, KerfTimesWidthTimesFeed) {
 }
 
 TEST(CutThroughTime, DiameterOverFeed) {
-  EXPECT_DOUBLE_EQ(cutThroughTime_s(0.045, 0.03), 1.5);  // model.md §8 and §11: 1.5 s
+  EXPECT_DOUBLE_EQ(cutThroughTime_s(0.045, 0.03), 1.5);  // docs/model.md §8 and §11: 1.5 s
   EXPECT_TRUE(std::isinf(cutThroughTime_s(0.045, 0.0)));
   EXPECT_TRUE(std::isinf(cutThroughTime_s(0.045, -0.01)));
 }

@@ -1,4 +1,4 @@
-// Saw motor (model.md §8): constants, equilibria, the current limit, stall, and friction that never
+// Saw motor (docs/model.md §8): constants, equilibria, the current limit, stall, and friction that never
 // reverses the blade; the stepper against analytic solutions.
 #include <gtest/gtest.h>
 
@@ -30,7 +30,7 @@ TEST(SawMotorConfig, Constants) {
   const SawMotorConfig c;
   EXPECT_NEAR(c.torqueConstant_NmpA(), 60.0 / (2.0 * std::numbers::pi * 400.0), 1e-15);
   EXPECT_NEAR(c.noLoadSpeed_radps(), 22.2 * 400.0 * 2.0 * std::numbers::pi / 60.0, 1e-9);
-  // model.md §10: ~8900 rpm no-load, ~70 m/s rim with the 75 mm blade radius.
+  // docs/model.md §10: ~8900 rpm no-load, ~70 m/s rim with the 75 mm blade radius.
   EXPECT_NEAR(c.noLoadSpeed_radps() * 60.0 / (2.0 * std::numbers::pi), 8900.0, 50.0);
   EXPECT_NEAR(c.noLoadSpeed_radps() * 0.075, 70.0, 1.0);
 }
@@ -50,7 +50,7 @@ TEST(SawMotor, NoLoadEquilibriumIsIdealSpeedLessFriction) {
   EXPECT_NEAR(out.current_A, (c.coulomb_Nm + c.viscous_Nmspr * w) / k, 1e-6);
   EXPECT_DOUBLE_EQ(out.reaction_on_mount_Nm, -out.motor_torque_Nm);
   EXPECT_FALSE(out.stalled);
-  // Flywheel: 0.5 J w^2 ~ 280 J (model.md says ~200 J).
+  // Flywheel: 0.5 J w^2 ~ 280 J (docs/model.md says ~200 J).
   EXPECT_NEAR(m.kineticEnergy_J(), 0.5 * c.inertia_kgm2 * w * w, 1e-9);
   EXPECT_NEAR(m.kineticEnergy_J(), 280.0, 5.0);
 }

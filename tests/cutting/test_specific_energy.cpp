@@ -1,4 +1,4 @@
-// Specific cutting energy (model.md §8): units, the size-effect law and its floor and cap.
+// Specific cutting energy (docs/model.md §8): units, the size-effect law and its floor and cap.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -24,11 +24,11 @@ TEST(ChipThickness, FeedPerTooth) {
 }
 
 TEST(SpecificEnergy, SizeEffectGoldenValuesInSI) {
-  // model.md §8: hardwood at drone chips (12 um) ~0.25 J/mm^3, at sawmill chips (0.1 mm) ~0.09;
+  // docs/model.md §8: hardwood at drone chips (12 um) ~0.25 J/mm^3, at sawmill chips (0.1 mm) ~0.09;
   // softwood at 12 um ~0.17. Exact: 0.85 * 33 / sqrt(0.012) = 256.06 N/mm^2 = 2.5606e8 J/m^3.
   // A slip in the mm <-> m conversion would be off by sqrt(1000) ~ 32x, one in N/mm^2 <-> J/m^3 by
   // 1000x; the 10 % band catches both.
-  constexpr double kRoundedRelTol = 0.10;  // model.md quotes two significant figures
+  constexpr double kRoundedRelTol = 0.10;  // docs/model.md quotes two significant figures
   SpecificEnergyConfig hard;
   EXPECT_NEAR(specificEnergy_Jpm3(hard, 12e-6), 0.85 * 33.0 / std::sqrt(0.012) * 1e6, 1e-3);
   EXPECT_NEAR(specificEnergy_Jpm3(hard, 12e-6), 0.25 * kJpm3PerJpmm3,

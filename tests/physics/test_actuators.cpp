@@ -1,4 +1,4 @@
-// Rotors and ducts as force generators (model.md section 2): the motor lag is the exact first-order
+// Rotors and ducts as force generators (docs/model.md section 2): the motor lag is the exact first-order
 // response, limits clamp, and the rotor gyroscopic term has the sign that conserves angular momentum.
 // (Agreement with the controller's allocation: tests/sim/test_plant_allocator_agreement.cpp.)
 #include <gtest/gtest.h>
@@ -139,7 +139,7 @@ TEST(RotorBankTest, GyroscopicSignConservesTotalAngularMomentum) {
     ASSERT_NEAR(0.5 * w.dot(J.cwiseProduct(w)), E0, kInvariantTol * E0) << "step " << n;
     max_change_wrong = std::max(max_change_wrong, std::abs((J.cwiseProduct(w) - he3).norm() - L0_wrong));
   }
-  // The opposite sign convention (model.md's Omega_r) is not the invariant: it changes at O(1).
+  // The opposite sign convention (docs/model.md's Omega_r) is not the invariant: it changes at O(1).
   EXPECT_GT(max_change_wrong, 0.1);
 }
 

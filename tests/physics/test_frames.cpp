@@ -1,4 +1,4 @@
-// Frames and conversions (frames.h, model.md section 1): ZYX Euler angles and quaternions round
+// Frames and conversions (frames.h, docs/model.md section 1): ZYX Euler angles and quaternions round
 // trip, the sign conventions hold, and the Euler-rate map is the derivative of the Euler angles of
 // a rotating body.
 #include <gtest/gtest.h>
@@ -70,7 +70,7 @@ TEST(PhysicsFramesTest, QuaternionEulerQuaternionIsSameRotation) {
   }
 }
 
-// model.md section 1: positive pitch tilts the nose down (thrust gains +x), positive roll tilts the
+// docs/model.md section 1: positive pitch tilts the nose down (thrust gains +x), positive roll tilts the
 // left side up, positive yaw turns x towards y.
 TEST(PhysicsFramesTest, SignConventions) {
   const double a = 0.3;

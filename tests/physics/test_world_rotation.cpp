@@ -3,7 +3,7 @@
 //
 // The airframe floats (gravity 0, far above the ground) with an initial body rate and a known
 // time-varying body torque. The reference integrates the same Newton-Euler equations
-//   J w' = tau - w x J w,   q' = 1/2 q (x) (0, w)          (model.md section 2, w in B)
+//   J w' = tau - w x J w,   q' = 1/2 q (x) (0, w)          (docs/model.md section 2, w in B)
 // with RK4 at a step 10x finer than Bullet's. Bullet gets the torque once per physics step (the
 // caller re-applies it before every step, Bullet holds it over the step and clears it), so the
 // reference holds tau_B(t_n) constant over [t_n, t_n + dt) as well: the comparison then measures

@@ -1,5 +1,5 @@
 // Bullet's translation and contact against closed forms: free fall, a body force turned into W by
-// the attitude, hover under gravity, and coming to rest on the skids (model.md section 2).
+// the attitude, hover under gravity, and coming to rest on the skids (docs/model.md section 2).
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>

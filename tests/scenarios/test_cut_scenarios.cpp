@@ -146,7 +146,7 @@ TEST(CutScenarioTest, TheDetectionLagShakesTheRobotAtSeparation) {
 }
 
 TEST(CutScenarioTest, AnUprightBranchIsCutThroughInDOverU) {
-  // No lean, no bending moment: nothing snaps, the saw goes all the way, T = D/u (model.md
+  // No lean, no bending moment: nothing snaps, the saw goes all the way, T = D/u (docs/model.md
   // section 8), within 10 % (the feed settles and the rim meets the bark a little early).
   const Flown f = fly("paper_cut_45mm.yaml", {"branch.lean_deg=0"});
   ASSERT_TRUE(f.result.cut);

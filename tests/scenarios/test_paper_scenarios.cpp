@@ -1,7 +1,7 @@
 // The paper's simulation section reproduced on the shipped scenarios (label: scenario).
 //
 // Each test runs whole closed-loop simulations of scenarios/paper_*.yaml with the three controllers
-// and asserts the ordering the paper reports (model.md section 11), computed from every control
+// and asserts the ordering the paper reports (docs/model.md section 11), computed from every control
 // tick of the telemetry.
 #include "sim/config_io.h"
 #include "sim/simulation.h"

@@ -1,4 +1,4 @@
-// The plant (physics) and the allocator (control) agree (model.md section 2): the rotor bank's
+// The plant (physics) and the allocator (control) agree (docs/model.md section 2): the rotor bank's
 // wrench is the controller's effectiveness matrix times w^2, and what the duct allocator says it
 // achieves is what the duct pair produces. Here because it needs both modules.
 #include <gtest/gtest.h>

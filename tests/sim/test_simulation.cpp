@@ -135,7 +135,7 @@ TEST(SimulationTest, MissingMeshIsAnAssetErrorBeforeAnyOutput) {
 }
 
 TEST(SimulationTest, DuctFeedSharesYawAndIsCancelledByFeedForward) {
-  // 6 N of duct feed (model.md section 10) while hovering: the yaw split hands part of the yaw to
+  // 6 N of duct feed (docs/model.md section 10) while hovering: the yaw split hands part of the yaw to
   // the ducts (gamma < 1) and the position loop holds the point against the push.
   Scenario s = inlineScenario("name: ducts\nduration_s: 4.0\ninitial: {position_m: [0, 0, 5]}\n"
                               "mission: {type: hover, hover_point_m: [0, 0, 5], duct_feed_N: 6.0}\n"
