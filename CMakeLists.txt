@@ -80,6 +80,9 @@ add_dependencies(skyprune skyprune_video)
 target_compile_options(skyprune PRIVATE ${SKYPRUNE_WARNINGS})
 target_link_libraries(skyprune PRIVATE skyprune_sim CLI11::CLI11)
 
+# The Python module skyprune (pybind11): python/, importable from <build>/python.
+add_subdirectory(python)
+
 enable_testing()
 add_subdirectory(tests)
 add_subdirectory(bench)

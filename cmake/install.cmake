@@ -56,3 +56,25 @@ write_basic_package_version_file(${CMAKE_BINARY_DIR}/skyprune-config-version.cma
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/skyprune-config.cmake ${CMAKE_BINARY_DIR}/skyprune-config-version.cmake
         DESTINATION ${SKYPRUNE_PACKAGE_INSTALL_DIR})
+
+# The Python package (python/) and the shipped scenarios and assets it defaults to:
+#   lib/python3/dist-packages/skyprune/     __init__.py, env.py, _paths.py, _skyprune*.so
+#   share/skyprune/scenarios/, assets/      (the scenarios name ../assets/..., so the two go together)
+# lib/python3/dist-packages is on Debian's python3 path for the prefix /usr; for another prefix set
+# PYTHONPATH=<prefix>/lib/python3/dist-packages, or choose the folder with SKYPRUNE_PYTHON_INSTALL_DIR.
+set(SKYPRUNE_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
+    "Where `cmake --install` puts the Python package skyprune, relative to the prefix")
+set(SKYPRUNE_DATA_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/skyprune)
+install(DIRECTORY ${SKYPRUNE_SOURCE_ROOT}/scenarios ${SKYPRUNE_SOURCE_ROOT}/assets DESTINATION ${SKYPRUNE_DATA_INSTALL_DIR})
+if(TARGET skyprune_python_module)
+  # The installed package finds share/skyprune relative to itself, so the prefix can move.
+  file(RELATIVE_PATH skyprune_python_to_data /prefix/${SKYPRUNE_PYTHON_INSTALL_DIR}/skyprune
+       /prefix/${SKYPRUNE_DATA_INSTALL_DIR})
+  set(SKYPRUNE_PYTHON_DATA_CODE
+      "DATA_DIR = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), \"${skyprune_python_to_data}\"))")
+  configure_file(${SKYPRUNE_SOURCE_ROOT}/python/skyprune/_paths.py.in ${CMAKE_BINARY_DIR}/python/install/_paths.py @ONLY)
+  install(TARGETS skyprune_python_module LIBRARY DESTINATION ${SKYPRUNE_PYTHON_INSTALL_DIR}/skyprune)
+  install(FILES ${SKYPRUNE_SOURCE_ROOT}/python/skyprune/__init__.py ${SKYPRUNE_SOURCE_ROOT}/python/skyprune/env.py
+                ${CMAKE_BINARY_DIR}/python/install/_paths.py
+          DESTINATION ${SKYPRUNE_PYTHON_INSTALL_DIR}/skyprune)
+endif()

@@ -1,0 +1,35 @@
+// The telemetry of a Python Simulation kept in memory, and its columns as numpy arrays: the columns
+// of telemetry.csv, in its order and at its rate (output.telemetry_rate_hz), at full precision.
+#pragma once
+
+#include "sim/simulation.h"
+
+#include <pybind11/pybind11.h>
+
+#include <string>
+#include <vector>
+
+namespace skyprune::python {
+
+/// Keeps every row it is handed (attach it at the telemetry rate: telemetryEveryTicks()).
+class TelemetryRecorder final : public sim::Observer {
+ public:
+  void onSample(const sim::Simulation& sim) override { rows_.push_back(sim.state().sample); }
+  void clear() { rows_.clear(); }
+  const std::vector<sim::TelemetryRow>& rows() const { return rows_; }
+
+ private:
+  std::vector<sim::TelemetryRow> rows_;
+};
+
+/// Physics ticks between two telemetry rows, as the command line's run writes them.
+std::int64_t telemetryEveryTicks(const sim::Simulation& sim);
+
+/// Column name -> numpy array (float64; int64 for the 0/1 flags; str for phase, allocation_mode
+/// and saw_state), in the order of telemetry.csv. Needs the GIL.
+pybind11::dict telemetryColumns(const std::vector<sim::TelemetryRow>& rows);
+
+/// The column names, in the order of telemetry.csv.
+std::vector<std::string> telemetryColumnNames();
+
+}  // namespace skyprune::python
