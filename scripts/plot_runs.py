@@ -84,9 +84,9 @@ def main():
     fig, axs = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
     for i, ax in enumerate(AXES):
         c, s = runs[0]
-        axs[i].plot(c["t_s"], c["dist_true_" + ax], "k", lw=1.0, label="true lumped disturbance")
+        axs[i].plot(c["t_s"], c["dist_true_" + ax + "_radps2"], "k", lw=1.0, label="true lumped disturbance")
         for c, s in runs:
-            axs[i].plot(c["t_s"], c["eso_dist_" + ax], lw=1.0, alpha=0.85, label=f"ESO estimate, {label(s, many)}")
+            axs[i].plot(c["t_s"], c["eso_dist_" + ax + "_radps2"], lw=1.0, alpha=0.85, label=f"ESO estimate, {label(s, many)}")
         axs[i].set_ylabel(f"{ax} (rad/s²)")
         axs[i].grid(alpha=0.3)
     axs[0].legend(loc="upper right", fontsize=8)

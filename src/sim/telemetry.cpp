@@ -9,7 +9,8 @@ constexpr const char* kHeader =
     "t_s,phase,roll_rad,pitch_rad,yaw_rad,roll_ref_rad,pitch_ref_rad,yaw_ref_rad,p_radps,q_radps,r_radps,"
     "x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,rotor1_radps,rotor2_radps,rotor3_radps,rotor4_radps,"
     "duct_left_N,duct_right_N,torque_cmd_x_Nm,torque_cmd_y_Nm,torque_cmd_z_Nm,"
-    "eso_dist_roll,eso_dist_pitch,eso_dist_yaw,dist_true_roll,dist_true_pitch,dist_true_yaw,"
+    "eso_dist_roll_radps2,eso_dist_pitch_radps2,eso_dist_yaw_radps2,dist_true_roll_radps2,dist_true_pitch_radps2,"
+    "dist_true_yaw_radps2,"
     "allocation_mode,saw_contact,cut_depth_m,cutting_force_N,feed_force_N,blade_speed_radps,saw_state,"
     "collective_N,dist_torque_x_Nm,dist_torque_y_Nm,dist_torque_z_Nm,yaw_split_gamma,saturated,"
     "saw_contact_sensed,blade_tilt_rad,saw_current_A\n";
