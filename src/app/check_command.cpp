@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -114,6 +115,70 @@ void runJobs(const CheckOptions& o, std::vector<Job>& jobs) {
   if (tty) std::fprintf(stderr, "\n");
 }
 
+/// How a job ended, for the table's tally and JUnit: failures (checks that did not pass, one line
+/// each), or an error (the run crashed, diverged or failed, or was bad input), or neither.
+struct JobOutcome {
+  std::string failures;    ///< "" when every check passed
+  std::string error;       ///< "" unless the run itself went wrong: the exit reason or message
+  std::string system_out;  ///< the run folder and the checked values
+  bool passed() const { return failures.empty() && error.empty(); }
+};
+
+/// The last line of the run's log that reports bad input or a failure (what `skyprune run` printed).
+std::string lastMessage(const std::filesystem::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (line.rfind("skyprune: ", 0) == 0 && line.rfind("skyprune: running ", 0) != 0) last = line;
+  }
+  return sim::clipText(last, 400);
+}
+
+std::string printJobRows(const Job& j);
+
+/// Prints the job's rows of the table and returns how it ended.
+JobOutcome jobOutcome(const Job& j) {
+  JobOutcome o;
+  o.system_out = "run folder: " + j.out.string() + "\n";
+  const std::string failures = printJobRows(j);
+  nlohmann::json summary;
+  if (runEnded(j.status, j.out)) {
+    try {
+      std::ifstream in(j.out / "summary.json");
+      in >> summary;
+    } catch (const std::exception&) {
+      summary = nullptr;
+    }
+  }
+  if (summary.is_null() || !summary.is_object()) {
+    const std::string msg = lastMessage(j.out / "run.log");
+    o.error = (j.status == 2 ? "bad input" : "run failed with exit status " + std::to_string(j.status)) +
+              (msg.empty() ? std::string() : ": " + msg) + " (log: " + (j.out / "run.log").string() + ")";
+    return o;
+  }
+  const std::string exit_status = summary.value("exit_status", std::string());
+  const std::string reason = summary["exit_reason"].is_string() ? summary["exit_reason"].get<std::string>() : "";
+  o.system_out += "exit_status: " + exit_status + (reason.empty() ? "" : " (" + reason + ")") + "\n";
+  for (const auto& c : summary["checks"]) {
+    o.system_out += c["name"].get<std::string>() + ": " + c["value"].dump() + " (limit " + c["limit"].dump() + ", " +
+                    (c["passed"].get<bool>() ? "pass" : "FAIL") + ")\n";
+  }
+  // A run that crashed, diverged or whose controller failed, when the scenario did not expect it:
+  // an error of the run, not a check that missed its bound.
+  if (exit_status != "completed" && !summary["passed"].get<bool>()) {
+    bool expected = false;
+    for (const auto& c : summary["checks"]) {
+      expected = expected || (c["name"] == "exit_status" && c["passed"].get<bool>());
+    }
+    if (!expected) {
+      o.error = exit_status + (reason.empty() ? std::string() : ": " + reason);
+      return o;
+    }
+  }
+  o.failures = failures;
+  return o;
+}
+
 /// Prints the job's rows of the table and returns what failed, one line each ("" when it passed).
 std::string printJobRows(const Job& j) {
   nlohmann::json summary;
@@ -147,25 +212,43 @@ std::string printJobRows(const Job& j) {
   return failures;
 }
 
-/// The job's <testcase> element, with a <failure> when failures is not empty.
-std::string junitCase(const Job& j, const std::string& failures) {
+/// The job's <testcase> element: an <error> when the run went wrong, a <failure> when a check
+/// failed, and its <system-out> (run folder, values).
+std::string junitCase(const Job& j, const JobOutcome& o) {
   std::ostringstream cases;
   char time_attr[32];
   std::snprintf(time_attr, sizeof time_attr, "%.3f", j.wall_s);
   cases << "  <testcase classname=\"skyprune.scenarios\" name=\"" << xmlEscape(j.name) << "\" time=\"" << time_attr
         << "\">\n";
-  if (!failures.empty()) {
-    cases << "    <failure message=\"" << xmlEscape(failures.substr(0, failures.find('\n'))) << "\">"
-          << xmlEscape(failures) << "</failure>\n";
+  if (!o.error.empty()) {
+    cases << "    <error message=\"" << xmlEscape(o.error) << "\">" << xmlEscape(o.error) << "</error>\n";
+  } else if (!o.failures.empty()) {
+    cases << "    <failure message=\"" << xmlEscape(o.failures.substr(0, o.failures.find('\n'))) << "\">"
+          << xmlEscape(o.failures) << "</failure>\n";
   }
+  cases << "    <system-out>" << xmlEscape(o.system_out) << "</system-out>\n";
   cases << "  </testcase>\n";
   return cases.str();
 }
 
-void writeJunit(const std::string& file, std::size_t tests, int failed, const std::string& cases) {
+/// Now as ISO 8601 local time without zone (the JUnit schema's timestamp).
+std::string isoTimestamp(std::chrono::system_clock::time_point t) {
+  const std::time_t tt = std::chrono::system_clock::to_time_t(t);
+  std::tm tm{};
+  localtime_r(&tt, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  return buf;
+}
+
+void writeJunit(const std::string& file, std::size_t tests, int failed, int errors, const std::string& cases,
+                std::chrono::system_clock::time_point started, double wall_s) {
   std::ostringstream junit;
+  char time_attr[32];
+  std::snprintf(time_attr, sizeof time_attr, "%.3f", wall_s);
   junit << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"skyprune check\" tests=\"" << tests
-        << "\" failures=\"" << failed << "\" errors=\"0\">\n"
+        << "\" failures=\"" << failed << "\" errors=\"" << errors << "\" time=\"" << time_attr << "\" timestamp=\""
+        << isoTimestamp(started) << "\">\n"
         << cases << "</testsuite>\n";
   const std::string tmp = file + ".tmp";
   std::ofstream out(tmp);
@@ -201,24 +284,28 @@ int checkCommand(const CheckOptions& o) {
   // Everything is validated before anything runs: bad input is exit 2 with nothing written.
   std::optional<std::vector<Job>> jobs = loadJobs(o);
   if (!jobs) return 2;
+  const auto started = std::chrono::system_clock::now();
+  const auto wall_start = std::chrono::steady_clock::now();
   runJobs(o, *jobs);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
   // One table, in the order given.
-  int passed = 0, failed = 0;
+  int passed = 0, failed = 0, check_failures = 0, errors = 0;
   std::vector<std::size_t> failed_jobs;
   std::string cases;
   std::printf("%-28s %-26s %-8s %-16s %s\n", "scenario", "check", "result", "value", "limit");
   for (std::size_t i = 0; i < jobs->size(); ++i) {
-    const std::string failures = printJobRows((*jobs)[i]);
-    if (failures.empty()) {
+    const JobOutcome outcome = jobOutcome((*jobs)[i]);
+    if (outcome.passed()) {
       ++passed;
     } else {
       ++failed;
+      ++(outcome.error.empty() ? check_failures : errors);
       failed_jobs.push_back(i);
     }
-    cases += junitCase((*jobs)[i], failures);
+    cases += junitCase((*jobs)[i], outcome);
   }
-  if (!o.junit_file.empty()) writeJunit(o.junit_file, jobs->size(), failed, cases);
+  if (!o.junit_file.empty()) writeJunit(o.junit_file, jobs->size(), check_failures, errors, cases, started, wall_s);
   if (!o.video_on_fail_dir.empty() && !failed_jobs.empty()) recordFailureVideos(o, *jobs, failed_jobs);
   std::printf("%d passed, %d failed\n", passed, failed);
   return failed == 0 ? 0 : 1;

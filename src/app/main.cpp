@@ -77,10 +77,15 @@ struct MergeArgs {
   std::string out;
 };
 
+/// An output folder given on the command line: "" names none (bad input, exit 2).
+const CLI::Validator nonEmptyPath(
+    [](const std::string& v) { return v.empty() ? std::string("expected a folder path, got \"\"") : std::string(); },
+    "PATH");
+
 CLI::App* addRunCommand(CLI::App& app, RunArgs& a) {
   CLI::App* run = app.add_subcommand("run", "run one scenario headless and write its output folder");
   run->add_option("scenario", a.scenario_path, "scenario YAML file")->required();
-  run->add_option("--out", a.out_dir, "output folder (default: out/<scenario name>)");
+  run->add_option("--out", a.out_dir, "output folder (default: out/<scenario name>)")->check(nonEmptyPath);
   run->add_option("--set", a.sets, "override a scenario key, e.g. --set controller.type=mpc")->take_all();
   run->add_flag("--no-progress", a.no_progress, "no progress bar");
   a.video_opt = run->add_option("--video", a.video, "write an H.264 MP4 (default: OUT/video.mp4)")->expected(0, 1);
@@ -99,7 +104,7 @@ CLI::App* addCheckCommand(CLI::App& app, app::CheckOptions& o) {
   check->add_option("scenarios", o.scenarios, "scenario YAML files")->required();
   check->add_option("-j,--jobs", o.jobs, "scenarios run at once (processes)")->check(CLI::Range(1, 256));
   check->add_option("--junit", o.junit_file, "write JUnit XML here");
-  check->add_option("--out", o.out_dir, "run folders go here (default out/check)");
+  check->add_option("--out", o.out_dir, "run folders go here (default out/check)")->check(nonEmptyPath);
   check->add_option("--set", o.sets, "override a key in every scenario")->take_all();
   check->add_option("--video-on-fail", o.video_on_fail_dir, "keep a video of each failing scenario here");
   return check;
@@ -110,7 +115,7 @@ CLI::App* addSweepCommand(CLI::App& app, SweepArgs& a) {
   sweep->add_option("sweep", a.options.sweep_file, "sweep YAML file")->required();
   sweep->add_option("-j,--jobs", a.options.jobs, "runs at once (processes)")->check(CLI::Range(1, 256));
   sweep->add_option("--shard", a.shard, "run only slice I of N (I from 1), e.g. --shard 2/4");
-  sweep->add_option("--out", a.options.out_dir, "output folder (default out/sweep/<sweep name>)");
+  sweep->add_option("--out", a.options.out_dir, "output folder (default out/sweep/<sweep name>)")->check(nonEmptyPath);
   sweep->add_flag("--resume", a.options.resume, "keep finished runs, run only what is missing");
   return sweep;
 }
@@ -228,6 +233,12 @@ int runCommand(const RunArgs& a, std::optional<sim::VideoOptions> video) {
     scenario = sim::loadScenario(a.scenario_path, a.sets);
   } catch (const sim::ConfigError& e) {
     std::cerr << "skyprune: " << e.what() << "\n";
+    return 2;
+  }
+  if (a.out_dir.empty() && (scenario.name.empty() || scenario.name == "." || scenario.name == ".." ||
+                            scenario.name.find_first_of("/\\") != std::string::npos || scenario.name.size() > 200)) {
+    std::cerr << "skyprune: " << sim::clipText(a.scenario_path) << ": key 'name': '" << sim::clipText(scenario.name)
+              << "' cannot name the default output folder out/<name>; give --out DIR\n";
     return 2;
   }
   const std::filesystem::path out =

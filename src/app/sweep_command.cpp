@@ -41,6 +41,7 @@ struct Sweep {
   int mc_runs = 0;
   std::vector<std::pair<std::string, Distribution>> mc_keys;
   std::string id;  ///< identifies the sweep across shards (hash of the file's text)
+  std::map<std::string, int> key_lines;  ///< grid / monte_carlo key -> its line in the sweep file
 };
 
 struct Run {
@@ -61,6 +62,7 @@ void readGrid(const fs::path& path, const YAML::Node& g, Sweep& s) {
   if (!g.IsMap()) bad(path, g, "key 'grid': expected a mapping of scenario key -> list of values");
   for (auto it = g.begin(); it != g.end(); ++it) {
     const std::string key = it->first.Scalar();
+    s.key_lines[key] = it->first.Mark().line + 1;
     const YAML::Node list = it->second;
     if (!list.IsSequence() || list.size() == 0) {
       bad(path, list, "key 'grid." + key + "': expected a non-empty list of values");
@@ -112,6 +114,7 @@ void readMonteCarlo(const fs::path& path, const YAML::Node& mc, Sweep& s) {
   if (!mc["keys"] || !mc["keys"].IsMap()) bad(path, mc, "key 'monte_carlo.keys': expected a mapping");
   for (auto it = mc["keys"].begin(); it != mc["keys"].end(); ++it) {
     const std::string key = it->first.Scalar();
+    s.key_lines[key] = it->first.Mark().line + 1;
     s.mc_keys.emplace_back(key, readDistribution(path, key, it->second));
   }
 }
@@ -129,7 +132,9 @@ Sweep loadSweep(const fs::path& path) {
   }
   if (!root["base"] || !root["base"].IsScalar()) bad(path, root, "key 'base': required, a scenario file path");
   s.base = path.parent_path() / root["base"].Scalar();
-  if (!fs::exists(s.base)) bad(path, root["base"], "key 'base': scenario file not found: " + s.base.string());
+  if (const std::string problem = sim::inputFileProblem(s.base); !problem.empty()) {
+    bad(path, root["base"], "key 'base': expected a scenario file (" + sim::clipText(s.base.string()) + ": " + problem + ")");
+  }
   if (root["seed"]) {
     try {
       s.seed = root["seed"].as<std::uint64_t>();
@@ -263,7 +268,20 @@ std::optional<std::pair<Sweep, std::vector<Run>>> loadRuns(const SweepOptions& o
     for (const Run& r : runs) {
       std::vector<std::string> sets;
       for (const auto& [k, v] : r.values) sets.push_back(k + "=" + v);
-      sim::loadScenario(s.base, sets);
+      try {
+        sim::loadScenario(s.base, sets);
+      } catch (const sim::ConfigError& e) {
+        // A value of the sweep's: named where the sweep gives it, not as a --set nobody typed.
+        const std::string msg = e.what();
+        for (const auto& [k, v] : r.values) {
+          const std::string label = "--set " + sim::clipText(k) + "=" + sim::clipText(v);
+          if (msg.compare(0, label.size(), label) != 0 || !s.key_lines.count(k)) continue;
+          throw sim::ConfigError(sim::clipText(s.file.string(), 200) + ":" + std::to_string(s.key_lines.at(k)) +
+                                 ": value " + sim::clipText(k) + "=" + sim::clipText(v) + " (run " +
+                                 std::to_string(r.index) + ")" + msg.substr(label.size()));
+        }
+        throw;
+      }
     }
     return std::make_pair(std::move(s), std::move(runs));
   } catch (const sim::ConfigError& e) {

@@ -200,6 +200,9 @@ Eigen::Vector3d FlightStack::attitudeTorque(AttitudeObservation& obs) {
   obs.eso_disturbance_radps2 = out_.eso_disturbance_radps2;
   obs.eso_rate_radps = out_.eso_rate_radps;
   const Eigen::Vector3d torque_Nm = law_->update(obs);
+  // A NaN passes the clamp below and breaks the allocator's invariants: a numerical failure of the
+  // law (the run ends with a reason), never an input to the mixer.
+  if (!torque_Nm.allFinite()) throw std::runtime_error("non-finite torque command");
   last_torque_Nm_ =
       torque_Nm.cwiseMax(torque_centre_Nm_ - config_.torque_limit_Nm).cwiseMin(torque_centre_Nm_ + config_.torque_limit_Nm);
   return last_torque_Nm_;

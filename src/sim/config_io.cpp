@@ -1,5 +1,6 @@
 #include "sim/config_io.h"
 
+#include "assets/mesh.h"
 #include "sim/controller_plugin.h"
 #include "sim/species_table.h"
 
@@ -8,31 +9,223 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <system_error>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 namespace skyprune::sim {
 
 namespace {
 
-
-
 std::string scalarText(const YAML::Node& n) {
   if (!n || n.IsNull()) return "null";
-  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsScalar()) return "'" + clipText(n.Scalar()) + "'";
   if (n.IsSequence()) return "a list";
   return "a mapping";
+}
+
+/// Length of the UTF-8 sequence starting at s[i] (0 when it is not well formed).
+std::size_t utf8Length(const std::string& s, std::size_t i) {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = byte(i);
+  if (c < 0x80) return 1;
+  std::size_t n = 0;
+  unsigned lo = 0x80, hi = 0xBF;  // the range of the second byte
+  if (c >= 0xC2 && c <= 0xDF) {
+    n = 2;
+  } else if (c >= 0xE0 && c <= 0xEF) {
+    n = 3;
+    if (c == 0xE0) lo = 0xA0;  // no overlong forms
+    if (c == 0xED) hi = 0x9F;  // no surrogates
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    n = 4;
+    if (c == 0xF0) lo = 0x90;
+    if (c == 0xF4) hi = 0x8F;  // at most U+10FFFF
+  } else {
+    return 0;
+  }
+  if (i + n > s.size()) return 0;
+  if (byte(i + 1) < lo || byte(i + 1) > hi) return 0;
+  for (std::size_t k = 2; k < n; ++k) {
+    if (byte(i + k) < 0x80 || byte(i + k) > 0xBF) return 0;
+  }
+  return n;
+}
+
+/// Walks a document once: duplicate keys, UTF-8, depth and size (aliases count every time they are met).
+class DocumentCheck {
+ public:
+  DocumentCheck(std::string label, bool has_lines) : label_(std::move(label)), has_lines_(has_lines) {}
+
+  void walk(const YAML::Node& n, const std::string& key, int depth) {
+    if (++nodes_ > kMaxNodes) {
+      throw ConfigError(label_ + ": more than " + std::to_string(kMaxNodes) + " YAML nodes (aliases expanded)");
+    }
+    if (depth > kMaxDepth) fail(n, key, "nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    if (n.IsScalar()) {
+      if (!isValidUtf8(n.Scalar())) fail(n, key, "expected valid UTF-8 text, got bytes that are not");
+      return;
+    }
+    if (n.IsSequence()) {
+      std::size_t i = 0;
+      for (const YAML::Node& item : n) walk(item, key + "[" + std::to_string(i++) + "]", depth + 1);
+      return;
+    }
+    if (!n.IsMap()) return;
+    std::map<std::string, int> seen;  // key -> line
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      if (!it->first.IsScalar()) {
+        fail(it->first, key, "expected plain names as keys, got " + std::string(it->first.IsMap() ? "a mapping" : "a list"));
+      }
+      const std::string& name = it->first.Scalar();
+      const std::string child = key.empty() ? name : key + "." + name;
+      if (!isValidUtf8(name)) fail(it->first, key, "expected keys in valid UTF-8, got bytes that are not");
+      const auto [at, inserted] = seen.emplace(name, it->first.Mark().line + 1);
+      if (!inserted) {
+        fail(it->first, child,
+             "given twice" + (has_lines_ ? " (first at line " + std::to_string(at->second) + ")" : std::string()));
+      }
+      walk(it->second, child, depth + 1);
+    }
+  }
+
+ private:
+  static constexpr int kMaxDepth = 64;
+  static constexpr std::size_t kMaxNodes = 1000000;
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& what) const {
+    std::string w = label_;
+    if (has_lines_ && n.Mark().line >= 0) w += ":" + std::to_string(n.Mark().line + 1);
+    throw ConfigError(w + (key.empty() ? std::string() : ": key '" + clipText(key) + "'") + ": " + what);
+  }
+
+  std::string label_;
+  bool has_lines_;
+  std::size_t nodes_ = 0;
+};
+
+}  // namespace
+
+bool isValidUtf8(const std::string& text) {
+  for (std::size_t i = 0; i < text.size();) {
+    const std::size_t n = utf8Length(text, i);
+    if (n == 0) return false;
+    i += n;
+  }
+  return true;
+}
+
+std::string clipText(const std::string& text, std::size_t max_chars) {
+  std::string out;
+  std::size_t i = 0;
+  while (i < text.size() && out.size() < max_chars) {
+    const std::size_t n = utf8Length(text, i);
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (n == 0 || (n == 1 && (c < 0x20 || c == 0x7F))) {
+      out += '?';
+      ++i;
+    } else {
+      out.append(text, i, n);
+      i += n;
+    }
+  }
+  if (i < text.size()) out += "... (" + std::to_string(text.size()) + " bytes)";
+  return out;
+}
+
+std::string inputFileProblem(const std::filesystem::path& path) {
+  if (path.empty()) return "empty path";
+  // The kernel's limits (PATH_MAX 4096, NAME_MAX 255), named before the kernel answers ENAMETOOLONG.
+  if (path.native().size() >= 4096) return "path too long (" + std::to_string(path.native().size()) + " bytes)";
+  for (const std::filesystem::path& part : path) {
+    if (part.native().size() > 255) return "path too long (a name of " + std::to_string(part.native().size()) + " bytes)";
+  }
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory && ec != std::errc::not_a_directory) {
+    if (ec == std::errc::too_many_symbolic_link_levels) return "a loop of symbolic links";
+    if (ec == std::errc::filename_too_long) return "path too long";
+    if (ec == std::errc::permission_denied) return "permission denied";
+    return "cannot read (" + ec.message() + ")";
+  }
+  switch (st.type()) {
+    case std::filesystem::file_type::not_found:
+      return "not found";
+    case std::filesystem::file_type::regular:
+      break;
+    case std::filesystem::file_type::directory:
+      return "a directory, not a file";
+    case std::filesystem::file_type::fifo:
+      return "a FIFO, not a regular file";
+    case std::filesystem::file_type::socket:
+      return "a socket, not a regular file";
+    case std::filesystem::file_type::character:
+    case std::filesystem::file_type::block:
+      return "a device, not a regular file";
+    default:
+      return "not a regular file";
+  }
+  if (::access(path.c_str(), R_OK) != 0) return "not readable (" + std::generic_category().message(errno) + ")";
+  return "";
+}
+
+std::string readInputFile(const std::filesystem::path& path) {
+  const std::string where = clipText(path.string(), 200);
+  if (const std::string problem = inputFileProblem(path); !problem.empty()) throw ConfigError(where + ": " + problem);
+  // O_NONBLOCK: should the file have become a FIFO since the check, open does not wait for a writer.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+  if (fd < 0) throw ConfigError(where + ": cannot open (" + std::generic_category().message(errno) + ")");
+  std::string text;
+  std::array<char, 65536> buf{};
+  for (;;) {
+    const ssize_t n = ::read(fd, buf.data(), buf.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      throw ConfigError(where + ": cannot read (" + std::generic_category().message(err) + ")");
+    }
+    if (n == 0) break;
+    text.append(buf.data(), static_cast<std::size_t>(n));
+    if (text.size() > kMaxInputFileBytes) {
+      ::close(fd);
+      throw ConfigError(where + ": larger than " + std::to_string(kMaxInputFileBytes >> 20) + " MiB, not an input file");
+    }
+  }
+  ::close(fd);
+  return text;
+}
+
+void checkYamlDocument(const YAML::Node& root, const std::string& label, bool has_lines) {
+  DocumentCheck(label, has_lines).walk(root, "", 0);
+}
+
+namespace {
+
+/// YAML text to a node; a syntax error (or a document yaml-cpp refuses) is a ConfigError at its line.
+YAML::Node parseYamlText(const std::string& text, const std::string& label) {
+  if (text.find('\0') != std::string::npos) {
+    throw ConfigError(label + ":" + std::to_string(1 + std::count(text.begin(), text.begin() + text.find('\0'), '\n')) +
+                      ": a NUL byte: not a YAML text file");
+  }
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    const std::string line = e.mark.line >= 0 ? ":" + std::to_string(e.mark.line + 1) : std::string();
+    throw ConfigError(label + line + ": YAML syntax error: " + clipText(e.msg));
+  }
+  checkYamlDocument(root, label);
+  return root;
 }
 
 }  // namespace
 
 YAML::Node loadYamlFile(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path.string() + ": cannot open file");
-  try {
-    return YAML::Load(in);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(path.string() + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
+  return parseYamlText(readInputFile(path), clipText(path.string(), 200));
 }
 
 FieldReader::FieldReader(const YAML::Node& map, std::string prefix, const Origin& origin)
@@ -57,7 +250,7 @@ std::string FieldReader::where(const YAML::Node& node) const {
 }
 
 void FieldReader::fail(const char* key, const YAML::Node& node, const std::string& expected) const {
-  throw ConfigError(where(node) + ": key '" + dotted(key) + "': expected " + expected + ", got " +
+  throw ConfigError(where(node) + ": key '" + clipText(dotted(key)) + "': expected " + expected + ", got " +
                     scalarText(node));
 }
 
@@ -214,7 +407,9 @@ void FieldReader::path(const char* key, std::string& value, std::string* where_s
   std::filesystem::path p = n.Scalar();
   if (p.is_relative()) p = origin_.base_dir / p;
   p = p.lexically_normal();
-  if (!std::filesystem::exists(p)) fail(key, n, "an existing file (" + p.string() + " not found)");
+  if (const std::string problem = inputFileProblem(p); !problem.empty()) {
+    fail(key, n, "a readable file (" + clipText(p.string()) + ": " + problem + ")");
+  }
   value = p.string();
 }
 
@@ -230,7 +425,7 @@ void FieldReader::field(const char* key, PluginParams& value) {
   FieldReader sub(n, dotted(key), origin_);
   for (auto it = n.begin(); it != n.end(); ++it) {
     if (!it->first.IsScalar() || it->first.Scalar().empty()) {
-      throw ConfigError(where(it->first) + ": key '" + dotted(key) + "': expected names (strings) as keys");
+      throw ConfigError(where(it->first) + ": key '" + clipText(dotted(key)) + "': expected names (strings) as keys");
     }
     const std::string& name = it->first.Scalar();
     const double x = sub.number(name.c_str(), it->second, Range::any());
@@ -250,7 +445,7 @@ void FieldReader::finish() const {
     if (known_.count(k)) continue;
     std::string expected = "one of";
     for (const std::string& kk : known_) expected += " " + kk;
-    throw ConfigError(where(it->first) + ": unknown key '" + dotted(k.c_str()) + "' (expected " + expected + ")");
+    throw ConfigError(where(it->first) + ": unknown key '" + clipText(dotted(k.c_str())) + "' (expected " + expected + ")");
   }
 }
 
@@ -303,23 +498,33 @@ void FieldWriter::choice(const char* key, const std::string& value, std::initial
 
 namespace {
 
+/// "--set KEY=VALUE" for messages, the value cut short.
+std::string setLabel(const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos) return "--set " + clipText(assignment);
+  return "--set " + clipText(assignment.substr(0, eq)) + "=" + clipText(assignment.substr(eq + 1));
+}
+
 /// Builds {a: {b: VALUE}} from "a.b=VALUE"; VALUE is parsed as YAML (numbers, lists, strings).
 YAML::Node setOverride(const std::string& assignment) {
+  const std::string label = setLabel(assignment);
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
-    throw ConfigError("--set " + assignment + ": expected KEY=VALUE (e.g. branch.diameter_m=0.03)");
+    throw ConfigError(label + ": expected KEY=VALUE (e.g. branch.diameter_m=0.03)");
   }
   const std::string key = assignment.substr(0, eq);
+  if (!isValidUtf8(assignment)) throw ConfigError(label + ": expected valid UTF-8 text, got bytes that are not");
   YAML::Node value;
   try {
     value = YAML::Load(assignment.substr(eq + 1));
   } catch (const YAML::Exception& e) {
-    throw ConfigError("--set " + assignment + ": value is not valid YAML: " + e.msg);
+    throw ConfigError(label + ": value is not valid YAML: " + clipText(e.msg));
   }
+  checkYamlDocument(value, label + ": key '" + clipText(key) + "'", false);
   std::vector<std::string> parts;
   std::stringstream ss(key);
   for (std::string p; std::getline(ss, p, '.');) {
-    if (p.empty()) throw ConfigError("--set " + assignment + ": empty component in key '" + key + "'");
+    if (p.empty()) throw ConfigError(label + ": empty component in key '" + clipText(key) + "'");
     parts.push_back(p);
   }
   YAML::Node node = value;
@@ -346,7 +551,7 @@ Scenario readScenario(const YAML::Node& root, const Origin& origin, const std::v
     r.finish();
   }
   for (const std::string& a : sets) {
-    Origin set_origin{"--set " + a, std::filesystem::current_path(), false};
+    Origin set_origin{setLabel(a), std::filesystem::current_path(), false};
     const YAML::Node n = setOverride(a);
     FieldReader r(n, "", set_origin);
     s.fields(r);
@@ -389,7 +594,7 @@ void validatePluginController(const Scenario& s, const std::string& label) {
 
 void validateScenario(const Scenario& s, const std::string& label) {
   auto bad = [&](const std::string& key, const std::string& msg) {
-    throw ConfigError(label + ": key '" + key + "': " + msg);
+    throw ConfigError(label + ": key '" + key + "': " + clipText(msg, 300));  // values echoed inside cut short
   };
   const double ratio = s.physics.rate_hz / s.controller.rate_hz;
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0) {
@@ -459,6 +664,29 @@ void validateScenario(const Scenario& s, const std::string& label) {
     }
   }
   if (s.robot.mesh.empty()) bad("robot.mesh", "expected a mesh file path in the robot file");
+  // The eased sine's acceleration grows as 1 / fade_in_s^2: below a millisecond it overflows.
+  const std::pair<const char*, const AxisReference*> axes[] = {
+      {"roll", &s.reference.roll}, {"pitch", &s.reference.pitch}, {"yaw", &s.reference.yaw}};
+  for (const auto& [axis, r] : axes) {
+    if (r->fade_in_s > 0.0 && r->fade_in_s < 1e-3) {
+      bad(std::string("reference.") + axis + ".fade_in_s",
+          "expected 0 (none) or at least 0.001 s, got " + formatValue(r->fade_in_s));
+    }
+  }
+  // Every mesh read now, so that a file assimp cannot read is bad input naming its key.
+  const std::pair<const char*, const std::string*> meshes[] = {{"robot.mesh", &s.robot.mesh},
+                                                               {"robot.propeller_mesh", &s.robot.propeller_mesh},
+                                                               {"robot.saw.blade_mesh", &s.robot.saw.blade_mesh},
+                                                               {"robot.saw.blade_marks_mesh", &s.robot.saw.blade_marks_mesh},
+                                                               {"branch.mesh", &s.branch.mesh}};
+  for (const auto& [key, path] : meshes) {
+    if (path->empty()) continue;
+    try {
+      (void)assets::loadMeshFile(*path);
+    } catch (const assets::AssetError& e) {
+      bad(key, "expected a readable triangle mesh: " + clipText(e.what(), 240));
+    }
+  }
   if (s.checks.cut_failure) {
     const std::string& f = *s.checks.cut_failure;
     if (f != "none" && f != "stall" && f != "bind" && f != "pinch" && f != "gullet_overload" && f != "missed") {
@@ -476,12 +704,7 @@ void validateScenario(const Scenario& s, const std::string& label) {
 
 Scenario parseScenario(const std::string& yaml_text, const std::string& label, const std::filesystem::path& base_dir,
                        const std::vector<std::string>& sets) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(label + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
+  const YAML::Node root = parseYamlText(yaml_text, label);
   Origin origin{label, base_dir, true};
   Scenario s = readScenario(root, origin, sets);
   validateScenario(s, label);
@@ -489,11 +712,14 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& label, c
 }
 
 Scenario loadScenario(const std::filesystem::path& path, const std::vector<std::string>& sets) {
-  if (!std::filesystem::exists(path)) throw ConfigError(path.string() + ": scenario file not found");
+  if (const std::string problem = inputFileProblem(path); !problem.empty()) {
+    throw ConfigError("scenario file '" + clipText(path.string(), 200) + "': " + problem);
+  }
   const YAML::Node root = loadYamlFile(path);
-  Origin origin{path.string(), path.parent_path(), true};
+  const std::string label = clipText(path.string(), 200);
+  Origin origin{label, path.parent_path(), true};
   Scenario s = readScenario(root, origin, sets);
-  validateScenario(s, path.string());
+  validateScenario(s, label);
   return s;
 }
 

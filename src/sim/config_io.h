@@ -51,6 +51,12 @@ class FieldReader {
   void field(const char* key, std::uint64_t& value);
   void field(const char* key, int& value, int lo, int hi);
   void choice(const char* key, std::string& value, std::initializer_list<const char*> choices);
+  /// A number given in the key's unit and kept in SI: value = (number in the file) * scale; range
+  /// in the file's unit (e.g. constant_K_Jpmm3 in J/mm^3, kept in J/m^3 with scale 1e9).
+  void scaled(const char* key, double& value, double scale, Range range) {
+    known_.insert(key);
+    if (const YAML::Node n = lookup(key)) value = number(key, n, range) * scale;
+  }
   /// An enum by the names of its table.
   template <class E, std::size_t N>
   void choice(const char* key, E& value, const EnumNames<E, N>& names) {
@@ -138,17 +144,41 @@ class FieldReader {
   std::set<std::string> known_;
 };
 
-/// Loads a YAML file, turning syntax errors into ConfigError with the file and line.
+/// Loads a YAML file, turning syntax errors into ConfigError with the file and line. The file must
+/// be a readable regular file of at most kMaxInputFileBytes; every mapping is checked for a key
+/// given twice, every string for valid UTF-8 (ConfigError naming the file, line and key).
 YAML::Node loadYamlFile(const std::filesystem::path& path);
+
+/// The largest input file (scenario, robot, species, sweep) read: bigger is bad input.
+inline constexpr std::size_t kMaxInputFileBytes = 8u << 20;
+/// Why `path` cannot be read as an input file, in a few words ("" when it can): not found, a
+/// directory, a device or FIFO, too long a path, a symbolic-link loop, not readable. Never throws.
+std::string inputFileProblem(const std::filesystem::path& path);
+/// The whole content of an input file; throws ConfigError "PATH: problem" (inputFileProblem, a read
+/// error, larger than kMaxInputFileBytes). Never blocks on a FIFO or a device.
+std::string readInputFile(const std::filesystem::path& path);
+/// Text for a message: at most max_chars bytes (cut at a character boundary, "... (N bytes)" added),
+/// control characters and invalid UTF-8 shown as '?'.
+std::string clipText(const std::string& text, std::size_t max_chars = 80);
+/// True when text is well-formed UTF-8 (no overlong forms, no surrogates).
+bool isValidUtf8(const std::string& text);
+/// Checks a parsed document: no mapping gives a key twice (yaml-cpp keeps the first silently), every
+/// scalar is valid UTF-8, nesting and size stay reasonable. Throws ConfigError "LABEL:LINE: key ...".
+void checkYamlDocument(const YAML::Node& root, const std::string& label, bool has_lines = true);
 
 template <class S>
 void FieldReader::readRobotFile(const char* key, const YAML::Node& file_node, S& s) {
   if (!file_node.IsScalar()) fail(key, file_node, "a robot file path");
-  std::filesystem::path p = file_node.as<std::string>();
+  std::filesystem::path p = file_node.Scalar();
   if (p.is_relative()) p = origin_.base_dir / p;
-  if (!std::filesystem::exists(p)) fail(key, file_node, "an existing robot file (" + p.string() + " not found)");
+  if (const std::string problem = inputFileProblem(p); !problem.empty()) {
+    fail(key, file_node, "a robot file (" + clipText(p.string()) + ": " + problem + ")");
+  }
   const YAML::Node root = loadYamlFile(p);
-  if (!root.IsMap()) throw ConfigError(p.string() + ": expected a mapping of robot parameters");
+  if (!root.IsMap()) {
+    fail(key, file_node, "a robot file holding a mapping of robot parameters (" + clipText(p.string()) + " holds " +
+                             (root.IsSequence() ? "a list" : root.IsScalar() ? "text" : "nothing") + ")");
+  }
   Origin robot_origin{p.string(), p.parent_path(), true};
   FieldReader sub(root, "", robot_origin);
   s.fields(sub);
@@ -172,6 +202,7 @@ class FieldWriter {
   void choice(const char* key, const E& value, const EnumNames<E, N>& names) {
     out_ << YAML::Key << key << YAML::Value << nameOf(names, value);
   }
+  void scaled(const char* key, const double& value, double scale, Range range) { field(key, value / scale, range); }
   void path(const char* key, const std::string& value, const std::string* = nullptr) { field(key, value); }
   void field(const char* key, const PluginParams& value);
   template <class S>

@@ -7,6 +7,10 @@
 #include <chrono>
 #include <fstream>
 #include <stdexcept>
+#include <string>
+#include <system_error>
+
+#include <unistd.h>
 
 namespace skyprune::sim {
 
@@ -31,10 +35,73 @@ std::int64_t ticksPer(double physics_rate_hz, double rate_hz) {
 
 }  // namespace
 
+namespace {
+
+/// What a run writes into its output folder: an earlier run's copies are removed before a new run
+/// writes, and the new run's own when it fails. Anything else in the folder is the user's and stays.
+constexpr const char* kRunOutputs[] = {"telemetry.csv", "summary.json", "scenario.yaml", "video.mp4",
+                                       "meshes",        "plots",        "frames"};
+
+void removeRunOutputs(const std::filesystem::path& out) {
+  std::error_code ignored;
+  for (const char* name : kRunOutputs) {
+    std::filesystem::remove_all(out / name, ignored);
+    std::filesystem::remove(out / (std::string(name) + ".tmp"), ignored);
+  }
+}
+
+/// Makes `out` ready for a run: created, writable, an earlier run's files gone. Returns whether it
+/// was created now. Throws ConfigError (bad input: the run has not started) naming the folder.
+bool prepareOutputFolder(const std::filesystem::path& out) {
+  const std::string where = "output folder '" + clipText(out.string()) + "'";
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(out, ec);
+  if (st.type() != std::filesystem::file_type::not_found && ec) {
+    throw ConfigError(where + ": cannot use it (" + ec.message() + ")");
+  }
+  bool created = false;
+  if (st.type() == std::filesystem::file_type::not_found) {
+    created = std::filesystem::create_directories(out, ec);
+    if (ec) throw ConfigError(where + ": cannot create it (" + ec.message() + ")");
+  } else if (st.type() != std::filesystem::file_type::directory) {
+    throw ConfigError(where + ": exists and is not a folder");
+  }
+  // Writable: a probe file made and removed (permission bits alone miss read-only mounts).
+  const std::filesystem::path probe = out / (".skyprune-write-probe-" + std::to_string(::getpid()));
+  {
+    std::ofstream f(probe, std::ios::binary);
+    f << "probe";
+    f.flush();
+    if (!f) {
+      std::filesystem::remove(probe, ec);
+      if (created) std::filesystem::remove(out, ec);
+      throw ConfigError(where + ": not writable");
+    }
+  }
+  std::filesystem::remove(probe, ec);
+  removeRunOutputs(out);
+  return created;
+}
+
+}  // namespace
+
 RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
-  Simulation sim(sc, {options.out_dir.empty() ? std::filesystem::path() : options.out_dir / "meshes", nullptr});
-  return runSimulation(sim, options, wall_start);
+  if (options.out_dir.empty()) {
+    Simulation sim(sc, {std::filesystem::path(), nullptr});
+    return runSimulation(sim, options, wall_start);
+  }
+  const bool created = prepareOutputFolder(options.out_dir);
+  try {
+    Simulation sim(sc, {options.out_dir / "meshes", nullptr});
+    return runSimulation(sim, options, wall_start);
+  } catch (...) {
+    // Nothing half-written stays: the run's files go, and the folder when this run made it.
+    removeRunOutputs(options.out_dir);
+    std::error_code ignored;
+    if (created && std::filesystem::is_empty(options.out_dir, ignored)) std::filesystem::remove(options.out_dir, ignored);
+    throw;
+  }
 }
 
 RunResult runSimulation(Simulation& sim, const RunOptions& options, std::chrono::steady_clock::time_point wall_start) {

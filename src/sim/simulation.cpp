@@ -8,6 +8,8 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <unistd.h>
 
 namespace skyprune::sim {
@@ -33,6 +35,30 @@ physics::BodyState initialState(const Scenario& sc) {
 
 bool finite(const physics::BodyState& s) {
   return s.p_WB_m.allFinite() && s.v_WB_W_mps.allFinite() && s.q_WB.coeffs().allFinite() && s.w_WB_B_radps.allFinite();
+}
+
+/// Which quantity left the numerical envelope, and its value (the first found, in the order checked).
+std::string divergedReason(const physics::BodyState& s) {
+  const auto num = [](double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.4g", x);
+    return std::string(buf);
+  };
+  std::string what;
+  if (!s.p_WB_m.allFinite()) {
+    what = "position not finite";
+  } else if (!s.v_WB_W_mps.allFinite()) {
+    what = "velocity not finite";
+  } else if (!s.q_WB.coeffs().allFinite()) {
+    what = "attitude not finite";
+  } else if (!s.w_WB_B_radps.allFinite()) {
+    what = "body rate not finite";
+  } else if (s.w_WB_B_radps.norm() > kDivergedRate_radps) {
+    what = "body rate |w| = " + num(s.w_WB_B_radps.norm()) + " rad/s > 60 rad/s";
+  } else {
+    what = "position |p| = " + num(s.p_WB_m.norm()) + " m > 100 km";
+  }
+  return "state left the numerical envelope: " + what;
 }
 
 /// The scenario's seed mixed per random source: each sensor has its own stream.
@@ -260,7 +286,7 @@ void Simulation::check() {
   ++state_.tick;
   if (!finite(next) || next.w_WB_B_radps.norm() > kDivergedRate_radps || next.p_WB_m.norm() > 1e5) {
     state_.exit_status = ExitStatus::Diverged;
-    state_.exit_reason = "state left the numerical envelope (non-finite, |w| > 60 rad/s or |p| > 100 km)";
+    state_.exit_reason = divergedReason(next);
     return;
   }
   // Tilt past the limit: the body z axis' vertical component below cos(limit).

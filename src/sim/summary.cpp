@@ -44,7 +44,12 @@ struct CutOutcome {
 CutOutcome cutOutcome(const RunResult& r) {
   CutOutcome o;
   o.attempted = r.cut.has_value();
-  o.success = o.attempted && r.cut->separated();
+  // A run that crashed or diverged before or at the separation's tick did not finish the cut: the
+  // separation the cut engine saw may be the body's failure, not the blade's work.
+  const bool ended_badly = r.exit_status != ExitStatus::Completed;
+  const bool separated_in_time =
+      o.attempted && r.cut->separated() && r.cut->separation_s && *r.cut->separation_s < r.sim_time_s - 1e-9;
+  o.success = o.attempted && r.cut->separated() && (!ended_badly || separated_in_time);
   if (o.success && r.cut->first_contact_s) o.duration_s = *r.cut->separation_s - *r.cut->first_contact_s;
   return o;
 }
@@ -138,6 +143,14 @@ nlohmann::ordered_json checksJson(const Scenario& sc, const RunResult& r, const 
     // No completed cut: a bound on its duration is not met.
     checks.push_back({{"name", "max_cut_duration_s"}, {"passed", duration && *duration <= *c.max_cut_duration_s},
                       {"value", opt(duration)}, {"limit", *c.max_cut_duration_s}});
+  }
+  // A run that ended badly (and was not meant to) met none of its bounds: what it recorded stops
+  // where it failed. The exit_status check judges the ending itself.
+  const bool meant = c.exit_status && *c.exit_status == exit_status;
+  if (r.exit_status != ExitStatus::Completed && !meant) {
+    for (auto& chk : checks) {
+      if (chk["name"] != "exit_status") chk["passed"] = false;
+    }
   }
   return checks;
 }

@@ -75,9 +75,9 @@ def test_a_missing_file_and_a_bad_mesh_are_scenario_errors(tmp_path):
     with pytest.raises(skyprune.ScenarioError, match="not found"):
         skyprune.load_scenario(tmp_path / "none.yaml")
     readme = str(ROOT / "README.md")
-    sc = skyprune.load_scenario(scenario_file("paper_cut_45mm.yaml"), overrides={"branch.mesh": readme})
-    with pytest.raises(skyprune.ScenarioError):
-        skyprune.Simulation(sc)
+    # Meshes are read while the scenario is checked: the error names the key and the scenario.
+    with pytest.raises(skyprune.ScenarioError, match="branch.mesh"):
+        skyprune.load_scenario(scenario_file("paper_cut_45mm.yaml"), overrides={"branch.mesh": readme})
 
 
 def test_inline_yaml_and_pickling():

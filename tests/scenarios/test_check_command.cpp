@@ -66,3 +66,23 @@ TEST(CheckCommandTest, BadInputExitsTwoBeforeRunningAnything) {
   EXPECT_NE(r.out.find("bad.yaml:2: key 'duration_s'"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(dir / "runs")) << "nothing runs when any input is bad";
 }
+
+TEST(CheckCommandTest, ACrashedRunIsAJunitErrorWithItsReasonAndTheSuiteIsTimed) {
+  const auto dir = tempDir("crash");
+  // A 60 N m roll torque from the start tips the airframe past 80 deg: the run ends as crashed.
+  const BinaryResult r = runSkyprune("check " + (kRoot / "scenarios/paper_step.yaml").string() +
+                                     " --set duration_s=1.0 --set 'disturbance.torque_steps=[{start_s: 0, end_s: 1, "
+                                     "torque_Nm: [60, 0, 0]}]' --out " + (dir / "runs").string() + " --junit " +
+                                     (dir / "junit.xml").string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  std::ifstream in(dir / "junit.xml");
+  std::stringstream xml;
+  xml << in.rdbuf();
+  const std::string x = xml.str();
+  EXPECT_NE(x.find("failures=\"0\" errors=\"1\" time=\""), std::string::npos) << x;
+  EXPECT_NE(x.find("timestamp=\""), std::string::npos) << x;
+  EXPECT_NE(x.find("<error message=\"crashed: tilt exceeded 80 deg\""), std::string::npos) << x;
+  EXPECT_EQ(x.find("<failure"), std::string::npos) << x;
+  EXPECT_NE(x.find("<system-out>run folder: " + (dir / "runs" / "paper_step").string()), std::string::npos) << x;
+  EXPECT_NE(x.find("max_abs_roll_deg: "), std::string::npos) << x;
+}
