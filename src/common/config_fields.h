@@ -108,6 +108,7 @@ class FieldChecker {
   void field(const char* key, const int& value, int lo, int hi) const {
     require(value >= lo && value <= hi, dotted(key), value, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
+  void scaled(const char* key, const double& value, double scale, Range range) const { check(key, value / scale, range); }
   template <class T>
   void field(const char*, const T&) const {}  // bool, strings, seeds: no range
   template <class E, std::size_t N>

@@ -12,6 +12,7 @@
 
 #include "common/config_fields.h"
 
+#include "cutting/cut_params.h"
 #include "cutting/cutting_force.h"
 #include "cutting/jam.h"
 #include "cutting/saw_motor.h"
@@ -31,17 +32,6 @@ class btGeneric6DofSpring2Constraint;
 
 namespace skyprune::cutting {
 
-struct CutEngineParams {
-  SawGeometry saw;
-  SpecificEnergyConfig energy;
-  SawMotorConfig motor;
-  BindingConfig binding;
-  JamLimits limits;
-  WoodSpecies species;
-  double feed_force_ratio = 0.6;
-  double snap_kn = 0.8;
-  double gravity_mps2 = 9.81;
-};
 
 /// What the cut is doing after the last step.
 /// What the saw motor is doing (telemetry `saw_state`).

@@ -25,6 +25,8 @@
 // closure takes up both clearances: closure >= b - t.
 #pragma once
 
+#include "common/config_fields.h"
+
 #include "cutting/cutting_force.h"
 
 namespace skyprune::cutting {
@@ -39,6 +41,9 @@ double bindingTiltThreshold_rad(const SawGeometry& geometry, double engaged_leng
 
 struct BindingConfig {
   double lateral_stiffness_Npm = 1.5e5;  // k: plate-wall contact stiffness at the rim, N/m, > 0
+  template <class V> void fields(V& v) {  // scenario key cutting.binding_stiffness_Npm
+    v.field("binding_stiffness_Npm", lateral_stiffness_Npm, Range::positive());
+  }
   void validate() const;                 // throws std::invalid_argument naming the key ("binding.*")
 };
 
@@ -57,6 +62,9 @@ double kerfClosure_m(double diameter_m, double depth_m, double closing_moment_Nm
 struct JamLimits {
   double max_feed_per_tooth_m = 0.2e-3;  // gullet overload above this feed per tooth, m, > 0
   double bind_tilt_margin_rad = 0.0;     // tilt past psi_crit before a bind is declared, rad, >= 0
+  template <class V> void fields(V& v) {  // scenario key cutting.max_feed_per_tooth_m
+    v.field("max_feed_per_tooth_m", max_feed_per_tooth_m, Range::positive());
+  }
   void validate() const;                 // throws std::invalid_argument naming the key ("jam.*")
 };
 

@@ -18,12 +18,20 @@ struct SpecificEnergyConfig {
   enum class Model { Constant, SizeEffect };
   /// How the scenario names the models (`cutting.specific_energy`).
   static constexpr EnumNames<Model, 2> kModelNames{{{"constant", Model::Constant}, {"size_effect", Model::SizeEffect}}};
-  Model model = Model::SizeEffect;
-  double constant_Jpm3 = 0.2e9;  // K of the Constant model (0.2 J/mm^3), J/m^3, > 0
+  Model model = Model::Constant;
+  /// K of the Constant model, J/m^3 (0.30 J/mm^3: the size-effect law for hardwood, k_E 33 and
+  /// C_green 0.85, at the default saw's chip at full speed and 3 cm/s, h = 8.4 um; docs/model.md 8).
+  double constant_Jpm3 = 0.30e9;
   double k_E_Nmm15 = 33.0;       // Ettelt coefficient, N/mm^1.5: ~22 softwood, ~33 hardwood, > 0
   double c_green = 0.85;         // green-wood factor, > 0
   double chip_floor_m = 5e-6;    // chips thinner than this are evaluated at it (5 um), m, > 0
   double cap_Jpm3 = 0.5e9;       // upper bound on K (0.5 J/mm^3), J/m^3, > 0
+  /// Scenario keys `cutting.*` (k_E comes from the branch's species).
+  template <class V> void fields(V& v) {
+    v.choice("specific_energy", model, kModelNames);
+    v.scaled("constant_K_Jpmm3", constant_Jpm3, 1e9, Range{0.0, 1.0, true});
+    v.field("c_green", c_green, Range::positive());
+  }
   void validate() const;         // throws std::invalid_argument naming the key ("specific_energy.*")
 };
 

@@ -11,6 +11,7 @@
 #include "common/rotor_spec.h"
 #include "control/eso.h"
 #include "control/flight_stack.h"
+#include "cutting/cut_params.h"
 #include "cutting/cutting_force.h"
 #include "cutting/saw_motor.h"
 #include "cutting/specific_energy.h"
@@ -252,26 +253,11 @@ struct BranchConfig {
 
 /// The cutting model's options (docs/model.md section 8).
 struct CuttingConfig {
-  std::string species_file;                 ///< wood species table (YAML); required for a cut
-  /// constant (the paper's Pc = K V0) | size_effect (Ettelt's K(h), with the species' k_E)
-  cutting::SpecificEnergyConfig::Model specific_energy = cutting::SpecificEnergyConfig::Model::Constant;
-  /// The constant K, J/mm^3 (= 1e9 J/m^3): the size-effect law for hardwood (k_E 33, C_green 0.85)
-  /// at the default saw's chip at full speed and 3 cm/s (h = 8.4 um), docs/model.md section 8.
-  double constant_K_Jpmm3 = 0.30;
-  double c_green = 0.85;
-  double feed_force_ratio = 0.6;            ///< Fy / Fx
-  double snap_kn = 0.8;                     ///< ligament breaks at k_n MOR
-  double max_feed_per_tooth_m = 0.2e-3;     ///< gullet overload above this
-  double binding_stiffness_Npm = 1.5e5;     ///< plate-wall contact stiffness when the blade tilts in the kerf
+  std::string species_file;         ///< wood species table (YAML); required for a cut
+  cutting::CutEngineParams engine;  ///< the cutting model's keys (cutting::CutEngineParams::fields)
   template <class V> void fields(V& v) {
     v.path("species_file", species_file);
-    v.choice("specific_energy", specific_energy, cutting::SpecificEnergyConfig::kModelNames);
-    v.field("constant_K_Jpmm3", constant_K_Jpmm3, {0.0, 1.0, true});
-    v.field("c_green", c_green, Range::positive());
-    v.field("feed_force_ratio", feed_force_ratio, Range::closed(0.0, 2.0));
-    v.field("snap_kn", snap_kn, {0.0, 2.0, true});
-    v.field("max_feed_per_tooth_m", max_feed_per_tooth_m, Range::positive());
-    v.field("binding_stiffness_Npm", binding_stiffness_Npm, Range::positive());
+    engine.fields(v);
   }
 };
 

@@ -27,20 +27,13 @@ CutGeometry cutGeometry(const Scenario& s) {
 }
 
 cutting::CutEngineParams cutEngineParams(const Scenario& s) {
-  cutting::CutEngineParams p;
+  cutting::CutEngineParams p = s.cutting.engine;
   const SawConfig& saw = s.robot.saw;
   p.saw = saw.blade;
   p.motor = saw.motor;
   const auto table = loadSpeciesTable(s.cutting.species_file);
   p.species = table.at(s.branch.species);
-  p.energy.model = s.cutting.specific_energy;
-  p.energy.constant_Jpm3 = s.cutting.constant_K_Jpmm3 * 1e9;
   p.energy.k_E_Nmm15 = p.species.k_E_Nmm15;
-  p.energy.c_green = s.cutting.c_green;
-  p.binding.lateral_stiffness_Npm = s.cutting.binding_stiffness_Npm;
-  p.limits.max_feed_per_tooth_m = s.cutting.max_feed_per_tooth_m;
-  p.feed_force_ratio = s.cutting.feed_force_ratio;
-  p.snap_kn = s.cutting.snap_kn;
   p.gravity_mps2 = s.physics.gravity_mps2;
   return p;
 }

@@ -34,7 +34,8 @@ struct CutResult {
 
 CutResult cutAtSteadyFeed(double D, double feed_mps, double current_limit_A = 30.0) {
   const SawGeometry geometry;
-  const SpecificEnergyConfig energy;  // hardwood: k_E 33, C_green 0.85
+  SpecificEnergyConfig energy;  // hardwood: k_E 33, C_green 0.85, the size-effect law
+  energy.model = SpecificEnergyConfig::Model::SizeEffect;
   SawMotorConfig mc;
   mc.current_limit_A = current_limit_A;
   SawMotor motor(mc);

@@ -12,6 +12,13 @@
 namespace skyprune::cutting {
 namespace {
 
+/// The size-effect law (the scenario's default is the paper's constant K).
+SpecificEnergyConfig sizeEffect() {
+  SpecificEnergyConfig c;
+  c.model = SpecificEnergyConfig::Model::SizeEffect;
+  return c;
+}
+
 constexpr double kJpm3PerJpmm3 = 1e9;  // 1 J/mm^3 = 1e9 J/m^3
 
 TEST(ChipThickness, FeedPerTooth) {
@@ -29,13 +36,13 @@ TEST(SpecificEnergy, SizeEffectGoldenValuesInSI) {
   // A slip in the mm <-> m conversion would be off by sqrt(1000) ~ 32x, one in N/mm^2 <-> J/m^3 by
   // 1000x; the 10 % band catches both.
   constexpr double kRoundedRelTol = 0.10;  // docs/model.md quotes two significant figures
-  SpecificEnergyConfig hard;
+  SpecificEnergyConfig hard = sizeEffect();
   EXPECT_NEAR(specificEnergy_Jpm3(hard, 12e-6), 0.85 * 33.0 / std::sqrt(0.012) * 1e6, 1e-3);
   EXPECT_NEAR(specificEnergy_Jpm3(hard, 12e-6), 0.25 * kJpm3PerJpmm3,
               kRoundedRelTol * 0.25 * kJpm3PerJpmm3);
   EXPECT_NEAR(specificEnergy_Jpm3(hard, 0.1e-3), 0.09 * kJpm3PerJpmm3,
               kRoundedRelTol * 0.09 * kJpm3PerJpmm3);
-  SpecificEnergyConfig soft;
+  SpecificEnergyConfig soft = sizeEffect();
   soft.k_E_Nmm15 = 22.0;
   EXPECT_NEAR(specificEnergy_Jpm3(soft, 12e-6), 0.17 * kJpm3PerJpmm3,
               kRoundedRelTol * 0.17 * kJpm3PerJpmm3);
@@ -44,7 +51,7 @@ TEST(SpecificEnergy, SizeEffectGoldenValuesInSI) {
 TEST(SpecificEnergy, InverseSquareRootOnSeededSweep) {
   // K(4 h) = K(h) / 2 wherever neither h nor 4 h is floored or capped.
   constexpr double kRelTol = 1e-12;
-  SpecificEnergyConfig c;
+  SpecificEnergyConfig c = sizeEffect();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> log_h(std::log(6e-6), std::log(0.5e-3));
   for (int k = 0; k < 200; ++k) {
@@ -56,15 +63,15 @@ TEST(SpecificEnergy, InverseSquareRootOnSeededSweep) {
 }
 
 TEST(SpecificEnergy, FloorCapAndConstant) {
-  SpecificEnergyConfig c;
+  SpecificEnergyConfig c = sizeEffect();
   EXPECT_DOUBLE_EQ(specificEnergy_Jpm3(c, 1e-6), specificEnergy_Jpm3(c, c.chip_floor_m));
   EXPECT_DOUBLE_EQ(specificEnergy_Jpm3(c, 0.0), specificEnergy_Jpm3(c, c.chip_floor_m));
   c.chip_floor_m = 1e-7;  // below the floor the cap of 0.5 J/mm^3 takes over
   EXPECT_DOUBLE_EQ(specificEnergy_Jpm3(c, 1e-7), 0.5e9);
   EXPECT_EQ(specificEnergy_Jpm3(c, std::numeric_limits<double>::infinity()), 0.0);
   c.model = SpecificEnergyConfig::Model::Constant;
-  EXPECT_DOUBLE_EQ(specificEnergy_Jpm3(c, 12e-6), 0.2e9);
-  EXPECT_DOUBLE_EQ(specificEnergy_Jpm3(c, 1e-3), 0.2e9);
+  EXPECT_DOUBLE_EQ(specificEnergy_Jpm3(c, 12e-6), 0.30e9);
+  EXPECT_DOUBLE_EQ(specificEnergy_Jpm3(c, 1e-3), 0.30e9);
 }
 
 TEST(SpecificEnergyConfig, ValidateNamesKeyAndValue) {
