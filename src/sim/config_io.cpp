@@ -592,10 +592,19 @@ void validatePluginController(const Scenario& s, const std::string& label) {
 
 }  // namespace
 
-void validateScenario(const Scenario& s, const std::string& label) {
-  auto bad = [&](const std::string& key, const std::string& msg) {
+namespace {
+
+/// Bad input in a scenario: throws ConfigError naming the scenario and the key.
+struct Reject {
+  const std::string& label;
+  [[noreturn]] void operator()(const std::string& key, const std::string& msg) const {
     throw ConfigError(label + ": key '" + key + "': " + clipText(msg, 300));  // values echoed inside cut short
-  };
+  }
+  [[noreturn]] void raw(const std::string& msg) const { throw ConfigError(label + ": " + msg); }
+};
+
+/// The rates divide one another.
+void validateRates(const Scenario& s, const Reject& bad) {
   const double ratio = s.physics.rate_hz / s.controller.rate_hz;
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0) {
     bad("controller.rate_hz", "expected an integer divisor of physics.rate_hz (" + formatValue(s.physics.rate_hz) +
@@ -610,6 +619,10 @@ void validateScenario(const Scenario& s, const std::string& label) {
   if (std::abs(s.physics.rate_hz - std::round(s.physics.rate_hz)) > 1e-9) {
     bad("physics.rate_hz", "expected a whole number of hertz, got " + formatValue(s.physics.rate_hz));
   }
+}
+
+/// The robot can fly.
+void validateRobot(const Scenario& s, const Reject& bad) {
   if (s.robot.rotors.omega_min_radps >= s.robot.rotors.omega_max_radps) {
     bad("robot.rotors.omega_min_radps", "expected less than omega_max_radps");
   }
@@ -619,6 +632,11 @@ void validateScenario(const Scenario& s, const std::string& label) {
     bad("robot.mass_kg", "the rotors cannot lift it: hover needs " + formatValue(hover_per_rotor_N) +
                              " N per rotor, F_max is " + formatValue(f_max_N) + " N");
   }
+  if (s.robot.mesh.empty()) bad("robot.mesh", "expected a mesh file path in the robot file");
+}
+
+/// The controller's configs and their rules beyond the ranges (g1 > g2 per axis, ...).
+void validateController(const Scenario& s, const Reject& bad) {
   if (s.controller.eso.bandwidth_radps.maxCoeff() / s.controller.rate_hz > 0.6) {
     bad("controller.eso.bandwidth_radps",
         "expected bandwidth_radps / controller.rate_hz <= 0.6 for a stable discrete observer, got " +
@@ -635,8 +653,12 @@ void validateScenario(const Scenario& s, const std::string& label) {
     s.controller.mpc.validate();
     s.controller.pid.validate();
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(label + ": controller." + e.what());
+    bad.raw("controller." + std::string(e.what()));
   }
+}
+
+/// What a cut mission needs.
+void validateCut(const Scenario& s, const Reject& bad) {
   if (s.mission.type == MissionType::Cut) {
     if (s.cutting.species_file.empty()) {
       bad("cutting.species_file", "required for a cut mission (e.g. ../assets/wood_species.yaml)");
@@ -652,18 +674,21 @@ void validateScenario(const Scenario& s, const std::string& label) {
     try {
       s.robot.saw.blade.validate();
     } catch (const std::invalid_argument& e) {
-      throw ConfigError(label + ": robot." + e.what());
+      bad.raw("robot." + std::string(e.what()));
     }
     if (s.branch.cut_height_m >= s.branch.length_m.value_or(1e9)) {
       bad("branch.cut_height_m", "expected less than branch.length_m");
     }
   }
+}
+
+/// Disturbances and references.
+void validateTimeline(const Scenario& s, const Reject& bad) {
   for (std::size_t i = 0; i < s.disturbance.torque_steps.size(); ++i) {
     if (s.disturbance.torque_steps[i].end_s < s.disturbance.torque_steps[i].start_s) {
       bad("disturbance.torque_steps[" + std::to_string(i) + "].end_s", "expected end_s >= start_s");
     }
   }
-  if (s.robot.mesh.empty()) bad("robot.mesh", "expected a mesh file path in the robot file");
   // The eased sine's acceleration grows as 1 / fade_in_s^2: below a millisecond it overflows.
   const std::pair<const char*, const AxisReference*> axes[] = {
       {"roll", &s.reference.roll}, {"pitch", &s.reference.pitch}, {"yaw", &s.reference.yaw}};
@@ -673,7 +698,10 @@ void validateScenario(const Scenario& s, const std::string& label) {
           "expected 0 (none) or at least 0.001 s, got " + formatValue(r->fade_in_s));
     }
   }
-  // Every mesh read now, so that a file assimp cannot read is bad input naming its key.
+}
+
+/// Every mesh read now, so that a file assimp cannot read is bad input naming its key.
+void validateMeshes(const Scenario& s, const Reject& bad) {
   const std::pair<const char*, const std::string*> meshes[] = {{"robot.mesh", &s.robot.mesh},
                                                                {"robot.propeller_mesh", &s.robot.propeller_mesh},
                                                                {"robot.saw.blade_mesh", &s.robot.saw.blade_mesh},
@@ -687,6 +715,10 @@ void validateScenario(const Scenario& s, const std::string& label) {
       bad(key, "expected a readable triangle mesh: " + clipText(e.what(), 240));
     }
   }
+}
+
+/// The checks name outcomes that exist.
+void validateChecks(const Scenario& s, const Reject& bad) {
   if (s.checks.cut_failure) {
     const std::string& f = *s.checks.cut_failure;
     if (f != "none" && f != "stall" && f != "bind" && f != "pinch" && f != "gullet_overload" && f != "missed") {
@@ -699,6 +731,19 @@ void validateScenario(const Scenario& s, const std::string& label) {
       bad("checks.exit_status", "expected one of completed crashed diverged, got '" + e + "'");
     }
   }
+}
+
+}  // namespace
+
+void validateScenario(const Scenario& s, const std::string& label) {
+  const Reject bad{label};
+  validateRates(s, bad);
+  validateRobot(s, bad);
+  validateController(s, bad);
+  validateCut(s, bad);
+  validateTimeline(s, bad);
+  validateMeshes(s, bad);
+  validateChecks(s, bad);
   validatePluginController(s, label);
 }
 
