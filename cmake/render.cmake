@@ -1,4 +1,5 @@
-# Off-screen renderer: headless EGL + OpenGL 3.3 core, OpenCV for annotation and H.264 video.
+# Off-screen renderer: headless EGL + OpenGL 3.3 core, OpenCV for annotation, FFmpeg's libraries
+# (libavformat, libavcodec with libx264, libswscale) for the H.264 MP4.
 # Include from the top-level CMakeLists after the other modules (it links skyprune_assets for the
 # mesh loader, nothing of Bullet, and uses SKYPRUNE_WARNINGS).
 #
@@ -6,22 +7,23 @@
 # which exports all core functions; no extension loader is needed.
 #
 # Debian packages: libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
-#   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev ffmpeg
+#   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev ffmpeg
+#   libavformat-dev libavcodec-dev libswscale-dev libavutil-dev
 #   (not libopencv-dev: it pulls in highgui and Qt).
 
 set(SKYPRUNE_RENDER_ROOT ${CMAKE_CURRENT_LIST_DIR}/..)
 
 # OpenCV: Debian ships OpenCVConfig.cmake only in libopencv-dev, which also pulls highgui and Qt. Use
 # the config when it is there; otherwise find the four modules' headers and libraries directly.
-set(skyprune_opencv_modules core imgproc imgcodecs videoio)
+set(skyprune_opencv_modules core imgproc imgcodecs)
 find_package(OpenCV QUIET COMPONENTS ${skyprune_opencv_modules})
 if(OpenCV_FOUND)
-  set(SKYPRUNE_OPENCV_LIBS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
+  set(SKYPRUNE_OPENCV_LIBS opencv_core opencv_imgproc opencv_imgcodecs)
 else()
   find_path(SKYPRUNE_OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4)
   if(NOT SKYPRUNE_OPENCV_INCLUDE_DIR)
     message(FATAL_ERROR "OpenCV headers not found: install libopencv-core-dev libopencv-imgproc-dev "
-                        "libopencv-imgcodecs-dev libopencv-videoio-dev")
+                        "libopencv-imgcodecs-dev")
   endif()
   set(SKYPRUNE_OPENCV_LIBS)
   foreach(m IN LISTS skyprune_opencv_modules)
@@ -39,6 +41,8 @@ else()
   endforeach()
   set(OpenCV_INCLUDE_DIRS ${SKYPRUNE_OPENCV_INCLUDE_DIR})
 endif()
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SKYPRUNE_LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
 set(OpenGL_GL_PREFERENCE GLVND)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 
@@ -51,7 +55,7 @@ target_include_directories(skyprune_render SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_compile_options(skyprune_render PRIVATE ${SKYPRUNE_WARNINGS})
 target_link_libraries(skyprune_render
   PUBLIC skyprune_assets Eigen3::Eigen ${SKYPRUNE_OPENCV_LIBS}
-  PRIVATE OpenGL::OpenGL OpenGL::EGL)
+  PRIVATE OpenGL::OpenGL OpenGL::EGL PkgConfig::SKYPRUNE_LIBAV)
 
 # The video module the simulator loads when a run asks for a video (render/frame_sink.h): loading
 # OpenCV's video I/O and FFmpeg only then keeps every other process's start-up short.

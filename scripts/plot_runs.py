@@ -107,6 +107,13 @@ def main():
                 if s["cut"].get(key) is not None:
                     for a in axs:
                         a.axvline(s["cut"][key], color=style, lw=0.8, ls="--")
+            failure = s["cut"].get("failure")
+            if s["cut"].get("failure_time_s") is not None and failure not in (None, "none"):
+                # The failure named on its line, in each panel's top corner beside it.
+                for a in axs:
+                    a.annotate(str(failure), xy=(s["cut"]["failure_time_s"], 1.0), xycoords=("data", "axes fraction"),
+                               xytext=(3, -3), textcoords="offset points", ha="left", va="top",
+                               color="r", fontsize=8, rotation=90)
         axs[0].set_ylabel("force (N)")
         axs[1].set_ylabel("blade speed (rpm)")
         axs[2].set_ylabel("cut depth (mm)")

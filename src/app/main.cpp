@@ -14,9 +14,11 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <iterator>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -62,8 +64,9 @@ struct RunArgs {
   std::string scenario_path, out_dir;
   std::vector<std::string> sets;
   bool no_progress = false;
-  std::string video, camera, size, quality, frames_dir;
+  std::string video, camera, size, quality, frames_dir, preset;
   int fps = 0;
+  int crf = -1;  ///< -1: the default
   CLI::Option* video_opt = nullptr;  ///< counts whether --video was given (with or without a file)
 };
 
@@ -89,9 +92,12 @@ CLI::App* addRunCommand(CLI::App& app, RunArgs& a) {
   run->add_option("--set", a.sets, "override a scenario key, e.g. --set controller.type=mpc")->take_all();
   run->add_flag("--no-progress", a.no_progress, "no progress bar");
   a.video_opt = run->add_option("--video", a.video, "write an H.264 MP4 (default: OUT/video.mp4)")->expected(0, 1);
-  run->add_option("--camera", a.camera, "camera for --video: chase (default), side, saw, composite");
+  run->add_option("--camera", a.camera, "camera for --video: cut (default: three-quarter view of saw, cut and airframe), chase, side, saw, composite");
   run->add_option("--size", a.size, "video size WxH (default 1280x720)");
-  run->add_option("--fps", a.fps, "video frame rate (default 30)");
+  run->add_option("--fps", a.fps, "video frame rate, exact in the file (default 30)");
+  run->add_option("--crf", a.crf, "H.264 constant rate factor for --video, 0 (lossless) to 51 (default 23)");
+  run->add_option("--preset", a.preset,
+                  "x264 speed preset for --video: superfast, veryfast (default), faster, fast, medium, slow, slower");
   run->add_option("--quality", a.quality,
                   "video quality: full (default: 4x multisampling, sun shadows) or preview (neither; about twice as fast "
                   "on a CPU renderer)");
@@ -130,8 +136,8 @@ CLI::App* addMergeCommand(CLI::App& app, MergeArgs& a) {
 /// The video options of `run` (none without --video or --frames). Throws UsageError.
 std::optional<sim::VideoOptions> videoOptions(const RunArgs& a) {
   if (a.video_opt->count() == 0 && a.frames_dir.empty()) {
-    if (!a.camera.empty() || !a.size.empty() || a.fps != 0 || !a.quality.empty()) {
-      throw UsageError("--camera, --size, --fps and --quality go with --video or --frames");
+    if (!a.camera.empty() || !a.size.empty() || a.fps != 0 || !a.quality.empty() || a.crf != -1 || !a.preset.empty()) {
+      throw UsageError("--camera, --size, --fps, --quality, --crf and --preset go with --video or --frames");
     }
     return std::nullopt;
   }
@@ -148,6 +154,18 @@ std::optional<sim::VideoOptions> videoOptions(const RunArgs& a) {
   if (a.fps != 0) {
     if (a.fps < 1 || a.fps > 240) throw UsageError("--fps " + std::to_string(a.fps) + ": expected 1 to 240");
     vo.fps = a.fps;
+  }
+  if (a.crf != -1) {
+    if (a.crf < 0 || a.crf > 51) throw UsageError("--crf " + std::to_string(a.crf) + ": expected 0 to 51");
+    vo.crf = a.crf;
+  }
+  if (!a.preset.empty()) {
+    static const char* const kPresets[] = {"superfast", "veryfast", "faster", "fast",
+                                           "medium",    "slow",     "slower", "veryslow"};
+    if (std::find(std::begin(kPresets), std::end(kPresets), a.preset) == std::end(kPresets)) {
+      throw UsageError("--preset " + a.preset + ": expected superfast, veryfast, faster, fast, medium, slow, slower or veryslow");
+    }
+    vo.preset = a.preset;
   }
   if (!a.size.empty()) {
     int w = 0, h = 0;
@@ -273,9 +291,21 @@ int runCheck(app::CheckOptions o) {
   }
 }
 
+int dispatch(int argc, char** argv);
+
 int runSweep(SweepArgs a) {
   parseShard(a.shard, a.options);
   a.options.self_exe = std::filesystem::read_symlink("/proc/self/exe").string();
+  // Each run a fork of this process, as `skyprune ARGS...` would run it: the meshes the sweep
+  // loaded to validate its runs are loaded already.
+  a.options.run_in_child = [](const std::vector<std::string>& args) {
+    std::vector<std::string> words = {"skyprune"};
+    words.insert(words.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
+    return dispatch(static_cast<int>(words.size()), argv.data());
+  };
   try {
     return app::sweepCommand(a.options);
   } catch (const std::exception& e) {
@@ -284,9 +314,8 @@ int runSweep(SweepArgs a) {
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+/// The command line's command: what main runs, and what a sweep's forked run runs.
+int dispatch(int argc, char** argv) {
   CLI::App app{"skyprune: simulator and flight-control stack of an aerial tree-pruning robot"};
   app.require_subcommand(1);
   RunArgs run_args;
@@ -313,3 +342,7 @@ int main(int argc, char** argv) {
   }
   return 2;
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return dispatch(argc, argv); }

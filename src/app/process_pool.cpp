@@ -6,7 +6,11 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <exception>
+#include <iostream>
 #include <map>
 #include <stdexcept>
 
@@ -33,17 +37,49 @@ pid_t spawn(const std::string& exe, const ProcessTask& task) {
   return pid;
 }
 
-}  // namespace
+/// The child's side of forkProcesses: output to the task's log, the command, its exit code.
+[[noreturn]] void runChild(const InProcessCommand& command, const ProcessTask& task) {
+  int code = 1;
+  const int fd = ::open(task.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd >= 0 && ::dup2(fd, STDOUT_FILENO) >= 0 && ::dup2(fd, STDERR_FILENO) >= 0) {
+    if (fd > STDERR_FILENO) ::close(fd);
+    try {
+      code = command(task.args);
+    } catch (const std::exception& e) {  // as an uncaught exception ends a process: abort
+      std::fprintf(stderr, "terminate called after throwing an exception: %s\n", e.what());
+      std::fflush(stderr);
+      std::abort();
+    }
+  } else {
+    std::fprintf(stderr, "cannot open %s: %s\n", task.log.c_str(), std::strerror(errno));
+  }
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  ::_exit(code);  // no atexit handlers or static destructors of the parent's copy
+}
 
-void runProcesses(const std::string& exe, const std::vector<ProcessTask>& tasks, int jobs,
-                  const std::function<void(std::size_t, int, double)>& on_done) {
+pid_t forkTask(const InProcessCommand& command, const ProcessTask& task) {
+  // Nothing buffered may be written twice (once by the parent, once by the child).
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("cannot fork: ") + std::strerror(errno));
+  if (pid == 0) runChild(command, task);
+  return pid;
+}
+
+void runPool(const std::function<pid_t(const ProcessTask&)>& start, const std::vector<ProcessTask>& tasks, int jobs,
+             const std::function<void(std::size_t, int, double)>& on_done) {
   using Clock = std::chrono::steady_clock;
   std::map<pid_t, std::pair<std::size_t, Clock::time_point>> running;
   std::size_t next = 0;
   while (next < tasks.size() || !running.empty()) {
     while (running.size() < static_cast<std::size_t>(std::max(1, jobs)) && next < tasks.size()) {
-      const pid_t pid = spawn(exe, tasks[next]);
-      running[pid] = {next, Clock::now()};
+      const auto started = Clock::now();
+      const pid_t pid = start(tasks[next]);
+      running[pid] = {next, started};
       ++next;
     }
     int status = 0;
@@ -57,6 +93,18 @@ void runProcesses(const std::string& exe, const std::vector<ProcessTask>& tasks,
     running.erase(it);
     on_done(index, code, wall_s);
   }
+}
+
+}  // namespace
+
+void runProcesses(const std::string& exe, const std::vector<ProcessTask>& tasks, int jobs,
+                  const std::function<void(std::size_t, int, double)>& on_done) {
+  runPool([&](const ProcessTask& t) { return spawn(exe, t); }, tasks, jobs, on_done);
+}
+
+void forkProcesses(const InProcessCommand& command, const std::vector<ProcessTask>& tasks, int jobs,
+                   const std::function<void(std::size_t, int, double)>& on_done) {
+  runPool([&](const ProcessTask& t) { return forkTask(command, t); }, tasks, jobs, on_done);
 }
 
 }  // namespace skyprune::app

@@ -1,5 +1,6 @@
-// Child processes of this binary, at most N at a time: what check and sweep run their scenarios in
-// (Bullet's profiler is process-global, so runs do not share a process).
+// Child processes, at most N at a time: what check and sweep run their scenarios in (Bullet's
+// profiler is process-global, and a run that crashes must cost only its own row, so runs do not
+// share a process).
 #pragma once
 
 #include <filesystem>
@@ -14,9 +15,21 @@ struct ProcessTask {
   std::filesystem::path log;       ///< stdout and stderr go here
 };
 
-/// Runs every task, `jobs` at once; on_done(index, exit code, wall seconds) as each ends (exit code
-/// 128 + signal when killed). Throws std::runtime_error when a process cannot be started.
+/// Runs every task as `exe args...`, `jobs` at once; on_done(index, exit code, wall seconds) as
+/// each ends (exit code 128 + signal when killed). Throws std::runtime_error when a process cannot
+/// be started.
 void runProcesses(const std::string& exe, const std::vector<ProcessTask>& tasks, int jobs,
                   const std::function<void(std::size_t, int, double)>& on_done);
+
+/// What a forked child runs for a task: the task's arguments, as a command line after the
+/// executable would give them; returns the exit code.
+using InProcessCommand = std::function<int(const std::vector<std::string>& args)>;
+
+/// As runProcesses, but each task's process is a fork of this one that calls command(args) and
+/// exits with its result: no exec, no dynamic loading, and what this process has loaded (the mesh
+/// cache) is there already. Each task still has a process of its own, so a crash or a leak of one
+/// costs only that task. Call it from a single-threaded process.
+void forkProcesses(const InProcessCommand& command, const std::vector<ProcessTask>& tasks, int jobs,
+                   const std::function<void(std::size_t, int, double)>& on_done);
 
 }  // namespace skyprune::app

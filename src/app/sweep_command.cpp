@@ -344,7 +344,7 @@ std::vector<double> runMissing(const SweepOptions& o, const Sweep& s, const std:
   std::size_t done = 0;
   std::fprintf(stderr, "skyprune: sweep %s: %zu runs (%zu to run), -j %d\n", s.file.string().c_str(), mine.size(),
                tasks.size(), o.jobs);
-  runProcesses(o.self_exe, tasks, o.jobs, [&](std::size_t ti, int, double wall_s) {
+  const auto on_done = [&](std::size_t ti, int, double wall_s) {
     wall[task_run[ti]] = wall_s;
     ++done;
     if (tty) {
@@ -352,7 +352,12 @@ std::vector<double> runMissing(const SweepOptions& o, const Sweep& s, const std:
       const double eta = elapsed / static_cast<double>(done) * static_cast<double>(tasks.size() - done);
       std::fprintf(stderr, "\r  %zu / %zu runs  elapsed %.0f s  ETA %.0f s   ", done, tasks.size(), elapsed, eta);
     }
-  });
+  };
+  if (o.run_in_child) {
+    forkProcesses(o.run_in_child, tasks, o.jobs, on_done);
+  } else {
+    runProcesses(o.self_exe, tasks, o.jobs, on_done);
+  }
   if (tty) std::fprintf(stderr, "\n");
   if (!tasks.empty()) {
     const double ran_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

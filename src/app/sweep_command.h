@@ -16,6 +16,7 @@
 // OUT/runs/NNNNN; a run folder with its summary is kept, and --resume skips it.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,10 @@ struct SweepOptions {
   int shard_index = 0, shard_count = 1;  ///< --shard I/N (I from 1)
   bool resume = false;
   std::string self_exe;
+  /// When set, each run is a fork of the sweep's process calling this with the arguments of
+  /// `self_exe run ...` (the assets loaded once, when the sweep validated its runs); otherwise each
+  /// run starts `self_exe`. Either way a run has a process of its own.
+  std::function<int(const std::vector<std::string>& args)> run_in_child;
 };
 
 int sweepCommand(const SweepOptions& o);

@@ -4,7 +4,11 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <sys/stat.h>
+
+#include <deque>
 #include <filesystem>
+#include <mutex>
 
 namespace skyprune::assets {
 
@@ -31,9 +35,89 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
   for (unsigned c = 0; c < node->mNumChildren; ++c) collect(scene, node->mChildren[c], T, out);
 }
 
+/// What identifies one version of a file on disk.
+struct FileStamp {
+  dev_t dev = 0;
+  ino_t ino = 0;
+  off_t size = 0;
+  timespec mtime{};
+  bool operator==(const FileStamp& o) const {
+    return dev == o.dev && ino == o.ino && size == o.size && mtime.tv_sec == o.mtime.tv_sec &&
+           mtime.tv_nsec == o.mtime.tv_nsec;
+  }
+};
+
+bool stampOf(const std::string& path, FileStamp& out) {
+  struct stat st{};
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return false;
+  out = {st.st_dev, st.st_ino, st.st_size, st.st_mtim};
+  return true;
+}
+
+/// The meshes read (or written) so far in this process, oldest first; a few dozen at most (the
+/// shipped assets and the last runs' generated meshes), so a linear search is the fastest.
+struct MeshCache {
+  struct Entry {
+    std::string path;
+    FileStamp stamp;
+    std::vector<MeshPart> parts;
+  };
+  static constexpr std::size_t kMaxEntries = 32;
+  std::mutex mutex;
+  std::deque<Entry> entries;
+
+  void put(const std::string& path, const FileStamp& stamp, std::vector<MeshPart> parts) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    for (auto it = entries.begin(); it != entries.end(); ++it) {
+      if (it->path == path) {
+        entries.erase(it);
+        break;
+      }
+    }
+    entries.push_back({path, stamp, std::move(parts)});
+    if (entries.size() > kMaxEntries) entries.pop_front();
+  }
+  bool get(const std::string& path, const FileStamp& stamp, std::vector<MeshPart>& out) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    for (const Entry& e : entries) {
+      if (e.path == path && e.stamp == stamp) {
+        out = e.parts;
+        return true;
+      }
+    }
+    return false;
+  }
+};
+
+MeshCache& cache() {
+  static MeshCache c;
+  return c;
+}
+
 }  // namespace
 
 std::vector<MeshPart> loadMeshFile(const std::string& path) {
+  FileStamp stamp;
+  if (!stampOf(path, stamp)) return importMeshFile(path);  // missing or not a file: its error
+  std::vector<MeshPart> parts;
+  if (cache().get(path, stamp, parts)) return parts;
+  parts = importMeshFile(path);
+  FileStamp after;
+  if (stampOf(path, after) && after == stamp) cache().put(path, stamp, parts);  // unchanged while read
+  return parts;
+}
+
+void rememberMeshFile(const std::string& path, std::vector<MeshPart> parts) {
+  FileStamp stamp;
+  if (stampOf(path, stamp)) cache().put(path, stamp, std::move(parts));
+}
+
+void clearMeshCache() {
+  const std::lock_guard<std::mutex> lock(cache().mutex);
+  cache().entries.clear();
+}
+
+std::vector<MeshPart> importMeshFile(const std::string& path) {
   if (!std::filesystem::exists(path)) throw AssetError(path + ": mesh file not found");
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(

@@ -25,8 +25,17 @@ struct MeshPart {
   std::vector<unsigned> indices;
 };
 
-/// Loads every mesh of the file (node transforms applied). Throws AssetError.
+/// Loads every mesh of the file (node transforms applied). Throws AssetError. A file is imported
+/// once per process: later calls for the same path return a copy of what was read, as long as the
+/// file's size, modification time and inode are those it had then (a rewritten file is read again).
 std::vector<MeshPart> loadMeshFile(const std::string& path);
+/// loadMeshFile without the cache: always imports the file (and caches nothing).
+std::vector<MeshPart> importMeshFile(const std::string& path);
+/// Records that the file at `path`, as it is on disk now, reads as `parts` (what a writer of that
+/// file knows without reading it back, e.g. writeObj): the next loadMeshFile(path) returns them.
+void rememberMeshFile(const std::string& path, std::vector<MeshPart> parts);
+/// Empties the cache of loadMeshFile.
+void clearMeshCache();
 
 /// Axis-aligned bounds of all parts: {min, max}.
 std::pair<Eigen::Vector3d, Eigen::Vector3d> meshBounds(const std::vector<MeshPart>& parts);

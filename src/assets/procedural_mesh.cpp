@@ -2,12 +2,20 @@
 
 #include <Eigen/Geometry>
 
+#include <assimp/fast_atof.h>
+#include <assimp/matrix4x4.h>
+#include <assimp/vector3.h>
+
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <stdexcept>
+#include <tuple>
 
 namespace skyprune::assets {
 
@@ -51,28 +59,112 @@ MeshPart frustumMesh(const std::string& name, const Eigen::Vector3d& p0, const E
   return m;
 }
 
+namespace {
+
+/// What assimp's number parser throws on a number it cannot hold (never for what writeObj prints).
+struct NumberParseError : std::runtime_error {
+  template <typename... Args>
+  explicit NumberParseError(Args&&...) : std::runtime_error("number out of range") {}
+};
+
+/// A coordinate as writeObj prints it: printf's %.6f (std::to_chars defines fixed with a precision
+/// as that format).
+char* printCoordinate(char* first, char* last, double x) {
+  return std::to_chars(first, last, x, std::chars_format::fixed, 6).ptr;
+}
+
+}  // namespace
+
 void writeObj(const std::string& path, const std::vector<MeshPart>& parts, const std::string& header) {
+  std::string text = "# " + header + "\n";
+  unsigned base = 1;
+  char line[1100];  // three %.6f of any double (at most 316 characters each) and the separators
+  for (const MeshPart& p : parts) {
+    text += "o ";
+    text += p.name;
+    text += '\n';
+    for (const Eigen::Vector3d& v : p.vertices_m) {
+      char* c = line;
+      *c++ = 'v';
+      for (int k = 0; k < 3; ++k) {
+        *c++ = ' ';
+        c = printCoordinate(c, line + sizeof line - 2, v[k]);
+      }
+      *c++ = '\n';
+      text.append(line, c);
+    }
+    for (std::size_t i = 0; i + 2 < p.indices.size(); i += 3) {
+      char* c = line;
+      *c++ = 'f';
+      for (int k = 0; k < 3; ++k) {
+        *c++ = ' ';
+        c = std::to_chars(c, line + sizeof line - 2, base + p.indices[i + static_cast<std::size_t>(k)]).ptr;
+      }
+      *c++ = '\n';
+      text.append(line, c);
+    }
+    base += static_cast<unsigned>(p.vertices_m.size());
+  }
   const std::string tmp = path + ".tmp";
   {
-    std::ofstream out(tmp);
+    std::ofstream out(tmp, std::ios::binary);
     if (!out) throw AssetError(tmp + ": cannot open for writing");
-    out << "# " << header << "\n";
-    unsigned base = 1;
-    char line[128];
-    for (const MeshPart& p : parts) {
-      out << "o " << p.name << "\n";
-      for (const Eigen::Vector3d& v : p.vertices_m) {
-        std::snprintf(line, sizeof line, "v %.6f %.6f %.6f\n", v.x(), v.y(), v.z());
-        out << line;
-      }
-      for (std::size_t i = 0; i + 2 < p.indices.size(); i += 3) {
-        out << "f " << base + p.indices[i] << " " << base + p.indices[i + 1] << " " << base + p.indices[i + 2] << "\n";
-      }
-      base += static_cast<unsigned>(p.vertices_m.size());
-    }
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
     if (!out) throw AssetError(tmp + ": write failed");
   }
   std::filesystem::rename(tmp, path);
+  if (std::vector<MeshPart> read = objAsRead(parts); !read.empty()) rememberMeshFile(path, std::move(read));
+}
+
+namespace {
+
+std::vector<MeshPart> objAsReadParts(const std::vector<MeshPart>& parts) {
+  std::vector<MeshPart> out;
+  char number[400];
+  for (const MeshPart& p : parts) {
+    if (p.name.empty() || p.name.find_first_of(" \t\r\n\v\f") != std::string::npos) return {};
+    // The vertices as the file holds them, parsed back as assimp's OBJ reader parses them.
+    std::vector<aiVector3D> file_vertices(p.vertices_m.size());
+    for (std::size_t i = 0; i < p.vertices_m.size(); ++i) {
+      for (int k = 0; k < 3; ++k) {
+        char* end = printCoordinate(number, number + sizeof number - 1, p.vertices_m[i][k]);
+        *end = '\0';
+        file_vertices[i][static_cast<unsigned>(k)] = Assimp::fast_atof<NumberParseError>(number);
+      }
+    }
+    // One vertex per face corner, in face order, then identical positions joined (+0 == -0): the
+    // first corner's vertex stands for all.
+    MeshPart m;
+    m.name = p.name;
+    std::map<std::tuple<float, float, float>, unsigned> index_of;
+    const aiMatrix4x4 T = aiMatrix4x4() * aiMatrix4x4() * aiMatrix4x4();  // root and object nodes
+    for (std::size_t i = 0; i + 2 < p.indices.size(); i += 3) {
+      for (std::size_t k = 0; k < 3; ++k) {
+        const unsigned src = p.indices[i + k];
+        if (src >= file_vertices.size()) return {};  // a face the file would not hold: read it
+        const aiVector3D& v = file_vertices[src];
+        const auto key = std::make_tuple(v.x + 0.0f, v.y + 0.0f, v.z + 0.0f);
+        auto [it, added] = index_of.emplace(key, static_cast<unsigned>(m.vertices_m.size()));
+        if (added) {
+          const aiVector3D w = T * v;
+          m.vertices_m.emplace_back(w.x, w.y, w.z);
+        }
+        m.indices.push_back(it->second);
+      }
+    }
+    if (!m.indices.empty()) out.push_back(std::move(m));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<MeshPart> objAsRead(const std::vector<MeshPart>& parts) {
+  try {
+    return objAsReadParts(parts);
+  } catch (const NumberParseError&) {
+    return {};
+  }
 }
 
 SplitMesh splitByPlane(const MeshPart& mesh, const Eigen::Vector3d& point, const Eigen::Vector3d& normal) {

@@ -44,9 +44,18 @@ Tree::Tree(World& world, const TreeParams& p) : world_(world), p_(p) {
   branch_frame_W_ = Eigen::Isometry3d::Identity();
   branch_frame_W_.translation() = p.base_W_m;
   branch_frame_W_.linear() = Eigen::AngleAxisd(p.lean_rad, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  // A heading other than 0 turns the limb and the lean about +z (kept apart so that the default
+  // computes exactly as it always has).
+  const bool turned = p.yaw_rad != 0.0;
+  const Eigen::Matrix3d R_yaw = Eigen::AngleAxisd(p.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  if (turned) branch_frame_W_.linear() = R_yaw * branch_frame_W_.linear();
 
   // ---- static trunk and limb, written and read back as one OBJ
-  const Eigen::Vector3d trunk_base(p.base_W_m.x() + p.trunk_offset_m, p.base_W_m.y(), 0.0);
+  const Eigen::Vector3d trunk_offset = turned ? Eigen::Vector3d(R_yaw * Eigen::Vector3d(p.trunk_offset_m, 0.0, 0.0))
+                                              : Eigen::Vector3d(p.trunk_offset_m, 0.0, 0.0);
+  const Eigen::Vector3d trunk_base = turned ? Eigen::Vector3d(p.base_W_m.x() + trunk_offset.x(),
+                                                              p.base_W_m.y() + trunk_offset.y(), 0.0)
+                                            : Eigen::Vector3d(p.base_W_m.x() + p.trunk_offset_m, p.base_W_m.y(), 0.0);
   const double trunk_top_z = p.base_W_m.z() + 1.5;
   const std::vector<assets::MeshPart> tree_parts = {
       assets::frustumMesh("trunk", trunk_base, Eigen::Vector3d(trunk_base.x(), trunk_base.y(), trunk_top_z),

@@ -31,6 +31,9 @@ struct TreeParams {
   double branch_mass_kg = 2.9;
   double branch_com_fraction = 0.35;        ///< CoM along the branch from its base (allometry)
   double lean_rad = 0.17;
+  /// Heading of the limb about +z: the trunk lies along R_z(yaw) x from the base, and the branch
+  /// leans about R_z(yaw) y. 0 (the default): the +x of the description above.
+  double yaw_rad = 0.0;
   double trunk_offset_m = 0.8;              ///< trunk axis at base + offset along +x
   double trunk_diameter_m = 0.30;
   double limb_diameter_m = 0.10;

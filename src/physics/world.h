@@ -76,6 +76,8 @@ class World {
   double dt_s() const { return dt_s_; }
   /// True when the airframe has a contact point with the ground after the last step.
   bool airframeTouchesGround() const;
+  /// True when the airframe has a contact point with any body but the ground (a tree, a piece).
+  bool airframeTouchesOtherThanGround() const;
   const AirframeBodyParams& airframeParams() const { return airframe_params_; }
 
   /// The Bullet objects, for the glue that adds bodies and constraints (saw, tree, kerf).

@@ -165,6 +165,9 @@ void chartPanel(cv::Mat& frame, const cv::Rect& r, const Overlay& o, const Metri
   text(panel, "ESO est", {m.pad, m.pad + m.line / 2}, m, kEstimate, fs);
   text(panel, "truth", {m.pad + static_cast<int>(std::lround(100 * m.font / 0.55)), m.pad + m.line / 2}, m, kTruth,
        fs);
+  // What is plotted and its unit: the pitch-axis disturbance (angular acceleration), over the last frames.
+  text(panel, "pitch dist. rad/s^2", {m.pad + static_cast<int>(std::lround(175 * m.font / 0.55)), m.pad + m.line / 2}, m,
+       kDim, 0.7);
   const cv::Rect plot(m.pad, m.pad + m.line, panel.cols - 2 * m.pad, panel.rows - 2 * m.pad - m.line);
   if (plot.width > 2 && plot.height > 2) {
     cv::rectangle(panel, plot, cv::Scalar(90, 90, 90), 1);

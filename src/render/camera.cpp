@@ -62,7 +62,7 @@ Eigen::Vector2d projectToPixel(const Eigen::Matrix4d& view, const Eigen::Matrix4
 }
 
 const std::vector<std::string>& cameraNames() {
-  static const std::vector<std::string> names{"chase", "side", "saw"};
+  static const std::vector<std::string> names{"cut", "chase", "side", "saw"};
   return names;
 }
 
@@ -71,7 +71,16 @@ CameraPose cameraFor(const std::string& name, const Snapshot& snapshot) {
   const Eigen::Vector3d forward_W(cy, sy, 0.0);
   const Eigen::Vector3d left_W(-sy, cy, 0.0);
   CameraPose pose;
-  if (name == "chase") {
+  if (name == "cut") {
+    // Three-quarter view from the saw's (the robot's right) side and a little ahead, just above the
+    // blade's plane and under the rotors': the blade's face, the cut on the branch's near side and the
+    // whole airframe behind them. It aims between the cut point and the robot, so it follows the
+    // contact as the robot closes in, and leaves room below the cut for the falling piece.
+    const Eigen::Vector3d up_W = Eigen::Vector3d::UnitZ();
+    pose.target = 0.7 * snapshot.cut_point_W_m + 0.3 * snapshot.focus_W_m - 0.12 * up_W;
+    pose.eye = pose.target + 0.45 * forward_W - 1.55 * left_W + 0.38 * up_W;
+    pose.fov_y_rad = 50.0 * std::numbers::pi / 180.0;
+  } else if (name == "chase") {
     // 2.6 m behind, 1.1 m above: the whole airframe (1.4 m across) and the branch ahead fit in 50 deg.
     pose.target = snapshot.focus_W_m;
     pose.eye = snapshot.focus_W_m - 2.6 * forward_W + Eigen::Vector3d(0, 0, 1.1);

@@ -36,6 +36,9 @@ struct CameraPose {
 /// Names cameraFor accepts, in the order a help text would list them.
 const std::vector<std::string>& cameraNames();
 
+/// cut:   the default: a three-quarter view from the saw's side, a little ahead and just above the
+///        blade's plane, aimed between the cut point and the robot: blade, cut point and airframe
+///        in view and in the clear through approach, cut, separation and the falling piece;
 /// chase: behind and above the robot along its yaw, looking at its CoM;
 /// side:  from the robot's side, looking along +y of W at the cut point;
 /// saw:   close-up of the blade region around the cut point.

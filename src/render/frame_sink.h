@@ -1,7 +1,7 @@
 // Where the loop's frames go when a video is asked for: the renderer, the annotation and the
 // encoder behind a small interface. It lives in a module (libskyprune_video.so) loaded only when a
 // run asks for a video, so that a plain run neither starts EGL nor pays at start-up for the
-// hundreds of shared libraries OpenCV's video I/O and FFmpeg bring.
+// shared libraries EGL and FFmpeg bring.
 #pragma once
 
 #include "render/overlay.h"
@@ -16,9 +16,13 @@ struct VideoOptions {
   bool mp4 = true;                   ///< write an MP4 (H.264, yuv420p)
   std::filesystem::path file;        ///< where; empty: the run folder's video.mp4
   std::filesystem::path frames_dir;  ///< also write each frame as PNG here; empty: none
-  std::string camera = "chase";      ///< chase | side | saw
+  std::string camera = "cut";        ///< cut | chase | side | saw | composite
   int width = 1280, height = 720;
-  double fps = 30.0;                 ///< rounded to a whole number of physics ticks per frame
+  /// Frames per second of video time (= simulated time): frame k shows the physics tick nearest
+  /// k / fps, and the file's rate is exactly fps (30 -> 30/1).
+  double fps = 30.0;
+  int crf = 23;                      ///< x264 constant rate factor, 0 (lossless) .. 51
+  std::string preset = "veryfast";   ///< x264 speed preset, superfast .. placebo
   /// full: 4x multisampling and a 2048 px sun shadow map; preview: neither (about twice the frames
   /// per second on a CPU renderer, for quick looks and CI artifacts).
   std::string quality = "full";

@@ -336,6 +336,21 @@ std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> boundingChunks(const as
   return boxes;
 }
 
+/// The unit cube [-0.5, 0.5]^3 (kUnitBoxMesh), outward counter-clockwise faces.
+assets::MeshPart unitBox() {
+  assets::MeshPart box;
+  box.name = "box";
+  for (int i = 0; i < 8; ++i) box.vertices_m.emplace_back((i & 1) ? 0.5 : -0.5, (i & 2) ? 0.5 : -0.5, (i & 4) ? 0.5 : -0.5);
+  // Each face as two triangles, counter-clockwise seen from outside.
+  box.indices = {0, 2, 3, 0, 3, 1,   // -z
+                 4, 5, 7, 4, 7, 6,   // +z
+                 0, 1, 5, 0, 5, 4,   // -y
+                 2, 6, 7, 2, 7, 3,   // +y
+                 0, 4, 6, 0, 6, 2,   // -x
+                 1, 3, 7, 1, 7, 5};  // +x
+  return box;
+}
+
 void uploadInterleaved(const std::vector<float>& data, GLuint& vao, GLuint& vbo) {
   glGenVertexArrays(1, &vao);
   glGenBuffers(1, &vbo);
@@ -495,7 +510,8 @@ Renderer::~Renderer() {
 
 const std::vector<Renderer::GpuPart>& Renderer::mesh(const std::string& path) {
   if (auto it = meshes_.find(path); it != meshes_.end()) return it->second;
-  const std::vector<assets::MeshPart> parts = assets::loadMeshFile(path);  // throws AssetError
+  const std::vector<assets::MeshPart> parts =
+      path == kUnitBoxMesh ? std::vector<assets::MeshPart>{unitBox()} : assets::loadMeshFile(path);  // throws AssetError
   std::vector<GpuPart> gpu;
   for (const assets::MeshPart& part : parts) {
     GpuPart g;

@@ -24,6 +24,10 @@ struct MeshInstance {
   bool scenery = false;
 };
 
+/// A mesh the renderer builds itself: the unit cube [-0.5, 0.5]^3, one part "box". A MeshInstance
+/// of it may scale it through pose_W's linear part (rotation * diag(size)): the video's kerf.
+inline constexpr const char* kUnitBoxMesh = "builtin:unit_box";
+
 struct Snapshot {
   double t_s = 0;
   std::vector<MeshInstance> objects;

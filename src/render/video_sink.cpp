@@ -38,7 +38,10 @@ class VideoSink final : public FrameSink {
     const int msaa = full ? 4 : 0, shadow_px = full ? 2048 : 0;
     renderer_ = composite_ ? std::make_unique<Renderer>(o.width / 2, o.height / 2, msaa, shadow_px)
                            : std::make_unique<Renderer>(o.width, o.height, msaa, shadow_px);
-    if (!o.file.empty()) writer_ = std::make_unique<VideoWriter>(o.file.string(), o.width, o.height, frame_rate_hz);
+    if (!o.file.empty()) {
+      writer_ = std::make_unique<VideoWriter>(o.file.string(), o.width, o.height, frame_rate_hz,
+                                              EncoderSettings{o.crf, o.preset});
+    }
     if (!o.frames_dir.empty()) std::filesystem::create_directories(o.frames_dir);
   }
 

@@ -1,12 +1,154 @@
 #include "render/video_writer.h"
 
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavformat/avformat.h>
+#include <libavutil/log.h>
+#include <libavutil/opt.h>
+#include <libavutil/rational.h>
+#include <libswscale/swscale.h>
+}
+
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <system_error>
 
 namespace skyprune::render {
 
-VideoWriter::VideoWriter(const std::string& path, int width, int height, double fps)
+namespace {
+
+std::string avError(int code) {
+  char buf[AV_ERROR_MAX_STRING_SIZE] = {0};
+  av_strerror(code, buf, sizeof buf);
+  return buf;
+}
+
+}  // namespace
+
+/// The muxer, the encoder and the BGR -> YUV converter of one file. Used by one thread at a time
+/// (the constructor's, then the encoder thread's).
+struct VideoWriter::Codec {
+  std::string path;  ///< the final name, for messages
+  AVFormatContext* fmt = nullptr;
+  AVCodecContext* enc = nullptr;
+  AVStream* stream = nullptr;
+  SwsContext* sws = nullptr;
+  AVFrame* yuv = nullptr;
+  AVPacket* pkt = nullptr;
+  std::int64_t next_pts = 0;
+  bool header_written = false;
+
+  Codec(const std::string& final_path, const std::string& file, int width, int height, double fps,
+        const EncoderSettings& s)
+      : path(final_path) {
+    if (s.crf < 0 || s.crf > 51) throw RenderError(path + ": crf " + std::to_string(s.crf) + ": expected 0 to 51");
+    if (s.preset == "ultrafast") throw RenderError(path + ": preset ultrafast cannot give H.264 High; use superfast or slower");
+    av_log_set_level(AV_LOG_ERROR);  // x264's banner and statistics are no news on a run's console
+    const AVCodec* codec = avcodec_find_encoder_by_name("libx264");
+    if (codec == nullptr) {
+      throw RenderError(path + ": libavcodec has no libx264 encoder (Debian: libavcodec59 brings it)");
+    }
+    check(avformat_alloc_output_context2(&fmt, nullptr, "mp4", file.c_str()), "cannot set up an MP4 muxer");
+    stream = avformat_new_stream(fmt, nullptr);
+    enc = avcodec_alloc_context3(codec);
+    if (stream == nullptr || enc == nullptr) throw RenderError(path + ": out of memory opening the encoder");
+    // A whole-number rate exactly; any other as the nearest fraction (29.97 -> 30000/1001).
+    const AVRational rate = std::abs(fps - std::round(fps)) < 1e-9 ? AVRational{static_cast<int>(std::lround(fps)), 1}
+                                                                   : av_d2q(fps, 1001 * 1000);
+    enc->width = width;
+    enc->height = height;
+    enc->pix_fmt = AV_PIX_FMT_YUV420P;
+    enc->time_base = av_inv_q(rate);
+    enc->framerate = rate;
+    enc->gop_size = std::max(1, static_cast<int>(std::lround(2.0 * fps)));  // a keyframe every 2 s: seekable
+    enc->color_range = AVCOL_RANGE_MPEG;
+    enc->colorspace = AVCOL_SPC_BT709;
+    enc->color_primaries = AVCOL_PRI_BT709;
+    enc->color_trc = AVCOL_TRC_BT709;
+    if (fmt->oformat->flags & AVFMT_GLOBALHEADER) enc->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
+    AVDictionary* opts = nullptr;
+    av_dict_set(&opts, "preset", s.preset.c_str(), 0);
+    av_dict_set(&opts, "profile", "high", 0);
+    av_dict_set(&opts, "crf", std::to_string(s.crf).c_str(), 0);
+    const int opened = avcodec_open2(enc, codec, &opts);
+    av_dict_free(&opts);
+    check(opened, "cannot open libx264 (preset " + s.preset + ", crf " + std::to_string(s.crf) + ")");
+    check(avcodec_parameters_from_context(stream->codecpar, enc), "cannot set the stream's parameters");
+    stream->time_base = enc->time_base;
+    stream->avg_frame_rate = rate;
+    stream->r_frame_rate = rate;
+    check(avio_open(&fmt->pb, file.c_str(), AVIO_FLAG_WRITE), "cannot create " + file);
+    AVDictionary* mux = nullptr;
+    av_dict_set(&mux, "movflags", "+faststart", 0);
+    const int header = avformat_write_header(fmt, &mux);
+    av_dict_free(&mux);
+    check(header, "cannot write the MP4 header");
+    header_written = true;
+    sws = sws_getContext(width, height, AV_PIX_FMT_BGR24, width, height, AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr,
+                         nullptr, nullptr);
+    yuv = av_frame_alloc();
+    pkt = av_packet_alloc();
+    if (sws == nullptr || yuv == nullptr || pkt == nullptr) throw RenderError(path + ": cannot set up the converter");
+    // BGR (full range) to BT.709 limited-range YUV, as the stream says.
+    const int* bt709 = sws_getCoefficients(SWS_CS_ITU709);
+    sws_setColorspaceDetails(sws, sws_getCoefficients(SWS_CS_DEFAULT), 1, bt709, 0, 0, 1 << 16, 1 << 16);
+    yuv->format = AV_PIX_FMT_YUV420P;
+    yuv->width = width;
+    yuv->height = height;
+    check(av_frame_get_buffer(yuv, 0), "cannot allocate a frame");
+  }
+
+  ~Codec() {
+    sws_freeContext(sws);
+    av_frame_free(&yuv);
+    av_packet_free(&pkt);
+    avcodec_free_context(&enc);
+    if (fmt != nullptr) {
+      if (fmt->pb != nullptr) avio_closep(&fmt->pb);
+      avformat_free_context(fmt);
+    }
+  }
+  Codec(const Codec&) = delete;
+  Codec& operator=(const Codec&) = delete;
+
+  void check(int code, const std::string& what) const {
+    if (code < 0) throw RenderError(path + ": " + what + ": " + avError(code));
+  }
+
+  /// Sends one frame (nullptr: the end) and writes the packets the encoder has ready.
+  void send(const AVFrame* frame) {
+    check(avcodec_send_frame(enc, frame), "encoding failed");
+    for (;;) {
+      const int r = avcodec_receive_packet(enc, pkt);
+      if (r == AVERROR(EAGAIN) || r == AVERROR_EOF) return;
+      check(r, "encoding failed");
+      av_packet_rescale_ts(pkt, enc->time_base, stream->time_base);
+      pkt->stream_index = stream->index;
+      check(av_interleaved_write_frame(fmt, pkt), "cannot write to the file");
+    }
+  }
+
+  void encode(const cv::Mat& bgr) {
+    check(av_frame_make_writable(yuv), "cannot reuse the frame");
+    const std::uint8_t* src[1] = {bgr.data};
+    const int src_stride[1] = {static_cast<int>(bgr.step[0])};
+    sws_scale(sws, src, src_stride, 0, bgr.rows, yuv->data, yuv->linesize);
+    yuv->pts = next_pts++;
+    send(yuv);
+  }
+
+  /// Drains the encoder and writes the index (moved to the front: faststart).
+  void finish() {
+    send(nullptr);
+    check(av_write_trailer(fmt), "cannot finish the MP4");
+    check(avio_closep(&fmt->pb), "cannot close the file");
+  }
+};
+
+VideoWriter::VideoWriter(const std::string& path, int width, int height, double fps, const EncoderSettings& settings)
     : path_(path), tmp_path_(path + ".tmp.mp4"), width_(width), height_(height) {
   if (width < 2 || height < 2 || width % 2 != 0 || height % 2 != 0) {
     // yuv420p halves the chroma planes: odd sizes cannot be encoded.
@@ -16,19 +158,11 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   if (!(fps > 0)) throw RenderError(path + ": fps must be > 0");
   std::error_code ec;
   std::filesystem::remove(tmp_path_, ec);
-  const int fourcc = cv::VideoWriter::fourcc('a', 'v', 'c', '1');
-  if (!writer_.open(tmp_path_, cv::CAP_FFMPEG, fourcc, fps, cv::Size(width, height), true)) {
-    throw RenderError(path + ": cannot open an H.264 (avc1) MP4 writer through OpenCV's FFmpeg backend; "
-                      "check that the directory is writable and that OpenCV's videoio has FFmpeg with an "
-                      "H.264 encoder (Debian: libopencv-videoio-dev, which brings libavcodec with libx264)");
-  }
+  codec_ = std::make_unique<Codec>(path, tmp_path_, width, height, fps, settings);
   encoder_ = std::thread([this] { encodeLoop(); });
 }
 
-VideoWriter::~VideoWriter() {
-  stopEncoder();
-  if (!closed_) writer_.release();
-}
+VideoWriter::~VideoWriter() { stopEncoder(); }
 
 void VideoWriter::encodeLoop() {
   using Clock = std::chrono::steady_clock;
@@ -54,7 +188,14 @@ void VideoWriter::encodeLoop() {
       }
     }
     const Clock::time_point t1 = Clock::now();
-    if (!failed) writer_.write(job.frame);
+    if (!failed) {
+      try {
+        codec_->encode(job.frame);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        error_ = std::current_exception();
+      }
+    }
     const Clock::time_point t2 = Clock::now();
     std::lock_guard<std::mutex> lock(mutex_);
     finish_s_ += std::chrono::duration<double>(t1 - t0).count();
@@ -99,8 +240,8 @@ void VideoWriter::close() {
   if (closed_) return;
   closed_ = true;
   stopEncoder();  // drains the queue first
-  writer_.release();
   if (error_) std::rethrow_exception(error_);
+  codec_->finish();
   std::error_code ec;
   std::filesystem::rename(tmp_path_, path_, ec);
   if (ec) throw RenderError(path_ + ": cannot rename " + tmp_path_ + ": " + ec.message());

@@ -66,6 +66,22 @@ struct SawConfig {
   }
 };
 
+/// What the robot draws from its battery (robot file `power:`): the rotors' shaft power k_m w^3 per
+/// rotor and the saw motor's electrical power, through one motor-and-ESC efficiency; the ducts at a
+/// constant electrical power per newton; the avionics at a constant power (docs/model.md, "Energy").
+struct PowerConfig {
+  double battery_capacity_Wh = 222.0;   ///< 6S 10 Ah (assumed)
+  double motor_esc_efficiency = 0.8;    ///< shaft (or saw) power / electrical power (assumed)
+  double duct_W_per_N = 12.0;           ///< electrical power per newton of duct thrust (assumed, EDF)
+  double avionics_W = 15.0;             ///< flight computer, sensors, radio (assumed)
+  template <class V> void fields(V& v) {
+    v.field("battery_capacity_Wh", battery_capacity_Wh, Range::positive());
+    v.field("motor_esc_efficiency", motor_esc_efficiency, {0.0, 1.0, true});
+    v.field("duct_W_per_N", duct_W_per_N, Range::nonNegative());
+    v.field("avionics_W", avionics_W, Range::nonNegative());
+  }
+};
+
 struct RobotConfig {
   std::string name = "pruner";
   double mass_kg = 9.0;
@@ -80,6 +96,7 @@ struct RobotConfig {
   DuctSpec ducts;
   DragConfig drag;
   SawConfig saw;
+  PowerConfig power;
   template <class V> void fields(V& v) {
     v.field("name", name);
     v.field("mass_kg", mass_kg, Range::positive());
@@ -91,6 +108,7 @@ struct RobotConfig {
     v.section("ducts", ducts);
     v.section("drag", drag);
     v.section("saw", saw);
+    v.section("power", power);
   }
 };
 
@@ -100,7 +118,10 @@ struct PhysicsConfig {
   double rate_hz = 1000.0;
   double gravity_mps2 = 9.81;
   template <class V> void fields(V& v) {
-    v.field("rate_hz", rate_hz, Range::closed(100.0, 20000.0));
+    // 500 Hz to 5 kHz: the shipped scenarios pass their checks at both ends but for the marginal
+    // noisy-sensor bind (tests/scenarios/test_cut_scenarios.cpp); at 10 kHz the paper cut pitches
+    // over after the separation, which is not understood yet (docs/reference.md, "Scenarios").
+    v.field("rate_hz", rate_hz, Range::closed(500.0, 5000.0));
     v.field("gravity_mps2", gravity_mps2, Range::nonNegative());
   }
 };
@@ -251,6 +272,59 @@ struct BranchConfig {
   }
 };
 
+/// One branch of a pruning job's tree (tree.branches[]): it leaves its limb at height_m, limb_length_m
+/// out from the trunk axis towards azimuth_deg (about +z from +x_W), and leans by lean_deg towards
+/// the trunk (positive) or away from it; the robot comes at it from outside, facing the trunk.
+struct TreeBranchConfig {
+  double diameter_m = 0.03;
+  std::string species = "eucalyptus";    ///< a name in the species table
+  double height_m = 2.0;                 ///< the branch's base above the ground
+  double azimuth_deg = 0.0;              ///< direction from the trunk axis to the branch's base
+  double lean_deg = 10.0;                ///< from vertical; positive leans towards the trunk
+  double cut_height_m = 0.4;             ///< cut this far up the branch from its base
+  std::optional<double> length_m;        ///< default: allometry, 1.02 D[cm]^0.78 m
+  std::optional<double> mass_kg;         ///< default: allometry, 0.043 D[cm]^2.79 kg
+  std::optional<double> tip_diameter_m;  ///< default: D / 3
+  std::string mesh;                      ///< optional branch mesh (base at origin, axis +z)
+  template <class V> void fields(V& v) {
+    v.field("diameter_m", diameter_m, {0.0, 0.3, true});
+    v.field("species", species);
+    v.field("height_m", height_m, {0.3, 30.0, false});
+    v.field("azimuth_deg", azimuth_deg, Range::closed(-360.0, 360.0));
+    v.field("lean_deg", lean_deg, Range::closed(-45.0, 45.0));
+    v.field("cut_height_m", cut_height_m, Range::positive());
+    v.field("length_m", length_m, Range::positive());
+    v.field("mass_kg", mass_kg, Range::positive());
+    v.field("tip_diameter_m", tip_diameter_m, Range::positive());
+    v.path("mesh", mesh);
+  }
+};
+
+/// A pruning job's tree: a trunk with a limb to each branch (mission.type pruning_job).
+struct TreeConfig {
+  Eigen::Vector3d trunk_base_m{0.0, 0.0, 0.0};  ///< where the trunk axis meets the ground, W
+  double trunk_diameter_m = 0.30;
+  double limb_length_m = 0.8;                   ///< trunk axis to each branch's base
+  std::vector<TreeBranchConfig> branches;
+  template <class V> void fields(V& v) {
+    v.field("trunk_base_m", trunk_base_m);
+    v.field("trunk_diameter_m", trunk_diameter_m, Range::closed(0.02, 3.0));
+    v.field("limb_length_m", limb_length_m, Range::closed(0.1, 10.0));
+    v.list("branches", branches);
+  }
+};
+
+/// A power line near the tree: a polyline of conductor (points_m, W) and the clearance nothing may
+/// come within (the robot's collision shape, a falling piece).
+struct PowerLineConfig {
+  std::vector<Eigen::Vector3d> points_m;  ///< two or more points; none: no line
+  double clearance_m = 1.0;
+  template <class V> void fields(V& v) {
+    v.field("points_m", points_m);
+    v.field("clearance_m", clearance_m, Range::nonNegative());
+  }
+};
+
 /// The cutting model's options (docs/model.md section 8).
 struct CuttingConfig {
   std::string species_file;         ///< wood species table (YAML); required for a cut
@@ -261,14 +335,26 @@ struct CuttingConfig {
   }
 };
 
-enum class MissionType { Tracking, Hover, Path, Cut };
-inline constexpr EnumNames<MissionType, 4> kMissionTypeNames{{{"tracking", MissionType::Tracking},
+enum class MissionType { Tracking, Hover, Path, Cut, PruningJob };
+inline constexpr EnumNames<MissionType, 5> kMissionTypeNames{{{"tracking", MissionType::Tracking},
                                                               {"hover", MissionType::Hover},
                                                               {"path", MissionType::Path},
-                                                              {"cut", MissionType::Cut}}};
+                                                              {"cut", MissionType::Cut},
+                                                              {"pruning_job", MissionType::PruningJob}}};
+
+/// The order a pruning job takes its targets in: as listed, or always the nearest by route next.
+enum class TargetOrder { Given, Nearest };
+inline constexpr EnumNames<TargetOrder, 2> kTargetOrderNames{
+    {{"given", TargetOrder::Given}, {"nearest", TargetOrder::Nearest}}};
 
 struct MissionConfig {
-  MissionType type = MissionType::Tracking;  ///< tracking | hover | path | cut
+  MissionType type = MissionType::Tracking;  ///< tracking | hover | path | cut | pruning_job
+  // pruning jobs: the targets in this order, transit between them clear of the tree and the line
+  TargetOrder order = TargetOrder::Given;     ///< given | nearest
+  double transit_speed_mps = 0.5;            ///< along the transit route
+  double transit_yaw_rate_radps = 0.3;       ///< at most, turning to face the next target
+  double transit_margin_m = 0.3;             ///< kept beyond the robot's radius from the tree in transit
+  bool return_to_start = true;               ///< fly back to the start after the last target
   Eigen::Vector3d hover_point_m{0.0, 0.0, 2.0};   ///< hover: target; tracking: altitude hold
   Eigen::Vector3d path_end_m{5.0, 0.0, 2.0};      ///< path: straight line from hover_point_m
   double path_speed_mps = 0.5;
@@ -286,6 +372,11 @@ struct MissionConfig {
   Eigen::Vector3d branch_position_error_m{0.0, 0.0, 0.0};
   template <class V> void fields(V& v) {
     v.choice("type", type, kMissionTypeNames);
+    v.choice("order", order, kTargetOrderNames);
+    v.field("transit_speed_mps", transit_speed_mps, Range::closed(0.05, 3.0));
+    v.field("transit_yaw_rate_radps", transit_yaw_rate_radps, Range::closed(0.01, 3.0));
+    v.field("transit_margin_m", transit_margin_m, Range::closed(0.0, 5.0));
+    v.field("return_to_start", return_to_start);
     v.field("duct_feed_N", duct_feed_N, Range::closed(0.0, 30.0));
     v.field("hover_point_m", hover_point_m);
     v.field("path_end_m", path_end_m);
@@ -420,6 +511,12 @@ struct ChecksConfig {
   std::optional<std::string> cut_failure;  ///< the failure a cut is expected to end with (or "none")
   std::optional<double> max_cutting_abs_roll_deg, max_cutting_abs_pitch_deg;  ///< over the cut phase
   std::optional<double> max_eso_rms_error_radps2;  ///< ESO estimate against the truth, worst axis
+  // pruning jobs (summary.job)
+  std::optional<bool> all_targets_cut;        ///< every target cut (expected value)
+  std::optional<double> min_line_distance_m;  ///< the robot never came closer to the line than this
+  std::optional<bool> pieces_clear_of_line;   ///< no falling piece entered the line's clearance (expected value)
+  std::optional<bool> robot_clear_of_tree;    ///< the airframe never touched the tree (expected value)
+  std::optional<double> max_job_time_s, max_energy_Wh;
   template <class V> void fields(V& v) {
     v.field("exit_status", exit_status);
     v.field("cut_success", cut_success);
@@ -434,6 +531,12 @@ struct ChecksConfig {
     v.field("max_rms_pitch_error_deg", max_rms_pitch_error_deg, Range::nonNegative());
     v.field("max_rms_yaw_error_deg", max_rms_yaw_error_deg, Range::nonNegative());
     v.field("max_cut_duration_s", max_cut_duration_s, Range::positive());
+    v.field("all_targets_cut", all_targets_cut);
+    v.field("min_line_distance_m", min_line_distance_m, Range::nonNegative());
+    v.field("pieces_clear_of_line", pieces_clear_of_line);
+    v.field("robot_clear_of_tree", robot_clear_of_tree);
+    v.field("max_job_time_s", max_job_time_s, Range::positive());
+    v.field("max_energy_Wh", max_energy_Wh, Range::positive());
   }
 };
 
@@ -458,6 +561,8 @@ struct Scenario {
   control::AllocationSwitching allocation_switching = control::AllocationSwitching::Step;  ///< step | blend | off
   double allocation_blend_s = 0.3;            ///< ramp time of the blended switch
   BranchConfig branch;
+  TreeConfig tree;            ///< pruning jobs
+  PowerLineConfig power_line;  ///< pruning jobs
   CuttingConfig cutting;
   MissionConfig mission;
   InitialConfig initial;
@@ -479,6 +584,8 @@ struct Scenario {
     v.choice("allocation_switching", allocation_switching, control::kAllocationSwitchingNames);
     v.field("allocation_blend_s", allocation_blend_s, Range::closed(0.0, 5.0));
     v.section("branch", branch);
+    v.section("tree", tree);
+    v.section("power_line", power_line);
     v.section("cutting", cutting);
     v.section("mission", mission);
     v.section("initial", initial);

@@ -1,6 +1,7 @@
 #include "sim/config_io.h"
 
 #include "assets/mesh.h"
+#include "cutting/branch_section.h"
 #include "sim/controller_plugin.h"
 #include "sim/species_table.h"
 
@@ -302,6 +303,30 @@ void FieldReader::field(const char* key, Eigen::Vector3d& value, Range range) {
   }
 }
 
+void FieldReader::field(const char* key, std::vector<Eigen::Vector3d>& value, Range range) {
+  known_.insert(key);
+  const YAML::Node n = lookup(key);
+  if (!n) return;
+  if (n.IsNull()) {
+    value.clear();
+    return;
+  }
+  if (!n.IsSequence()) fail(key, n, "a list of points, each a list of 3 numbers");
+  std::vector<Eigen::Vector3d> points;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    // Each point read as a 3-vector field of a one-key mapping, so its errors name the index.
+    const std::string item_key = std::string(key) + "[" + std::to_string(i) + "]";
+    YAML::Node holder(YAML::NodeType::Map);
+    holder[item_key] = n[i];
+    FieldReader sub(holder, prefix_, origin_);
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    if (!n[i].IsSequence()) fail(item_key.c_str(), n[i], "a list of 3 numbers");
+    sub.field(item_key.c_str(), p, range);
+    points.push_back(p);
+  }
+  value = points;
+}
+
 void FieldReader::field(const char* key, bool& value) {
   known_.insert(key);
   const YAML::Node n = lookup(key);
@@ -461,6 +486,17 @@ void FieldWriter::field(const char* key, const std::optional<double>& value, Ran
 void FieldWriter::field(const char* key, const Eigen::Vector3d& value, Range) {
   out_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
   for (int i = 0; i < 3; ++i) out_ << formatValue(value[i]);
+  out_ << YAML::EndSeq;
+}
+void FieldWriter::field(const char* key, const std::vector<Eigen::Vector3d>& value, Range) {
+  out_ << YAML::Key << key << YAML::Value;
+  if (value.empty()) out_ << YAML::Flow;  // "[]" on the key's line
+  out_ << YAML::BeginSeq;
+  for (const Eigen::Vector3d& p : value) {
+    out_ << YAML::Flow << YAML::BeginSeq;
+    for (int i = 0; i < 3; ++i) out_ << formatValue(p[i]);
+    out_ << YAML::EndSeq;
+  }
   out_ << YAML::EndSeq;
 }
 void FieldWriter::field(const char* key, const bool& value) {
@@ -682,6 +718,55 @@ void validateCut(const Scenario& s, const Reject& bad) {
   }
 }
 
+/// What a pruning job needs: a tree with branches, the cutting model for each, a line of two or more
+/// points; and a tree or a line given with any other mission is an error, not a silent no-op.
+void validateJob(const Scenario& s, const Reject& bad) {
+  if (s.mission.type != MissionType::PruningJob) {
+    if (!s.tree.branches.empty()) bad("tree.branches", "only read with mission.type pruning_job");
+    if (!s.power_line.points_m.empty()) bad("power_line.points_m", "only read with mission.type pruning_job");
+    return;
+  }
+  if (s.tree.branches.empty()) bad("tree.branches", "required for a pruning job: a list of at least one branch");
+  if (s.cutting.species_file.empty()) {
+    bad("cutting.species_file", "required for a pruning job (e.g. ../assets/wood_species.yaml)");
+  }
+  if (s.robot.saw.blade_mesh.empty()) bad("robot.saw.blade_mesh", "required for a pruning job");
+  try {
+    s.robot.saw.blade.validate();
+  } catch (const std::invalid_argument& e) {
+    bad.raw("robot." + std::string(e.what()));
+  }
+  const auto table = loadSpeciesTable(s.cutting.species_file);
+  for (std::size_t i = 0; i < s.tree.branches.size(); ++i) {
+    const TreeBranchConfig& b = s.tree.branches[i];
+    const std::string key = "tree.branches." + std::to_string(i);
+    if (!table.count(b.species)) {
+      std::string names;
+      for (const auto& [name, sp] : table) names += " " + name;
+      bad(key + ".species", "expected one of" + names + " (from " + s.cutting.species_file + "), got '" + b.species + "'");
+    }
+    const double length_m = b.length_m.value_or(cutting::allometricLength_m(b.diameter_m));
+    if (b.cut_height_m >= length_m) {
+      bad(key + ".cut_height_m", "expected less than the branch's length (" + formatValue(length_m) + " m), got " +
+                                     formatValue(b.cut_height_m));
+    }
+    if (!b.mesh.empty()) {
+      try {
+        (void)assets::loadMeshFile(b.mesh);
+      } catch (const assets::AssetError& e) {
+        bad(key + ".mesh", "expected a readable triangle mesh: " + clipText(e.what(), 240));
+      }
+    }
+  }
+  const std::size_t n = s.power_line.points_m.size();
+  if (n == 1) bad("power_line.points_m", "expected two or more points (or none: no line), got one");
+  for (std::size_t i = 1; i < n; ++i) {
+    if ((s.power_line.points_m[i] - s.power_line.points_m[i - 1]).norm() < 1e-6) {
+      bad("power_line.points_m[" + std::to_string(i) + "]", "expected a point apart from the one before it");
+    }
+  }
+}
+
 /// Disturbances and references.
 void validateTimeline(const Scenario& s, const Reject& bad) {
   for (std::size_t i = 0; i < s.disturbance.torque_steps.size(); ++i) {
@@ -727,8 +812,8 @@ void validateChecks(const Scenario& s, const Reject& bad) {
   }
   if (s.checks.exit_status) {
     const std::string& e = *s.checks.exit_status;
-    if (e != "completed" && e != "crashed" && e != "diverged") {
-      bad("checks.exit_status", "expected one of completed crashed diverged, got '" + e + "'");
+    if (e != "completed" && e != "crashed" && e != "diverged" && e != "battery_empty") {
+      bad("checks.exit_status", "expected one of completed crashed diverged battery_empty, got '" + e + "'");
     }
   }
 }
@@ -741,6 +826,7 @@ void validateScenario(const Scenario& s, const std::string& label) {
   validateRobot(s, bad);
   validateController(s, bad);
   validateCut(s, bad);
+  validateJob(s, bad);
   validateTimeline(s, bad);
   validateMeshes(s, bad);
   validateChecks(s, bad);

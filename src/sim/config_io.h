@@ -11,6 +11,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <charconv>
+
 #include <filesystem>
 #include <initializer_list>
 #include <optional>
@@ -44,6 +46,8 @@ class FieldReader {
   void field(const char* key, double& value, Range range = Range::any());
   void field(const char* key, std::optional<double>& value, Range range = Range::any());
   void field(const char* key, Eigen::Vector3d& value, Range range = Range::any());
+  /// A list of points, each a list of 3 numbers.
+  void field(const char* key, std::vector<Eigen::Vector3d>& value, Range range = Range::any());
   void field(const char* key, bool& value);
   void field(const char* key, std::optional<bool>& value);
   void field(const char* key, std::string& value);
@@ -109,6 +113,27 @@ class FieldReader {
     if (!child) return;
     if (child.IsNull()) {
       items.clear();
+      return;
+    }
+    if (child.IsMap() && !origin_.has_lines) {
+      // --set LIST.INDEX.KEY=VALUE: the item at INDEX changed in place (INDEX = size: one appended).
+      for (auto it = child.begin(); it != child.end(); ++it) {
+        const std::string& index_text = it->first.Scalar();
+        std::size_t index = 0;
+        const auto [end, ec] = std::from_chars(index_text.data(), index_text.data() + index_text.size(), index);
+        const std::string item_key = std::string(key) + "." + index_text;
+        if (index_text.empty() || ec != std::errc() || end != index_text.data() + index_text.size() ||
+            index > items.size()) {
+          fail(item_key.c_str(), it->second,
+               "an item index in [0, " + std::to_string(items.size()) + "] (the list has " +
+                   std::to_string(items.size()) + " items; " + std::to_string(items.size()) + " appends one)");
+        }
+        if (!it->second.IsMap()) fail(item_key.c_str(), it->second, "a mapping");
+        if (index == items.size()) items.emplace_back();
+        FieldReader sub(it->second, dotted(item_key.c_str()), origin_);
+        items[index].fields(sub);
+        sub.finish();
+      }
       return;
     }
     if (!child.IsSequence()) fail(key, child, "a list of mappings");
@@ -191,6 +216,7 @@ class FieldWriter {
   void field(const char* key, const double& value, Range = Range::any());
   void field(const char* key, const std::optional<double>& value, Range = Range::any());
   void field(const char* key, const Eigen::Vector3d& value, Range = Range::any());
+  void field(const char* key, const std::vector<Eigen::Vector3d>& value, Range = Range::any());
   void field(const char* key, const bool& value);
   void field(const char* key, const std::optional<bool>& value);
   void field(const char* key, const std::string& value);

@@ -19,7 +19,8 @@ control::FlightStackConfig flightStackConfig(const Scenario& s, double control_d
   f.inertia_kgm2 = s.robot.inertia_kgm2;
   f.mass_kg = s.robot.mass_kg;
   f.contact_point_B_m = s.robot.contact_point_m;
-  f.switching = s.mission.type == MissionType::Cut ? s.allocation_switching : control::AllocationSwitching::Off;
+  const bool cuts = s.mission.type == MissionType::Cut || s.mission.type == MissionType::PruningJob;
+  f.switching = cuts ? s.allocation_switching : control::AllocationSwitching::Off;
   f.blend_s = s.allocation_blend_s;
   f.torque_limit_Nm = hoverTorqueAuthority_Nm(s.robot, s.physics.gravity_mps2);
   f.eso = c.eso;

@@ -65,7 +65,8 @@ void MetricsObserver::onSample(const Simulation& sim) {
 void MetricsObserver::finish(const Simulation& sim, RunResult& r) const {
   r.attitude = all_.stats();
   r.final_position_error_m = final_position_error_m_;
-  if (const cutting::CutStatus* cs = sim.cutStatus()) {
+  r.job = sim.jobReport();
+  if (const cutting::CutStatus* cs = r.job ? nullptr : sim.cutStatus()) {
     r.cut = *cs;
     r.cutting_attitude = cutting_.stats();
     r.free_piece_final_W_m = sim.freePiecePosition_W_m();

@@ -66,11 +66,13 @@ class MetricsObserver final : public Observer {
   double final_position_error_m_ = 0.0;
 };
 
-/// Renders, annotates and encodes a frame at every sample (attach at physics_rate / fps ticks).
-/// The rotors' angles are integrated every physics tick from their simulated speeds.
+/// Renders, annotates and encodes the video's frames (attach at every tick): frame k at the physics
+/// tick nearest k / fps, llround(k * physics_rate / fps), so that the video runs at exactly fps and
+/// lasts as long as the simulated time. The rotors' angles are integrated every physics tick from
+/// their simulated speeds.
 class VideoObserver final : public Observer {
  public:
-  VideoObserver(Simulation& sim, std::unique_ptr<render::FrameSink> sink,
+  VideoObserver(Simulation& sim, std::unique_ptr<render::FrameSink> sink, double fps,
                 std::function<void(const render::Snapshot&)> on_frame = {});
   void onSample(const Simulation& sim) override;
   /// Finishes the file; the frame count.
@@ -80,12 +82,18 @@ class VideoObserver final : public Observer {
  private:
   render::Overlay overlay(const Simulation& sim) const;
 
+  /// The tick of frame k.
+  std::int64_t frameTick(std::int64_t k) const;
+
   std::unique_ptr<render::FrameSink> sink_;
+  double ticks_per_frame_;          ///< physics_rate / fps, not rounded
+  std::int64_t next_frame_ = 0;     ///< k of the next frame due
   std::function<void(const render::Snapshot&)> on_frame_;
   std::vector<std::string> airframe_parts_;
   std::array<double, 4> rotor_angle_rad_{};  ///< about +z_B, for the propellers drawn
   std::array<Eigen::Vector3d, 4> propeller_hub_B_m_;
   std::vector<std::pair<double, double>> eso_history_;  ///< pitch z3 against the truth, last 240 frames
+  double depth_reached_m_ = 0.0;                        ///< the deepest cut so far (the HUD keeps it after separation)
 };
 
 }  // namespace skyprune::sim

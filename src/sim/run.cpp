@@ -118,19 +118,20 @@ RunResult runSimulation(Simulation& sim, const RunOptions& options, std::chrono:
   if (!options.out_dir.empty()) {
     std::filesystem::create_directories(options.out_dir);
     writeFileAtomic(options.out_dir / "scenario.yaml", emitScenario(sc));
-    telemetry = std::make_unique<TelemetryWriter>(options.out_dir / "telemetry.csv");
+    telemetry = std::make_unique<TelemetryWriter>(options.out_dir / "telemetry.csv",
+                                                  sc.mission.type == MissionType::PruningJob);
     const std::int64_t every_control_ticks =
         sc.output.telemetry_rate_hz <= 0.0 ? 1 : ticksPer(sc.controller.rate_hz, sc.output.telemetry_rate_hz);
     sim.addObserver(telemetry_observer.emplace(*telemetry), sim.controlDivisor() * every_control_ticks);
   }
 
-  // Video: frames at whole multiples of the physics tick, sim time as video time.
+  // Video: sim time as video time at exactly the asked rate; the observer looks at every tick for
+  // the frame due at the tick nearest k / fps.
   std::optional<VideoObserver> video;
   if (options.video) {
-    const std::int64_t frame_div = ticksPer(sc.physics.rate_hz, options.video->fps);
-    video.emplace(sim, openVideo(*options.video, sc.physics.rate_hz / static_cast<double>(frame_div)), options.on_frame);
+    video.emplace(sim, openVideo(*options.video, options.video->fps), options.video->fps, options.on_frame);
     result.render_device = video->device();
-    sim.addObserver(*video, frame_div);
+    sim.addObserver(*video, 1);
   }
 
   const std::int64_t progress_every = std::max<std::int64_t>(1, sim.totalTicks() / 100);

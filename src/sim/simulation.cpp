@@ -1,14 +1,18 @@
 #include "sim/simulation.h"
 
 #include "assets/mesh.h"
+
+#include <btBulletDynamicsCommon.h>
 #include "physics/frames.h"
 #include "sim/flight_setup.h"
 #include "sim/plant.h"
 #include "sim/reference.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <unistd.h>
 
@@ -90,6 +94,7 @@ Simulation::Plant::Plant(const Scenario& sc, const std::filesystem::path& mesh_d
   world.addAirframe({sc.robot.mass_kg * sc.plant.mass_scale, sc.robot.inertia_kgm2 * sc.plant.inertia_scale, sc.robot.mesh},
                     initialState(sc));
   if (sc.mission.type == MissionType::Cut) scene.emplace(buildCutScene(world, sc, mesh_dir));
+  if (sc.mission.type == MissionType::PruningJob) job.emplace(buildJobScene(world, sc, mesh_dir));
   const double omega_hover_radps =
       std::sqrt(sc.robot.mass_kg * sc.plant.mass_scale * sc.physics.gravity_mps2 / (4.0 * sc.robot.rotors.k_f));
   rotors.setSpeeds(Eigen::Vector4d::Constant(sc.initial.on_ground ? sc.robot.rotors.omega_min_radps : omega_hover_radps));
@@ -102,7 +107,8 @@ Simulation::Simulation(const Scenario& sc, SimulationOptions options)
       control_dt_s_(dt_s_ * static_cast<double>(control_div_)),
       total_ticks_(std::llround(sc.duration_s * sc.physics.rate_hz)),
       mesh_dir_(std::move(options.mesh_dir)) {
-  if (sc.mission.type == MissionType::Cut && mesh_dir_.empty()) mesh_dir_ = temp_mesh_dir_ = makeTempMeshDir();
+  const bool makes_meshes = sc.mission.type == MissionType::Cut || sc.mission.type == MissionType::PruningJob;
+  if (makes_meshes && mesh_dir_.empty()) mesh_dir_ = temp_mesh_dir_ = makeTempMeshDir();
   user_law_ = options.controller != nullptr;
   build(std::move(options.controller));
 }
@@ -113,6 +119,19 @@ void Simulation::build(std::unique_ptr<control::AttitudeController> law) {
     mission_ = std::make_unique<Mission>();
     if (plant_->scene) {
       mission_->cut.emplace(scenario_, plant_->scene->geometry, plant_->scene->engine->params().motor.noLoadSpeed_radps());
+    }
+    if (plant_->job) {
+      const JobScene& js = *plant_->job;
+      mission_->job.emplace(scenario_, js.geometry, js.engines.front()->params().motor.noLoadSpeed_radps());
+      Mission::JobLog& log = mission_->job_log;
+      const std::size_t n = js.engines.size();
+      log.power = {scenario_.robot.rotors.k_m, scenario_.robot.power.motor_esc_efficiency,
+                   scenario_.robot.power.duct_W_per_N, scenario_.robot.power.avionics_W,
+                   scenario_.robot.saw.motor.resistance_ohm};
+      log.target_energy.resize(n);
+      log.cutting.resize(n);
+      log.piece_min_m.resize(n);
+      log.piece_hit_s.resize(n);
     }
     flight_ = makeFlightStack(scenario_, control_dt_s_, std::move(law));
   } catch (...) {
@@ -156,6 +175,10 @@ void Simulation::addObserver(Observer& observer, std::int64_t every_ticks) {
 }
 
 const cutting::CutStatus* Simulation::cutStatus() const {
+  if (plant_->job) {
+    const int live = mission_->job_log.live;
+    return live >= 0 ? &plant_->job->engines[static_cast<std::size_t>(live)]->status() : nullptr;
+  }
   return plant_->scene ? &plant_->scene->engine->status() : nullptr;
 }
 
@@ -225,6 +248,10 @@ void Simulation::control() {
   actuator_torque_frame_Nm.y() += flight_->commands().contact_weight * scenario_.robot.contact_point_m.x() * actuator_thrust_N_;
   state_.dist_true_radps2 = w_dot_B_radps2_ - flight_->b0().cwiseProduct(actuator_torque_frame_Nm);
   state_.euler_true_rad = eulerZyxFromQuaternion(state_.truth.q_WB);
+  if (mission_->job && state_.job_phase == static_cast<int>(JobMission::Phase::Cut) && mission_->job_log.live >= 0) {
+    mission_->job_log.cutting[static_cast<std::size_t>(mission_->job_log.live)].add(
+        state_.euler_true_rad, flight_->commands().attitude_ref.angle_rad);
+  }
   recordSample();
   ++state_.control_tick;
 }
@@ -262,6 +289,10 @@ void Simulation::actuate() {
 
 void Simulation::cutBeforeStep() {
   if (plant_->scene) plant_->scene->engine->beforeStep(state_.t_s, dt_s_);
+  if (plant_->job && mission_->job_log.live >= 0) {
+    // Only the engine of the branch flown to drives the saw and works the wood.
+    plant_->job->engines[static_cast<std::size_t>(mission_->job_log.live)]->beforeStep(state_.t_s, dt_s_);
+  }
 }
 
 void Simulation::integrate() {
@@ -270,8 +301,11 @@ void Simulation::integrate() {
 }
 
 void Simulation::cutAfterStep() {
-  if (!plant_->scene) return;
-  cutting::CutEngine& engine = *plant_->scene->engine;
+  cutting::CutEngine* live = nullptr;
+  if (plant_->scene) live = plant_->scene->engine.get();
+  if (plant_->job && mission_->job_log.live >= 0) live = plant_->job->engines[static_cast<std::size_t>(mission_->job_log.live)].get();
+  if (live == nullptr) return;
+  cutting::CutEngine& engine = *live;
   engine.afterStep(state_.t_s + dt_s_);
   std::vector<char>& ring = plant_->contact_ring;
   ring[static_cast<std::size_t>(state_.tick) % ring.size()] = engine.status().contact ? 1 : 0;
@@ -303,7 +337,117 @@ void Simulation::check() {
     return;
   }
   state_.truth = next;
+  if (plant_->job) {
+    watchJob();
+    if (done()) return;
+    // The job over and a second of hover after it: the run ends there.
+    const std::optional<double> finished_s = mission_->job->finishedTime_s();
+    if (finished_s && static_cast<double>(state_.tick) * dt_s_ >= *finished_s + 1.0) {
+      state_.exit_status = ExitStatus::Completed;
+      return;
+    }
+  }
   if (state_.tick >= total_ticks_) state_.exit_status = ExitStatus::Completed;
+}
+
+void Simulation::watchJob() {
+  Mission::JobLog& log = mission_->job_log;
+  JobScene& js = *plant_->job;
+  const double t_s = static_cast<double>(state_.tick) * dt_s_;  // the end of the step just taken
+  // Energy over the step: the rotors, ducts and saw as they ran through it.
+  const cutting::CutStatus* cs = cutStatus();
+  const PowerDraw pd = electricalPower(log.power, plant_->rotors.speeds_radps(), plant_->ducts.left_N(),
+                                       plant_->ducts.right_N(), cs ? cs->motor_torque_Nm : 0.0,
+                                       cs ? cs->blade_speed_radps : 0.0, cs ? cs->motor_current_A : 0.0);
+  const auto phase = static_cast<std::size_t>(state_.job_phase.value_or(static_cast<int>(JobMission::Phase::Hover)));
+  log.energy.add(pd.total_W(), dt_s_, phase);
+  if (state_.job_target >= 0) log.target_energy[static_cast<std::size_t>(state_.job_target)].add(pd.total_W(), dt_s_, phase);
+  state_.energy_Wh = log.energy.total_Wh();
+  if (state_.energy_Wh >= scenario_.robot.power.battery_capacity_Wh) {
+    state_.exit_status = ExitStatus::BatteryEmpty;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "battery empty: %.4g Wh drawn of %.4g Wh", state_.energy_Wh,
+                  scenario_.robot.power.battery_capacity_Wh);
+    state_.exit_reason = buf;
+    return;
+  }
+  if (state_.tick % control_div_ != 0) return;
+  // Safety from the bodies' shapes, every control tick: the robot and each falling piece against
+  // the line, the airframe against the tree.
+  if (!js.line->empty()) {
+    const double beyond_m = log.min_line_m.value_or(std::numeric_limits<double>::infinity());
+    const double d_m = std::min(js.line->distance_m(plant_->world.airframeBody(), beyond_m),
+                                js.line->distance_m(js.saw->body(), beyond_m));
+    if (d_m < beyond_m) {
+      log.min_line_m = d_m;
+      log.min_line_s = t_s;
+    }
+    for (std::size_t i = 0; i < js.trees.size(); ++i) {
+      const btRigidBody* piece = js.trees[i]->freePiece();
+      if (piece == nullptr) continue;
+      const double piece_beyond_m = log.piece_min_m[i].value_or(std::numeric_limits<double>::infinity());
+      const double piece_m = js.line->distance_m(*piece, piece_beyond_m);
+      if (piece_m < piece_beyond_m) log.piece_min_m[i] = piece_m;
+      if (piece_m < scenario_.power_line.clearance_m && !log.piece_hit_s[i]) log.piece_hit_s[i] = t_s;
+    }
+  }
+  if (plant_->world.airframeTouchesOtherThanGround()) {
+    ++log.tree_contact_samples;
+    if (!log.tree_contact_s) log.tree_contact_s = t_s;
+  }
+}
+
+std::optional<JobReport> Simulation::jobReport() const {
+  if (!mission_->job) return std::nullopt;
+  const Mission::JobLog& log = mission_->job_log;
+  const JobScene& js = *plant_->job;
+  JobReport r;
+  r.finished_s = mission_->job->finishedTime_s();
+  for (std::size_t p = 0; p < JobMission::kPhaseCount; ++p) {
+    r.energy_by_phase_Wh.emplace_back(JobMission::name(static_cast<JobMission::Phase>(p)), log.energy.bucket_Wh(p));
+  }
+  r.energy_Wh = log.energy.total_Wh();
+  r.battery_capacity_Wh = scenario_.robot.power.battery_capacity_Wh;
+  r.has_line = !js.line->empty();
+  r.line_clearance_m = scenario_.power_line.clearance_m;
+  r.min_line_distance_m = log.min_line_m;
+  r.min_line_distance_s = log.min_line_s;
+  r.tree_contact_s = log.tree_contact_s;
+  r.tree_contact_samples = log.tree_contact_samples;
+  for (const Route& route : mission_->job->routes()) r.routes_W_m.push_back(route.points_W_m);
+  std::vector<bool> listed(js.trees.size(), false);
+  auto report = [&](const JobMission::Visit* v, std::size_t b) {
+    TargetReport t;
+    t.branch = static_cast<int>(b);
+    listed[b] = true;
+    if (v != nullptr) {
+      t.no_route = v->no_route;
+      t.transit_start_s = v->transit_start_s;
+      t.arrive_s = v->arrive_s;
+      t.end_s = v->end_s;
+      t.route_length_m = v->route_length_m;
+    }
+    if (t.arrive_s) {
+      t.cut = js.engines[b]->status();
+      t.cutting_attitude = log.cutting[b].stats();
+    }
+    for (std::size_t p = 0; p < JobMission::kPhaseCount; ++p) {
+      const double e = log.target_energy[b].bucket_Wh(p);
+      if (e > 0.0) t.energy_by_phase_Wh.emplace_back(JobMission::name(static_cast<JobMission::Phase>(p)), e);
+    }
+    t.energy_Wh = log.target_energy[b].total_Wh();
+    for (const physics::BranchPiece& piece : js.trees[b]->pieces()) {
+      if (piece.name == "free") t.piece_final_W_m = piece.p_W_m;
+    }
+    t.piece_min_line_distance_m = log.piece_min_m[b];
+    t.piece_hit_line_s = log.piece_hit_s[b];
+    r.targets.push_back(std::move(t));
+  };
+  for (const JobMission::Visit& v : mission_->job->visits()) report(&v, static_cast<std::size_t>(v.branch));
+  for (std::size_t b = 0; b < listed.size(); ++b) {
+    if (!listed[b]) report(nullptr, b);  // never reached: the run ended first
+  }
+  return r;
 }
 
 // ---------------------------------------------------------------- the mission and the sample
@@ -318,6 +462,7 @@ void Simulation::planMission() {
   state_.path_moving = path.moving;
   t.hold_pitch_level = false;
   t.duct_feed_N = sc.mission.duct_feed_N;
+  if (mission_->job) planJob();
   if (mission_->cut) {
     cutting::CutEngine& engine = *plant_->scene->engine;
     const cutting::CutStatus& cs = engine.status();
@@ -342,13 +487,18 @@ void Simulation::planMission() {
   const AxisTarget yaw = evaluateReference(sc.reference.yaw, t_s);
   // The ducts' feed thrust is a known force: cancel it by feed-forward rather than integrator (in a
   // cut the feed is the point: it pushes the blade through the wood).
-  const bool cut_mission = mission_->cut.has_value();
+  const bool cut_mission = mission_->cut.has_value() || mission_->job.has_value();
   t.a_ref_W_mps2 = -(state_.readings.q_WB * Eigen::Vector3d(cut_mission ? 0.0 : sc.mission.duct_feed_N, 0.0, 0.0)) /
                    sc.robot.mass_kg;
   t.a_ref_W_mps2.z() = 0.0;
   t.yaw_rad = yaw.angle_rad + sc.initial.yaw_rad;
   t.yaw_rate_radps = yaw.rate_radps;
   t.yaw_accel_radps2 = yaw.accel_radps2;
+  if (mission_->job) {
+    t.yaw_rad = mission_->job_plan_yaw_rad;
+    t.yaw_rate_radps = mission_->job_plan_yaw_rate_radps;
+    t.yaw_accel_radps2 = 0.0;
+  }
   t.roll_pitch.reset();
   if (tracking) {
     const AxisTarget roll = evaluateReference(sc.reference.roll, t_s);
@@ -359,13 +509,56 @@ void Simulation::planMission() {
   }
 }
 
+void Simulation::planJob() {
+  const double t_s = state_.t_s;
+  control::FlightTargets& t = state_.targets;
+  Mission::JobLog& log = mission_->job_log;
+  JobScene& js = *plant_->job;
+  const cutting::CutEngine* engine = log.live >= 0 ? js.engines[static_cast<std::size_t>(log.live)].get() : nullptr;
+  const cutting::CutStatus* cs = engine != nullptr ? &engine->status() : nullptr;
+  const JobMission::Output plan =
+      mission_->job->update({t_s, state_.readings.p_W_m, state_.readings.v_W_mps, js.saw->speed_radps(),
+                             state_.contact_sensed, cs != nullptr && cs->separated(),
+                             cs != nullptr && cs->failure != cutting::CutFailure::None},
+                            control_dt_s_);
+  if (plan.target >= 0 && plan.target != log.live) {
+    // On to the next branch: the last one's saw is off already (backed off); the new one's engine
+    // runs from here, and the contact sensor starts clear.
+    if (log.live >= 0) js.engines[static_cast<std::size_t>(log.live)]->setMotorEnabled(false);
+    log.live = plan.target;
+    std::fill(plant_->contact_ring.begin(), plant_->contact_ring.end(), 0);
+    state_.contact_sensed = false;
+  }
+  t.p_ref_W_m = plan.p_ref_W_m;
+  t.v_ref_W_mps = plan.v_ref_W_mps;
+  state_.path_moving = plan.hold_pitch_level || plan.phase == JobMission::Phase::Transit ||
+                       plan.phase == JobMission::Phase::Return;
+  t.hold_pitch_level = plan.hold_pitch_level;
+  t.duct_feed_N = plan.duct_feed_N;
+  if (log.live >= 0) {
+    cutting::CutEngine& live = *js.engines[static_cast<std::size_t>(log.live)];
+    live.setMotorEnabled(plan.saw_on);
+    if (plan.missed) live.markMissed(t_s);
+  }
+  mission_->job_plan_yaw_rad = plan.yaw_rad;
+  mission_->job_plan_yaw_rate_radps = plan.yaw_rate_radps;
+  state_.job_phase = static_cast<int>(plan.phase);
+  state_.job_target = plan.target;
+  const char* name = JobMission::name(plan.phase);
+  if (state_.phases.empty() || state_.phases.back().first != name) state_.phases.emplace_back(name, t_s);
+}
+
 void Simulation::recordSample() {
   const Scenario& sc = scenario_;
   const physics::BodyState& truth = state_.truth;
   const control::FlightCommands& cmd = flight_->commands();
   TelemetryRow& row = state_.sample;
   row.t_s = state_.t_s;
-  if (state_.cut_phase) {
+  if (state_.job_phase) {
+    row.phase = JobMission::name(static_cast<JobMission::Phase>(*state_.job_phase));
+    row.target = state_.job_target;
+    row.energy_Wh = state_.energy_Wh;
+  } else if (state_.cut_phase) {
     row.phase = CutMission::name(static_cast<CutMission::Phase>(*state_.cut_phase));
   } else if (sc.mission.type == MissionType::Tracking) {
     row.phase = "tracking";

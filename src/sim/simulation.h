@@ -36,13 +36,51 @@
 namespace skyprune::sim {
 
 /// How a run ended (strings only in the summary).
-enum class ExitStatus { Running, Completed, Crashed, Diverged, ControllerError };
-inline constexpr EnumNames<ExitStatus, 5> kExitStatusNames{{{"running", ExitStatus::Running},
+enum class ExitStatus { Running, Completed, Crashed, Diverged, ControllerError, BatteryEmpty };
+inline constexpr EnumNames<ExitStatus, 6> kExitStatusNames{{{"running", ExitStatus::Running},
                                                             {"completed", ExitStatus::Completed},
                                                             {"crashed", ExitStatus::Crashed},
                                                             {"diverged", ExitStatus::Diverged},
-                                                            {"controller_error", ExitStatus::ControllerError}}};
+                                                            {"controller_error", ExitStatus::ControllerError},
+                                                            {"battery_empty", ExitStatus::BatteryEmpty}}};
 inline const char* toString(ExitStatus s) { return nameOf(kExitStatusNames, s); }
+
+/// Per-axis statistics of a run (degrees at this edge only).
+struct AttitudeStats {
+  double max_abs_roll_deg = 0.0, max_abs_pitch_deg = 0.0, max_abs_yaw_error_deg = 0.0;
+  double rms_roll_error_deg = 0.0, rms_pitch_error_deg = 0.0, rms_yaw_error_deg = 0.0;
+  long samples = 0;
+};
+
+/// One target of a pruning job as it went (summary.job.targets[]).
+struct TargetReport {
+  int branch = -1;                              ///< index in tree.branches
+  bool no_route = false;                        ///< skipped: no route clear of the tree and the line
+  std::optional<double> transit_start_s, arrive_s, end_s;
+  double route_length_m = 0.0;
+  std::optional<cutting::CutStatus> cut;        ///< the cut's status (targets reached)
+  AttitudeStats cutting_attitude;               ///< over its cut phase
+  std::vector<std::pair<std::string, double>> energy_by_phase_Wh;
+  double energy_Wh = 0.0;
+  std::optional<Eigen::Vector3d> piece_final_W_m;  ///< where the cut-off piece lies at the end
+  std::optional<double> piece_min_line_distance_m;  ///< its closest approach to the line
+  std::optional<double> piece_hit_line_s;          ///< when it first entered the line's clearance
+};
+
+/// A pruning job's totals and its targets (summary.job).
+struct JobReport {
+  std::vector<TargetReport> targets;            ///< in the order flown, then those skipped
+  std::optional<double> finished_s;             ///< the job's end (back at the start)
+  std::vector<std::pair<std::string, double>> energy_by_phase_Wh;
+  double energy_Wh = 0.0;
+  double battery_capacity_Wh = 0.0;
+  bool has_line = false;
+  double line_clearance_m = 0.0;
+  std::optional<double> min_line_distance_m, min_line_distance_s;  ///< robot (airframe, saw) to the line
+  std::optional<double> tree_contact_s;          ///< the airframe first touched the tree or a piece
+  long tree_contact_samples = 0;
+  std::vector<std::vector<Eigen::Vector3d>> routes_W_m;  ///< the transit routes planned, in order
+};
 
 class Simulation;
 
@@ -66,6 +104,9 @@ struct SimulationState {
   Eigen::Vector3d disturbance_torque_B_Nm = Eigen::Vector3d::Zero();
   bool path_moving = false;           ///< the reference is moving (path missions, advance and cut)
   std::optional<int> cut_phase;       ///< CutMission::Phase of a cut mission, as int
+  std::optional<int> job_phase;       ///< JobMission::Phase of a pruning job, as int
+  int job_target = -1;                ///< pruning job: the branch flown to or cut (tree.branches index)
+  double energy_Wh = 0.0;             ///< pruning job: drawn from the battery so far
   bool contact_sensed = false;        ///< the contact sensor, after its lag
   std::int64_t control_tick = 0;      ///< control ticks run so far
   TelemetryRow sample;                ///< the last control tick as one telemetry row
@@ -126,6 +167,8 @@ class Simulation {
   Eigen::Vector4d rotorSpeeds_radps() const;
   /// The cut's branch pieces, for the summary (the free piece's final position).
   std::optional<Eigen::Vector3d> freePiecePosition_W_m() const;
+  /// A pruning job's report as it stands (nullopt for other missions).
+  std::optional<JobReport> jobReport() const;
 
  private:
   struct Plant;  // Bullet world, scene, actuators and sensors
@@ -139,9 +182,11 @@ class Simulation {
   void integrate();
   void cutAfterStep();
   void check();
+  void watchJob();  ///< pruning jobs, in check: energy and battery, line distances, tree contact
 
   void build(std::unique_ptr<control::AttitudeController> law);
   void planMission();
+  void planJob();
   void recordSample();
 
   Scenario scenario_;
@@ -177,13 +222,6 @@ struct RunOptions {
   std::function<void(const render::Snapshot&)> on_frame;
 };
 
-/// Per-axis statistics of a run (degrees at this edge only).
-struct AttitudeStats {
-  double max_abs_roll_deg = 0.0, max_abs_pitch_deg = 0.0, max_abs_yaw_error_deg = 0.0;
-  double rms_roll_error_deg = 0.0, rms_pitch_error_deg = 0.0, rms_yaw_error_deg = 0.0;
-  long samples = 0;
-};
-
 struct RunResult {
   ExitStatus exit_status = ExitStatus::Completed;
   std::string exit_reason;
@@ -202,6 +240,7 @@ struct RunResult {
   std::optional<AttitudeStats> cutting_attitude;  ///< over the cut phase
   std::vector<std::pair<std::string, double>> phases;  ///< mission phases and their start times
   std::optional<Eigen::Vector3d> free_piece_final_W_m;  ///< where the cut-off branch piece ended up
+  std::optional<JobReport> job;                 ///< pruning jobs only
   nlohmann::ordered_json summary;
   bool checks_passed = true;
 };

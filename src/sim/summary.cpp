@@ -3,6 +3,7 @@
 #include "sim/simulation.h"
 
 #include <cmath>
+#include <limits>
 
 namespace skyprune::sim {
 
@@ -97,6 +98,142 @@ nlohmann::ordered_json attitudeSection(const RunResult& r) {
   return att;
 }
 
+nlohmann::ordered_json vec3Json(const Eigen::Vector3d& v) { return {tidy(v.x()), tidy(v.y()), tidy(v.z())}; }
+
+nlohmann::ordered_json energyJson(const std::vector<std::pair<std::string, double>>& by_phase) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const auto& [name, e] : by_phase) j[name] = tidy(e);
+  return j;
+}
+
+/// What became of a target: cut, failed (the cut's failure, or the run ended during it), skipped
+/// (no clear route) or not_attempted (the run ended first).
+std::pair<std::string, nlohmann::ordered_json> targetOutcome(const TargetReport& t, const RunResult& r) {
+  const std::string ended = r.exit_status == ExitStatus::BatteryEmpty ? "battery_empty" : "run_ended";
+  if (t.no_route) return {"skipped", "no_route"};
+  if (!t.arrive_s) return {"not_attempted", t.transit_start_s ? nlohmann::ordered_json(ended) : nullptr};
+  if (t.cut && t.cut->separated()) return {"cut", nullptr};
+  if (t.cut && t.cut->failure != cutting::CutFailure::None) return {"failed", cutting::toString(t.cut->failure)};
+  return {"failed", t.end_s ? nlohmann::ordered_json("not_separated") : nlohmann::ordered_json(ended)};
+}
+
+bool pieceHitLine(const JobReport& j) {
+  for (const TargetReport& t : j.targets) {
+    if (t.piece_hit_line_s) return true;
+  }
+  return false;
+}
+
+bool allTargetsCut(const JobReport& j, const RunResult& r) {
+  for (const TargetReport& t : j.targets) {
+    if (targetOutcome(t, r).first != "cut") return false;
+  }
+  return !j.targets.empty();
+}
+
+/// summary.job: each target as it went, and the job's totals.
+nlohmann::ordered_json jobJson(const Scenario& sc, const RunResult& r, const JobReport& j) {
+  auto opt = optTidy;
+  nlohmann::ordered_json job;
+  job["order"] = nameOf(kTargetOrderNames, sc.mission.order);
+  nlohmann::ordered_json targets = nlohmann::ordered_json::array();
+  int cut = 0;
+  for (const TargetReport& t : j.targets) {
+    const TreeBranchConfig& b = sc.tree.branches[static_cast<std::size_t>(t.branch)];
+    const auto [result, failure] = targetOutcome(t, r);
+    cut += result == "cut" ? 1 : 0;
+    nlohmann::ordered_json o;
+    o["branch"] = t.branch;
+    o["diameter_m"] = b.diameter_m;
+    o["species"] = b.species;
+    o["result"] = result;
+    o["failure"] = failure;
+    o["transit_start_s"] = opt(t.transit_start_s);
+    o["arrive_s"] = opt(t.arrive_s);
+    o["contact_time_s"] = t.cut ? opt(t.cut->first_contact_s) : nullptr;
+    o["separation_time_s"] = t.cut ? opt(t.cut->separation_s) : nullptr;
+    o["end_s"] = opt(t.end_s);
+    o["route_length_m"] = tidy(t.route_length_m);
+    const bool separated = t.cut && t.cut->separated() && t.cut->first_contact_s;
+    o["cut_duration_s"] = separated ? nlohmann::ordered_json(tidy(*t.cut->separation_s - *t.cut->first_contact_s)) : nullptr;
+    o["separation"] = separated ? nlohmann::ordered_json(nameOf(cutting::kSeparationNames, t.cut->separation)) : nullptr;
+    o["peak_cutting_force_N"] = t.cut ? tidy(t.cut->peak_main_force_N) : 0.0;
+    if (t.cutting_attitude.samples > 0) {
+      o["cutting_attitude"] = attitudeJson(t.cutting_attitude);
+    } else {
+      o["cutting_attitude"] = nullptr;
+    }
+    o["energy_Wh"] = tidy(t.energy_Wh);
+    o["energy_by_phase_Wh"] = energyJson(t.energy_by_phase_Wh);
+    o["piece_final_position_m"] = t.piece_final_W_m ? vec3Json(*t.piece_final_W_m) : nullptr;
+    o["piece_min_line_distance_m"] = opt(t.piece_min_line_distance_m);
+    o["piece_hit_line_s"] = opt(t.piece_hit_line_s);
+    targets.push_back(o);
+  }
+  job["targets_total"] = j.targets.size();
+  job["targets_cut"] = cut;
+  job["job_time_s"] = opt(j.finished_s);
+  job["energy_Wh"] = tidy(j.energy_Wh);
+  job["energy_by_phase_Wh"] = energyJson(j.energy_by_phase_Wh);
+  job["battery_capacity_Wh"] = j.battery_capacity_Wh;
+  job["battery_used_fraction"] = tidy(j.energy_Wh / j.battery_capacity_Wh);
+  job["line_clearance_m"] = j.has_line ? nlohmann::ordered_json(j.line_clearance_m) : nullptr;
+  job["min_line_distance_m"] = opt(j.min_line_distance_m);
+  job["min_line_distance_time_s"] = opt(j.min_line_distance_s);
+  job["pieces_clear_of_line"] = !pieceHitLine(j);
+  nlohmann::ordered_json hits = nlohmann::ordered_json::array();
+  for (const TargetReport& t : j.targets) {
+    if (t.piece_hit_line_s) {
+      hits.push_back({{"branch", t.branch}, {"time_s", tidy(*t.piece_hit_line_s)},
+                      {"min_distance_m", opt(t.piece_min_line_distance_m)}});
+    }
+  }
+  job["piece_hit_line"] = hits;
+  job["robot_tree_contact_time_s"] = opt(j.tree_contact_s);
+  job["robot_tree_contact_samples"] = j.tree_contact_samples;
+  nlohmann::ordered_json routes = nlohmann::ordered_json::array();
+  for (const auto& route : j.routes_W_m) {
+    nlohmann::ordered_json pts = nlohmann::ordered_json::array();
+    for (const Eigen::Vector3d& p : route) pts.push_back(vec3Json(p));
+    routes.push_back(pts);
+  }
+  job["routes_m"] = routes;
+  job["targets"] = targets;
+  return job;
+}
+
+/// The job's checks (pruning jobs; each only when the scenario sets it).
+void addJobChecks(nlohmann::ordered_json& checks, const ChecksConfig& c, const RunResult& r) {
+  if (!r.job) return;
+  const JobReport& j = *r.job;
+  if (c.all_targets_cut) {
+    const bool v = allTargetsCut(j, r);
+    checks.push_back({{"name", "all_targets_cut"}, {"passed", v == *c.all_targets_cut}, {"value", v}, {"limit", *c.all_targets_cut}});
+  }
+  if (c.min_line_distance_m) {
+    // No line: nothing to come near.
+    const double d = j.min_line_distance_m.value_or(std::numeric_limits<double>::infinity());
+    checks.push_back({{"name", "min_line_distance_m"}, {"passed", d >= *c.min_line_distance_m},
+                      {"value", j.min_line_distance_m ? nlohmann::ordered_json(tidy(d)) : nullptr},
+                      {"limit", *c.min_line_distance_m}});
+  }
+  if (c.pieces_clear_of_line) {
+    const bool v = !pieceHitLine(j);
+    checks.push_back({{"name", "pieces_clear_of_line"}, {"passed", v == *c.pieces_clear_of_line}, {"value", v},
+                      {"limit", *c.pieces_clear_of_line}});
+  }
+  if (c.robot_clear_of_tree) {
+    const bool v = !j.tree_contact_s;
+    checks.push_back({{"name", "robot_clear_of_tree"}, {"passed", v == *c.robot_clear_of_tree}, {"value", v},
+                      {"limit", *c.robot_clear_of_tree}});
+  }
+  if (c.max_job_time_s) {
+    checks.push_back({{"name", "max_job_time_s"}, {"passed", j.finished_s && *j.finished_s <= *c.max_job_time_s},
+                      {"value", optTidy(j.finished_s)}, {"limit", *c.max_job_time_s}});
+  }
+  addLimitCheck(checks, "max_energy_Wh", c.max_energy_Wh, j.energy_Wh);
+}
+
 /// The scenario's `checks:` evaluated on the run.
 nlohmann::ordered_json checksJson(const Scenario& sc, const RunResult& r, const CutOutcome& outcome,
                                   const std::string& exit_status) {
@@ -144,6 +281,7 @@ nlohmann::ordered_json checksJson(const Scenario& sc, const RunResult& r, const 
     checks.push_back({{"name", "max_cut_duration_s"}, {"passed", duration && *duration <= *c.max_cut_duration_s},
                       {"value", opt(duration)}, {"limit", *c.max_cut_duration_s}});
   }
+  addJobChecks(checks, c, r);
   // A run that ended badly (and was not meant to) met none of its bounds: what it recorded stops
   // where it failed. The exit_status check judges the ending itself.
   const bool meant = c.exit_status && *c.exit_status == exit_status;
@@ -184,6 +322,7 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
                    {"final_error_m", tidy(r.final_position_error_m)},
                    {"mean_collective_last_1s_N", tidy(r.hover_collective_N)},
                    {"mean_thrust_last_1s_N", tidy(r.hover_thrust_N)}};
+  if (r.job) s["job"] = jobJson(sc, r, *r.job);
   const nlohmann::ordered_json checks = checksJson(sc, r, outcome, exit_status);
   bool passed = r.exit_status == ExitStatus::Completed || (sc.checks.exit_status && *sc.checks.exit_status == exit_status);
   for (const auto& chk : checks) passed = passed && chk["passed"].get<bool>();

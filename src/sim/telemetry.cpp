@@ -1,6 +1,10 @@
 #include "sim/telemetry.h"
 
+#include <charconv>
+#include <cstring>
 #include <stdexcept>
+#include <string>
+#include <system_error>
 
 namespace skyprune::sim {
 
@@ -14,13 +18,50 @@ constexpr const char* kHeader =
     "allocation_mode,saw_contact,cut_depth_m,cutting_force_N,feed_force_N,blade_speed_radps,saw_state,"
     "collective_N,dist_torque_x_Nm,dist_torque_y_Nm,dist_torque_z_Nm,yaw_split_gamma,saturated,"
     "saw_contact_sensed,blade_tilt_rad,saw_current_A\n";
+
+/// One row's text, built with std::to_chars: the standard defines its output with a format and a
+/// precision as printf's (%.Ng for general, %.Nf for fixed), so the bytes are those of printf.
+class RowBuffer {
+ public:
+  void text(const char* s) {
+    const std::size_t n = std::strlen(s);
+    if (n > static_cast<std::size_t>(end_ - p_)) throw std::length_error("telemetry row too long");
+    std::memcpy(p_, s, n);
+    p_ += n;
+  }
+  void ch(char c) {
+    if (p_ == end_) throw std::length_error("telemetry row too long");
+    *p_++ = c;
+  }
+  void general(double v, int precision) { number(v, std::chars_format::general, precision); }
+  void fixed(double v, int precision) { number(v, std::chars_format::fixed, precision); }
+  void integer(int v) { put(std::to_chars(p_, end_, v)); }
+  const char* data() const { return buf_; }
+  std::size_t size() const { return static_cast<std::size_t>(p_ - buf_); }
+
+ private:
+  void number(double v, std::chars_format f, int precision) { put(std::to_chars(p_, end_, v, f, precision)); }
+  void put(std::to_chars_result r) {
+    if (r.ec != std::errc()) throw std::length_error("telemetry row too long");
+    p_ = r.ptr;
+  }
+  // A %.4f of a huge value is long (up to ~315 characters), a %.7g at most 15.
+  char buf_[4096];
+  char* p_ = buf_;
+  char* end_ = buf_ + sizeof buf_ - 1;
+};
 }  // namespace
 
-TelemetryWriter::TelemetryWriter(const std::filesystem::path& final_path)
-    : final_path_(final_path), tmp_path_(final_path.string() + ".tmp") {
+TelemetryWriter::TelemetryWriter(const std::filesystem::path& final_path, bool job_columns)
+    : final_path_(final_path), tmp_path_(final_path.string() + ".tmp"), job_columns_(job_columns) {
   file_ = std::fopen(tmp_path_.c_str(), "w");
   if (file_ == nullptr) throw std::runtime_error(tmp_path_.string() + ": cannot open for writing");
-  std::fputs(kHeader, file_);
+  if (job_columns_) {
+    const std::string header(kHeader);
+    std::fputs((header.substr(0, header.size() - 1) + ",target,energy_Wh\n").c_str(), file_);
+  } else {
+    std::fputs(kHeader, file_);
+  }
 }
 
 TelemetryWriter::~TelemetryWriter() {
@@ -31,23 +72,58 @@ TelemetryWriter::~TelemetryWriter() {
 }
 
 void TelemetryWriter::write(const TelemetryRow& r) {
-  std::fprintf(file_, "%.4f,%s", r.t_s, r.phase);
-  auto v3 = [&](const Eigen::Vector3d& v) { std::fprintf(file_, ",%.7g,%.7g,%.7g", v[0], v[1], v[2]); };
+  RowBuffer b;
+  b.fixed(r.t_s, 4);
+  b.ch(',');
+  b.text(r.phase);
+  auto g = [&](double v, int precision) {
+    b.ch(',');
+    b.general(v, precision);
+  };
+  auto v3 = [&](const Eigen::Vector3d& v) {
+    for (int i = 0; i < 3; ++i) g(v[i], 7);
+  };
+  auto n = [&](int v) {
+    b.ch(',');
+    b.integer(v);
+  };
+  auto s = [&](const char* text) {
+    b.ch(',');
+    b.text(text);
+  };
   v3(r.euler_rad);
   v3(r.euler_ref_rad);
   v3(r.w_B_radps);
   v3(r.p_W_m);
   v3(r.v_W_mps);
-  std::fprintf(file_, ",%.6g,%.6g,%.6g,%.6g", r.rotor_radps[0], r.rotor_radps[1], r.rotor_radps[2], r.rotor_radps[3]);
-  std::fprintf(file_, ",%.6g,%.6g", r.duct_left_N, r.duct_right_N);
+  for (int i = 0; i < 4; ++i) g(r.rotor_radps[i], 6);
+  g(r.duct_left_N, 6);
+  g(r.duct_right_N, 6);
   v3(r.torque_cmd_Nm);
   v3(r.eso_dist);
   v3(r.dist_true);
-  std::fprintf(file_, ",%s,%d,%.6g,%.6g,%.6g,%.6g,%s", control::toString(r.allocation_mode), r.saw_contact, r.cut_depth_m,
-               r.cutting_force_N, r.feed_force_N, r.blade_speed_radps, nameOf(cutting::kSawStateNames, r.saw_state));
-  std::fprintf(file_, ",%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%.6g,%.6g\n", r.collective_N, r.disturbance_torque_x_Nm,
-               r.disturbance_torque_y_Nm, r.disturbance_torque_z_Nm, r.gamma, r.saturated, r.contact_sensed,
-               r.blade_tilt_rad, r.motor_current_A);
+  s(control::toString(r.allocation_mode));
+  n(r.saw_contact);
+  g(r.cut_depth_m, 6);
+  g(r.cutting_force_N, 6);
+  g(r.feed_force_N, 6);
+  g(r.blade_speed_radps, 6);
+  s(nameOf(cutting::kSawStateNames, r.saw_state));
+  g(r.collective_N, 6);
+  g(r.disturbance_torque_x_Nm, 6);
+  g(r.disturbance_torque_y_Nm, 6);
+  g(r.disturbance_torque_z_Nm, 6);
+  g(r.gamma, 6);
+  n(r.saturated);
+  n(r.contact_sensed);
+  g(r.blade_tilt_rad, 6);
+  g(r.motor_current_A, 6);
+  if (job_columns_) {
+    n(r.target);
+    g(r.energy_Wh, 6);
+  }
+  b.ch('\n');
+  std::fwrite(b.data(), 1, b.size(), file_);
 }
 
 void TelemetryWriter::close() {

@@ -37,13 +37,18 @@ struct TelemetryRow {
   int contact_sensed = 0;
   double blade_tilt_rad = 0.0;
   double motor_current_A = 0.0;
+  // pruning jobs only (the writer's job columns, at the end of the row)
+  int target = -1;          ///< the branch flown to or cut (tree.branches index), -1 none
+  double energy_Wh = 0.0;   ///< drawn from the battery so far
 };
 
 /// Writes telemetry to DIR/telemetry.csv.tmp and renames it on close(): a killed run leaves no
 /// file that looks whole.
 class TelemetryWriter {
  public:
-  explicit TelemetryWriter(const std::filesystem::path& final_path);
+  /// job_columns: a pruning job's `target` and `energy_Wh` columns after the others (other runs'
+  /// files keep exactly the columns of the contract).
+  explicit TelemetryWriter(const std::filesystem::path& final_path, bool job_columns = false);
   ~TelemetryWriter();
   TelemetryWriter(const TelemetryWriter&) = delete;
   TelemetryWriter& operator=(const TelemetryWriter&) = delete;
@@ -53,6 +58,7 @@ class TelemetryWriter {
  private:
   std::filesystem::path final_path_, tmp_path_;
   std::FILE* file_ = nullptr;
+  bool job_columns_ = false;
 };
 
 }  // namespace skyprune::sim

@@ -4,13 +4,15 @@
 #include "sim/observers.h"
 #include "sim/plant.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace skyprune::sim {
 
-VideoObserver::VideoObserver(Simulation& sim, std::unique_ptr<render::FrameSink> sink,
+VideoObserver::VideoObserver(Simulation& sim, std::unique_ptr<render::FrameSink> sink, double fps,
                              std::function<void(const render::Snapshot&)> on_frame)
     : sink_(std::move(sink)),
+      ticks_per_frame_(sim.scenario().physics.rate_hz / fps),
       on_frame_(std::move(on_frame)),
       propeller_hub_B_m_(physics::rotorPositions_B(sim.scenario().robot.rotors.arm_length_m)) {
   for (const assets::MeshPart& part : assets::loadMeshFile(sim.scenario().robot.mesh)) {
@@ -32,13 +34,29 @@ VideoObserver::VideoObserver(Simulation& sim, std::unique_ptr<render::FrameSink>
   });
 }
 
+std::int64_t VideoObserver::frameTick(std::int64_t k) const {
+  return std::llround(static_cast<double>(k) * ticks_per_frame_);
+}
+
 void VideoObserver::onSample(const Simulation& sim) {
+  // A frame is due at the tick nearest k / fps; above the physics rate several k share a tick and
+  // the frame is repeated, so that the video time stays the simulated time.
+  int due = 0;
+  while (frameTick(next_frame_) <= sim.state().tick) {
+    ++next_frame_;
+    ++due;
+  }
+  if (due == 0) return;
   const TelemetryRow& row = sim.state().sample;
   eso_history_.emplace_back(row.eso_dist[1], row.dist_true[1]);
+  depth_reached_m_ = std::max(depth_reached_m_, row.cut_depth_m);
   if (eso_history_.size() > 240) eso_history_.erase(eso_history_.begin());
   const render::Snapshot snap = sim.snapshot(airframe_parts_, rotor_angle_rad_, propeller_hub_B_m_);
-  if (on_frame_) on_frame_(snap);
-  sink_->frame(snap, overlay(sim));
+  const render::Overlay ov = overlay(sim);
+  for (int i = 0; i < due; ++i) {
+    if (on_frame_) on_frame_(snap);
+    sink_->frame(snap, ov);
+  }
 }
 
 int VideoObserver::close() {
@@ -62,6 +80,7 @@ render::Overlay VideoObserver::overlay(const Simulation& sim) const {
   ov.eso_history = eso_history_;
   if (const cutting::CutStatus* cs = sim.cutStatus()) {
     ov.cut_diameter_m = cs->diameter_m;
+    if (cs->separated()) ov.cut_depth_m = std::max(ov.cut_depth_m, depth_reached_m_);  // the depth reached stays
     ov.checks_status = cs->separated() ? std::string("cut: ") + nameOf(cutting::kSeparationNames, cs->separation)
                        : cs->failure != cutting::CutFailure::None ? std::string("cut: FAIL ") + cutting::toString(cs->failure)
                                                                   : "cut: in progress";
@@ -119,6 +138,31 @@ render::Snapshot Simulation::snapshot(const std::vector<std::string>& airframe_p
       snap.objects.push_back({piece.mesh_path, "", piece.mesh_pose_W, {0.45f, 0.33f, 0.20f}});
     }
     snap.cut_point_W_m = scene->geometry.cut_point_W_m;
+    // The kerf while the blade is in the wood: a dark slot in the blade's plane from the branch's
+    // near side to the depth reached, across the chord there, a little proud of the bark so that it
+    // reads on the surface. Drawn at least 4 mm thick (the blade's kerf is ~2 mm: a pixel at 720p).
+    const cutting::CutStatus* cs = cutStatus();
+    if (cs != nullptr && cs->depth_m > 0.0 && !cs->separated() && cs->diameter_m > 0.0) {
+      const Eigen::Vector3d centre_W = T_W_blade.translation();
+      const Eigen::Vector3d normal_W = T_W_blade.linear().col(2).normalized();
+      const Eigen::Vector3d& axis_pt = snap.cut_point_W_m;
+      const Eigen::Vector3d in_plane = axis_pt - (axis_pt - centre_W).dot(normal_W) * normal_W;
+      const Eigen::Vector3d to_axis = in_plane - centre_W;
+      if (to_axis.norm() > 1e-6) {
+        const Eigen::Vector3d feed_W = to_axis.normalized();
+        const Eigen::Vector3d across_W = normal_W.cross(feed_W);
+        const double r = 0.5 * cs->diameter_m, d = std::min(cs->depth_m, cs->diameter_m), proud = 1.5e-3;
+        const double half_chord = d >= r ? r : std::sqrt(std::max(0.0, r * r - (r - d) * (r - d)));
+        const double length = d + proud, width = 2.0 * (half_chord + proud);
+        const double thickness = std::max(4.0e-3, 2.0 * sc.robot.saw.blade.kerf_m);
+        Eigen::Isometry3d T_kerf = Eigen::Isometry3d::Identity();
+        Eigen::Matrix3d frame;
+        frame << feed_W, across_W, normal_W;
+        T_kerf.linear() = frame * Eigen::Vector3d(length, width, thickness).asDiagonal();
+        T_kerf.translation() = in_plane + (-r - proud + 0.5 * length) * feed_W;
+        snap.objects.push_back({render::kUnitBoxMesh, "box", T_kerf, {0.035f, 0.025f, 0.02f}});
+      }
+    }
   } else {
     snap.cut_point_W_m = truth.p_WB_m + truth.q_WB * sc.robot.contact_point_m;
   }

@@ -172,3 +172,22 @@ TEST(CutScenarioTest, ABranchMeshFromTheScenarioIsCutLikeTheGeneratedOne) {
   EXPECT_TRUE(cut(f).separated()) << "failure " << cutting::toString(cut(f).failure);
   EXPECT_NEAR(cut(f).diameter_m, 0.04, 1e-9);
 }
+
+TEST(CutScenarioTest, ThePaperCutPassesItsChecksAtBothEndsOfThePhysicsRateRange) {
+  // physics.rate_hz accepts 500 Hz to 5 kHz: the cut at both ends is the 1 kHz cut within its
+  // checks (success, attitude bounds, cut duration), and the cut's duration within 10 % of 1 kHz's.
+  const Flown base = fly("paper_cut_45mm.yaml");
+  ASSERT_TRUE(base.result.cut && base.result.cut->separated());
+  const double base_s = *base.result.cut->separation_s - *base.result.cut->first_contact_s;
+  for (const char* rate : {"500", "5000"}) {
+    SCOPED_TRACE(std::string("physics.rate_hz = ") + rate);
+    const Flown f = fly("paper_cut_45mm.yaml", {std::string("physics.rate_hz=") + rate});
+    EXPECT_EQ(f.result.exit_status, ExitStatus::Completed);
+    EXPECT_TRUE(f.result.checks_passed);
+    ASSERT_TRUE(f.result.cut && f.result.cut->separated());
+    EXPECT_NEAR(*f.result.cut->separation_s - *f.result.cut->first_contact_s, base_s, 0.1 * base_s);
+  }
+  // Outside the range: bad input.
+  EXPECT_THROW(loadScenario(kRoot / "scenarios/paper_cut_45mm.yaml", {"physics.rate_hz=10000"}), ConfigError);
+}
+

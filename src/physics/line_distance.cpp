@@ -1,0 +1,106 @@
+#include "physics/line_distance.h"
+
+#include <Eigen/Geometry>
+
+#include <btBulletCollisionCommon.h>
+#include <BulletCollision/NarrowPhaseCollision/btGjkEpaPenetrationDepthSolver.h>
+#include <BulletCollision/NarrowPhaseCollision/btGjkPairDetector.h>
+#include <BulletCollision/NarrowPhaseCollision/btPointCollector.h>
+#include <BulletCollision/NarrowPhaseCollision/btVoronoiSimplexSolver.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace skyprune::physics {
+
+namespace {
+/// The conductor's radius as a capsule (m): GJK is robust on volumes, not on bare segments.
+constexpr double kConductorRadius_m = 0.01;
+
+Eigen::Vector3d toEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+
+double pointSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d d = b - a;
+  const double dd = d.squaredNorm();
+  const double t = dd > 0.0 ? std::clamp((p - a).dot(d) / dd, 0.0, 1.0) : 0.0;
+  return (p - (a + t * d)).norm();
+}
+
+/// Span's pose: origin at its middle, +x along it.
+btTransform spanPose(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d x = (b - a).normalized();
+  const Eigen::Vector3d m = 0.5 * (a + b);
+  const Eigen::Vector3d axis = Eigen::Vector3d::UnitX().cross(x);
+  btTransform T;
+  T.setIdentity();
+  if (axis.norm() > 1e-12) {
+    const Eigen::Vector3d u = axis.normalized();
+    T.setRotation(btQuaternion(btVector3(u.x(), u.y(), u.z()), std::acos(std::clamp(x.x(), -1.0, 1.0))));
+  } else if (x.x() < 0.0) {
+    T.setRotation(btQuaternion(btVector3(0, 0, 1), M_PI));
+  }
+  T.setOrigin(btVector3(m.x(), m.y(), m.z()));
+  return T;
+}
+
+/// GJK distance between two convex shapes (negative when they overlap).
+double gjk(const btConvexShape& a, const btTransform& Ta, const btConvexShape& b, const btTransform& Tb) {
+  btVoronoiSimplexSolver simplex;
+  btGjkEpaPenetrationDepthSolver epa;
+  btGjkPairDetector detector(&a, &b, &simplex, &epa);
+  btGjkPairDetector::ClosestPointInput in;
+  in.m_transformA = Ta;
+  in.m_transformB = Tb;
+  btPointCollector out;
+  detector.getClosestPoints(in, out, nullptr);
+  return out.m_hasResult ? out.m_distance : std::numeric_limits<double>::infinity();
+}
+}  // namespace
+
+LineDistance::LineDistance(const std::vector<Eigen::Vector3d>& points_W_m) {
+  for (std::size_t i = 1; i < points_W_m.size(); ++i) {
+    Span s;
+    s.a = points_W_m[i - 1];
+    s.b = points_W_m[i];
+    s.shape = std::make_unique<btCapsuleShapeX>(kConductorRadius_m, (s.b - s.a).norm());
+    spans_.push_back(std::move(s));
+  }
+}
+
+LineDistance::~LineDistance() = default;
+
+double LineDistance::distance_m(const btCollisionObject& body, double beyond_m) const {
+  double best = std::numeric_limits<double>::infinity();
+  if (spans_.empty()) return best;
+  const btCollisionShape* shape = body.getCollisionShape();
+  const btTransform& T_body = body.getWorldTransform();
+  // The bounding box's lower bound first: far from the line, no GJK.
+  btVector3 lo, hi;
+  shape->getAabb(T_body, lo, hi);
+  const Eigen::Vector3d centre = toEigen(0.5 * (lo + hi));
+  const double half_diagonal = 0.5 * (hi - lo).length();
+  double lower = std::numeric_limits<double>::infinity();
+  for (const Span& s : spans_) lower = std::min(lower, pointSegment(centre, s.a, s.b) - half_diagonal);
+  if (lower > beyond_m) return lower;
+
+  auto convexDistance = [&](const btConvexShape& convex, const btTransform& T) {
+    for (const Span& s : spans_) {
+      const double d = gjk(convex, T, *s.shape, spanPose(s.a, s.b)) + kConductorRadius_m;
+      best = std::min(best, d);
+    }
+  };
+  if (shape->isCompound()) {
+    const auto* compound = static_cast<const btCompoundShape*>(shape);
+    for (int i = 0; i < compound->getNumChildShapes(); ++i) {
+      const btCollisionShape* child = compound->getChildShape(i);
+      if (!child->isConvex()) continue;
+      convexDistance(*static_cast<const btConvexShape*>(child), T_body * compound->getChildTransform(i));
+    }
+  } else if (shape->isConvex()) {
+    convexDistance(*static_cast<const btConvexShape*>(shape), T_body);
+  }
+  return std::max(0.0, best);
+}
+
+}  // namespace skyprune::physics

@@ -1,0 +1,179 @@
+#include "sim/job_mission.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace skyprune::sim {
+
+namespace {
+/// Arrived at a route's end: within this distance (m) and below this speed (m/s).
+constexpr double kArrive_m = 0.10;
+constexpr double kArriveSpeed_mps = 0.10;
+/// Transit: speeding up and braking at this rate (m/s^2), so the robot stops at a stand-off a few
+/// centimetres from the bark without running on into it.
+constexpr double kTransitAccel_mps2 = 0.2;
+/// The creep from the approach point to the stand-off.
+constexpr double kCreepSpeed_mps = 0.08;
+constexpr double kCreepAccel_mps2 = 0.08;
+}  // namespace
+
+const char* JobMission::name(Phase p) {
+  switch (p) {
+    case Phase::Transit: return "transit";
+    case Phase::Settle: return "settle";
+    case Phase::SpinUp: return "spin_up";
+    case Phase::Advance: return "advance";
+    case Phase::Cut: return "cut";
+    case Phase::BackOff: return "back_off";
+    case Phase::Return: return "return";
+    case Phase::Hover: return "hover";
+  }
+  return "?";
+}
+
+JobMission::JobMission(const Scenario& s, const JobGeometry& g, double no_load_speed_radps)
+    : s_(s), g_(g), no_load_speed_radps_(no_load_speed_radps), start_W_m_(s.initial.position_m),
+      start_yaw_rad_(s.initial.yaw_rad), hold_W_m_(s.initial.position_m), yaw_hold_rad_(s.initial.yaw_rad) {
+  for (std::size_t i = 0; i < g.targets.size(); ++i) remaining_.push_back(static_cast<int>(i));
+  next(0.0, start_W_m_, -1);
+}
+
+void JobMission::beginTransit(double t_s, const Route& r, double yaw_to_rad, bool creep) {
+  route_ = r;
+  if (!creep) routes_.push_back(r);
+  creeping_ = creep;
+  route_start_s_ = t_s;
+  route_accel_mps2_ = creep ? kCreepAccel_mps2 : kTransitAccel_mps2;
+  yaw_from_rad_ = yaw_hold_rad_;
+  yaw_delta_rad_ = std::remainder(yaw_to_rad - yaw_hold_rad_, 2.0 * M_PI);
+  // Slow enough that the turn to face the target keeps within the yaw rate.
+  route_speed_mps_ = creep ? kCreepSpeed_mps : s_.mission.transit_speed_mps;
+  if (std::abs(yaw_delta_rad_) > 1e-9 && r.length_m > 0.0) {
+    route_speed_mps_ = std::min(route_speed_mps_, r.length_m * s_.mission.transit_yaw_rate_radps / std::abs(yaw_delta_rad_));
+  }
+}
+
+void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
+  while (!remaining_.empty()) {
+    // The candidates: the next as listed, or every remaining one (nearest by route).
+    std::vector<int> candidates =
+        s_.mission.order == TargetOrder::Given ? std::vector<int>{remaining_.front()} : remaining_;
+    int chosen = -1;
+    Route best;
+    for (int c : candidates) {
+      const Route r = planRoute(g_.route_world, from, g_.targets[static_cast<std::size_t>(c)].approach_W_m, from_owner, c);
+      if (r.clear && (!best.clear || r.length_m < best.length_m - 1e-9)) {
+        best = r;
+        chosen = c;
+      }
+    }
+    if (chosen < 0) {
+      // None of the candidates is reachable: the first of them is skipped (nearest: all of them).
+      for (int c : candidates) {
+        Visit v;
+        v.branch = g_.targets[static_cast<std::size_t>(c)].branch;
+        v.no_route = true;
+        visits_.push_back(v);
+        remaining_.erase(std::find(remaining_.begin(), remaining_.end(), c));
+      }
+      continue;
+    }
+    remaining_.erase(std::find(remaining_.begin(), remaining_.end(), chosen));
+    current_ = chosen;
+    Visit v;
+    v.branch = g_.targets[static_cast<std::size_t>(chosen)].branch;
+    v.transit_start_s = t_s;
+    v.route_length_m = best.length_m;
+    visits_.push_back(v);
+    stage_ = Stage::Transit;
+    beginTransit(t_s, best, g_.targets[static_cast<std::size_t>(chosen)].yaw_rad);
+    return;
+  }
+  current_ = -1;
+  const Route home = planRoute(g_.route_world, from, start_W_m_, from_owner, -1);
+  if (s_.mission.return_to_start && home.clear) {
+    stage_ = Stage::Return;
+    beginTransit(t_s, home, start_yaw_rad_);
+  } else {
+    stage_ = Stage::Done;
+    finished_s_ = t_s;
+  }
+}
+
+JobMission::Output JobMission::update(const Input& in, double dt_s) {
+  Output out{};
+  out.target = current_ >= 0 ? g_.targets[static_cast<std::size_t>(current_)].branch : -1;
+  out.p_ref_W_m = hold_W_m_;
+  out.v_ref_W_mps.setZero();
+  out.yaw_rad = yaw_hold_rad_;
+  out.phase = Phase::Hover;
+
+  if (stage_ == Stage::Transit || stage_ == Stage::Return) {
+    const auto [s_m, v_mps] = trapezoid(route_.length_m, route_speed_mps_, route_accel_mps2_, in.t_s - route_start_s_);
+    const RoutePoint rp = pointAlong(route_, s_m, v_mps);
+    out.p_ref_W_m = rp.p_W_m;
+    out.v_ref_W_mps = rp.v_W_mps;
+    const bool moving = s_m < route_.length_m;
+    out.yaw_rad = yaw_from_rad_ + yaw_delta_rad_ * (moving ? rp.fraction : 1.0);
+    out.yaw_rate_radps = moving && route_.length_m > 0.0 ? yaw_delta_rad_ * v_mps / route_.length_m : 0.0;
+    out.phase = stage_ == Stage::Transit ? Phase::Transit : Phase::Return;
+    hold_W_m_ = out.p_ref_W_m;
+    yaw_hold_rad_ = out.yaw_rad;
+    const bool arrived = !moving && (in.p_W_m - route_.points_W_m.back()).norm() < kArrive_m &&
+                         in.v_W_mps.norm() < kArriveSpeed_mps;
+    if (arrived && stage_ == Stage::Transit && !creeping_) {
+      // At the approach point: creep the last stretch to the stand-off, facing the trunk.
+      const JobTarget& t = g_.targets[static_cast<std::size_t>(current_)];
+      Route creep;
+      creep.clear = true;
+      creep.points_W_m = {route_.points_W_m.back(), t.standoff_W_m};
+      creep.length_m = (t.standoff_W_m - route_.points_W_m.back()).norm();
+      beginTransit(in.t_s, creep, t.yaw_rad, true);
+    } else if (arrived && stage_ == Stage::Transit) {
+      const JobTarget& t = g_.targets[static_cast<std::size_t>(current_)];
+      visits_.back().arrive_s = in.t_s;
+      cut_.emplace(t.local, t.geometry_T, no_load_speed_radps_);
+      cut_start_s_ = in.t_s;
+      stage_ = Stage::Cutting;
+    } else if (arrived) {
+      stage_ = Stage::Done;
+      finished_s_ = in.t_s;
+    }
+    return out;
+  }
+  if (stage_ == Stage::Cutting) {
+    const JobTarget& t = g_.targets[static_cast<std::size_t>(current_)];
+    const Eigen::Matrix3d R_TW = t.R_WT.transpose();
+    // The cut's sequencer runs in the target's frame, on its own clock from the arrival.
+    const CutMission::Output c = cut_->update({in.t_s - cut_start_s_, R_TW * in.p_W_m, R_TW * in.v_W_mps,
+                                               in.blade_speed_radps, in.contact_sensed, in.separated, in.failed},
+                                              dt_s);
+    out.p_ref_W_m = t.R_WT * c.p_ref_W_m;
+    out.v_ref_W_mps = t.R_WT * c.v_ref_W_mps;
+    out.saw_on = c.saw_on;
+    out.hold_pitch_level = c.hold_pitch_level;
+    out.duct_feed_N = c.duct_feed_N;
+    out.missed = c.missed;
+    out.yaw_rad = t.yaw_rad;
+    yaw_hold_rad_ = t.yaw_rad;
+    hold_W_m_ = out.p_ref_W_m;
+    switch (c.phase) {
+      case CutMission::Phase::Settle: out.phase = Phase::Settle; break;
+      case CutMission::Phase::SpinUp: out.phase = Phase::SpinUp; break;
+      case CutMission::Phase::Advance: out.phase = Phase::Advance; break;
+      case CutMission::Phase::Cut: out.phase = Phase::Cut; break;
+      case CutMission::Phase::BackOff: out.phase = Phase::BackOff; break;
+      case CutMission::Phase::Hover: out.phase = Phase::BackOff; break;
+    }
+    if (c.phase == CutMission::Phase::Hover) {
+      // Backed off: this target is done, on to the next.
+      visits_.back().end_s = in.t_s;
+      cut_.reset();
+      next(in.t_s, hold_W_m_, t.branch);
+    }
+    return out;
+  }
+  return out;  // done: hover where the job ended
+}
+
+}  // namespace skyprune::sim

@@ -1,0 +1,88 @@
+// The pruning job's sequencer (mission.type: pruning_job): for each target in turn, a transit
+// flight clear of the tree and the power line's clearance (ducts off, saw off), then the single
+// cut's sequence (sim/cut_mission.h: stand-off hover, spin-up, advance, cut, back off) run in the
+// target's frame; a target whose cut fails is logged and the job goes on; a target no clear route
+// reaches is skipped. After the last target the robot flies back to where it started.
+//
+// Like the cut's sequencer it sees what the flight computer would: position readings, the saw's
+// speed, the lagged contact sensor and the saw controller's separation and jam flags.
+#pragma once
+
+#include "sim/cut_mission.h"
+#include "sim/job_route.h"
+#include "sim/job_scene.h"
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <vector>
+
+namespace skyprune::sim {
+
+class JobMission {
+ public:
+  /// The job's phases (telemetry `phase`, and the buckets its energy is counted in).
+  enum class Phase { Transit, Settle, SpinUp, Advance, Cut, BackOff, Return, Hover };
+  static constexpr std::size_t kPhaseCount = 8;
+  static const char* name(Phase p);
+
+  struct Input {
+    double t_s;
+    Eigen::Vector3d p_W_m, v_W_mps;  ///< position readings
+    double blade_speed_radps;
+    bool contact_sensed, separated, failed;  ///< the active target's saw and cut
+  };
+  struct Output {
+    Phase phase;
+    int target;                      ///< the branch (index in tree.branches) flown to or cut, -1 none
+    bool saw_on, hold_pitch_level, missed;
+    Eigen::Vector3d p_ref_W_m, v_ref_W_mps;
+    double duct_feed_N;
+    double yaw_rad, yaw_rate_radps;
+  };
+  /// One target as the job took it (in the order flown, then those never reached).
+  struct Visit {
+    int branch = -1;
+    bool no_route = false;           ///< no clear route: skipped
+    std::optional<double> transit_start_s, arrive_s, end_s;
+    double route_length_m = 0.0;
+  };
+
+  JobMission(const Scenario& s, const JobGeometry& g, double no_load_speed_radps);
+  Output update(const Input& in, double dt_s);
+  /// The job is over: every target taken or skipped, and back at the start (when asked).
+  bool finished() const { return finished_s_.has_value(); }
+  std::optional<double> finishedTime_s() const { return finished_s_; }
+  const std::vector<Visit>& visits() const { return visits_; }
+  /// The routes flown, in order (for the figure and the tests).
+  const std::vector<Route>& routes() const { return routes_; }
+
+ private:
+  enum class Stage { Transit, Cutting, Return, Done };
+  /// Plans the route to the next target from `from` (or back to the start); skips targets no clear
+  /// route reaches.
+  void next(double t_s, const Eigen::Vector3d& from, int from_owner);
+  void beginTransit(double t_s, const Route& r, double yaw_to_rad, bool creep = false);
+
+  const Scenario& s_;
+  const JobGeometry& g_;
+  double no_load_speed_radps_;
+  Eigen::Vector3d start_W_m_;
+  double start_yaw_rad_;
+  std::vector<int> remaining_;  ///< branches not yet taken, in the given order
+  std::vector<Visit> visits_;
+  std::vector<Route> routes_;
+  Stage stage_ = Stage::Transit;
+  int current_ = -1;            ///< index into g_.targets of the target flown to or cut
+  Route route_;
+  double route_start_s_ = 0.0, route_speed_mps_ = 0.0, route_accel_mps2_ = 0.0;
+  bool creeping_ = false;       ///< on the last, slow leg from the approach point to the stand-off
+  double yaw_from_rad_ = 0.0, yaw_delta_rad_ = 0.0;
+  std::optional<CutMission> cut_;
+  double cut_start_s_ = 0.0;
+  Eigen::Vector3d hold_W_m_;
+  double yaw_hold_rad_ = 0.0;
+  std::optional<double> finished_s_;
+};
+
+}  // namespace skyprune::sim

@@ -1,0 +1,121 @@
+#include "sim/job_scene.h"
+
+#include "assets/mesh.h"
+#include "cutting/branch_section.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace skyprune::sim {
+
+namespace {
+constexpr double kDegToRad = M_PI / 180.0;
+/// The limb's diameter (physics::TreeParams' default) and how far the trunk rises above a base.
+constexpr double kLimbDiameter_m = 0.10;
+constexpr double kTrunkAboveBase_m = 1.5;
+
+/// The farthest point of the airframe's mesh and of the saw's rim from the CoM.
+double robotRadius_m(const Scenario& s) {
+  double r = 0.0;
+  for (const assets::MeshPart& part : assets::loadMeshFile(s.robot.mesh)) {
+    for (const Eigen::Vector3d& v : part.vertices_m) r = std::max(r, v.norm());
+  }
+  return std::max(r, s.robot.saw.blade_centre_m.norm() + s.robot.saw.blade.blade_radius_m);
+}
+}  // namespace
+
+JobGeometry jobGeometry(const Scenario& s) {
+  JobGeometry g;
+  g.robot_radius_m = robotRadius_m(s);
+  const TreeConfig& tree = s.tree;
+  const Eigen::Vector3d axis_base(tree.trunk_base_m.x(), tree.trunk_base_m.y(), tree.trunk_base_m.z());
+  const double keep_tree_m = g.robot_radius_m + s.mission.transit_margin_m;
+  double reach_m = tree.trunk_diameter_m / 2.0, top_m = 0.0;
+  for (std::size_t i = 0; i < tree.branches.size(); ++i) {
+    const TreeBranchConfig& b = tree.branches[i];
+    JobTarget t;
+    t.branch = static_cast<int>(i);
+    const double az = b.azimuth_deg * kDegToRad;
+    t.yaw_rad = std::remainder(az + M_PI, 2.0 * M_PI);
+    t.R_WT = Eigen::AngleAxisd(t.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    t.base_W_m = axis_base + tree.limb_length_m * Eigen::Vector3d(std::cos(az), std::sin(az), 0.0) +
+                 Eigen::Vector3d(0.0, 0.0, b.height_m);
+    t.local = s;
+    t.local.tree.branches.clear();
+    BranchConfig& lb = t.local.branch;
+    lb.diameter_m = b.diameter_m;
+    lb.species = b.species;
+    lb.length_m = b.length_m;
+    lb.mass_kg = b.mass_kg;
+    lb.tip_diameter_m = b.tip_diameter_m;
+    lb.lean_deg = b.lean_deg;
+    lb.cut_height_m = b.cut_height_m;
+    lb.base_m = t.R_WT.transpose() * t.base_W_m;
+    lb.mesh = b.mesh;
+    t.local.mission.branch_position_error_m = t.R_WT.transpose() * s.mission.branch_position_error_m;
+    t.geometry_T = cutGeometry(t.local);
+    t.standoff_W_m = t.R_WT * t.geometry_T.standoff_p_W_m;
+    t.approach_W_m = t.R_WT * (t.geometry_T.standoff_p_W_m - Eigen::Vector3d(kApproach_m, 0.0, 0.0));
+    t.cut_point_W_m = t.R_WT * t.geometry_T.cut_point_W_m;
+    const double lean = b.lean_deg * kDegToRad;
+    t.tip_W_m = t.base_W_m + t.R_WT * Eigen::Vector3d(std::sin(lean), 0.0, std::cos(lean)) * t.geometry_T.branch_length_m;
+    for (const Eigen::Vector3d& p : {t.base_W_m, t.tip_W_m}) {
+      reach_m = std::max(reach_m, (p - axis_base).head<2>().norm() + b.diameter_m / 2.0);
+    }
+    top_m = std::max(top_m, b.height_m);
+    // The route keeps clear of the branch and its limb (but near its own, at its stand-off).
+    const Eigen::Vector3d limb_end = axis_base + Eigen::Vector3d(0.0, 0.0, b.height_m - kLimbDiameter_m / 2.0);
+    g.route_world.obstacles.push_back({t.base_W_m, t.tip_W_m, b.diameter_m / 2.0, keep_tree_m, t.branch});
+    g.route_world.obstacles.push_back({t.base_W_m - Eigen::Vector3d(0.0, 0.0, kLimbDiameter_m / 2.0), limb_end,
+                                       kLimbDiameter_m / 2.0, keep_tree_m, t.branch});
+    g.targets.push_back(std::move(t));
+  }
+  g.route_world.obstacles.push_back({axis_base, axis_base + Eigen::Vector3d(0.0, 0.0, top_m + kTrunkAboveBase_m),
+                                     tree.trunk_diameter_m / 2.0, keep_tree_m, -1});
+  const std::vector<Eigen::Vector3d>& line = s.power_line.points_m;
+  for (std::size_t i = 1; i < line.size(); ++i) {
+    g.route_world.obstacles.push_back(
+        {line[i - 1], line[i], 0.0, s.power_line.clearance_m + g.robot_radius_m + s.mission.transit_margin_m, -1});
+  }
+  g.route_world.centre_xy_m = axis_base.head<2>();
+  // The ring is flown as chords: their sag (under 1 cm at the default step) and a little more.
+  g.route_world.ring_radius_m = reach_m + keep_tree_m + 0.1;
+  g.route_world.min_altitude_m = 1.0;
+  return g;
+}
+
+JobScene buildJobScene(physics::World& world, const Scenario& s, const std::filesystem::path& mesh_dir) {
+  JobScene scene;
+  scene.geometry = jobGeometry(s);
+  physics::SawBodyParams sp;
+  sp.centre_B_m = s.robot.saw.blade_centre_m;
+  sp.mass_kg = s.robot.saw.blade_mass_kg;
+  sp.spin_inertia_kgm2 = s.robot.saw.motor.inertia_kgm2;
+  sp.mesh_path = s.robot.saw.blade_mesh;
+  scene.saw = std::make_unique<physics::SawBody>(world, sp);
+  for (const JobTarget& t : scene.geometry.targets) {
+    const BranchConfig& b = t.local.branch;
+    physics::TreeParams tp;
+    tp.base_W_m = t.base_W_m;
+    tp.branch_diameter_m = b.diameter_m;
+    tp.branch_tip_diameter_m = t.geometry_T.tip_diameter_m;
+    tp.branch_length_m = t.geometry_T.branch_length_m;
+    tp.branch_mass_kg = t.geometry_T.branch_mass_kg;
+    tp.lean_rad = b.lean_deg * kDegToRad;
+    tp.yaw_rad = t.yaw_rad;
+    tp.trunk_offset_m = s.tree.limb_length_m;
+    tp.trunk_diameter_m = s.tree.trunk_diameter_m;
+    tp.limb_diameter_m = kLimbDiameter_m;
+    tp.mesh_dir = (mesh_dir / ("branch" + std::to_string(t.branch))).string();
+    tp.branch_mesh_path = b.mesh;
+    const cutting::CutEngineParams ep = cutEngineParams(t.local);
+    tp.friction = ep.species.friction_static;
+    scene.trees.push_back(std::make_unique<physics::Tree>(world, tp));
+    scene.engines.push_back(std::make_unique<cutting::CutEngine>(world, *scene.saw, *scene.trees.back(), ep));
+  }
+  scene.line = std::make_unique<physics::LineDistance>(s.power_line.points_m);
+  return scene;
+}
+
+}  // namespace skyprune::sim

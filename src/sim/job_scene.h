@@ -1,0 +1,60 @@
+// The scene of a pruning job built from the scenario: one trunk, a limb and a branch per target
+// (tree.branches), one saw, a cutting engine per branch, and the power line's distance query, all in
+// the one Bullet world of the airframe. Each target is also a single cut in its own frame T (origin
+// at W's, turned about +z so that +x_T is the approach, towards the trunk): the cut sequencer and
+// the cut's geometry run there unchanged.
+#pragma once
+
+#include "cutting/cut_engine.h"
+#include "physics/line_distance.h"
+#include "physics/saw_body.h"
+#include "physics/tree.h"
+#include "physics/world.h"
+#include "sim/config.h"
+#include "sim/cut_scene.h"
+#include "sim/job_route.h"
+
+#include <Eigen/Geometry>
+
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+namespace skyprune::sim {
+
+/// The transit ends this far short of the stand-off (straight out from it), and the robot creeps the
+/// rest: a few centimetres from the bark, an overshoot at transit speed would hit the branch.
+inline constexpr double kApproach_m = 0.25;
+
+struct JobTarget {
+  int branch = 0;                 ///< index in tree.branches
+  Scenario local;                 ///< the scenario as the single cut of this branch, in T
+  double yaw_rad = 0.0;           ///< T's heading: the robot faces the trunk
+  CutGeometry geometry_T;         ///< the cut's geometry in T
+  Eigen::Vector3d base_W_m, tip_W_m, standoff_W_m, cut_point_W_m;
+  Eigen::Vector3d approach_W_m;   ///< where the transit ends, kApproach_m straight out from the stand-off
+  Eigen::Matrix3d R_WT = Eigen::Matrix3d::Identity();
+};
+
+/// Where things are, from the scenario alone (no Bullet): the targets and the transit's world.
+struct JobGeometry {
+  std::vector<JobTarget> targets;  ///< in tree.branches order
+  RouteWorld route_world;
+  double robot_radius_m = 0.0;     ///< the airframe's and the saw's reach from the CoM
+};
+JobGeometry jobGeometry(const Scenario& s);
+
+struct JobScene {
+  // Creation order: the saw, the trees, the engines (kerf joints) go in reverse.
+  std::unique_ptr<physics::SawBody> saw;
+  std::vector<std::unique_ptr<physics::Tree>> trees;  ///< one per branch, in tree.branches order
+  std::vector<std::unique_ptr<cutting::CutEngine>> engines;
+  std::unique_ptr<physics::LineDistance> line;
+  JobGeometry geometry;
+};
+
+/// Builds the scene into a world that already has the airframe; branch i's meshes go to
+/// mesh_dir/branch<i>.
+JobScene buildJobScene(physics::World& world, const Scenario& s, const std::filesystem::path& mesh_dir);
+
+}  // namespace skyprune::sim

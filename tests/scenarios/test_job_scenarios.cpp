@@ -1,0 +1,87 @@
+// Pruning jobs on the shipped scenarios (label: scenario): every target cut in one world, the robot
+// clear of the line's clearance by its collision shape, a piece that falls into the clearance
+// reported with its time, and the battery ending the job.
+#include "sim/config_io.h"
+#include "sim/simulation.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+using namespace skyprune::sim;
+
+namespace {
+const std::filesystem::path kRoot = SKYPRUNE_SOURCE_DIR;
+
+RunResult fly(const std::string& scenario, const std::vector<std::string>& sets = {}) {
+  return runScenario(loadScenario(kRoot / "scenarios" / scenario, sets));
+}
+}  // namespace
+
+TEST(JobScenarioTest, ThreeBranchesAllCutClearOfTheLine) {
+  const RunResult r = fly("job_three_branches.yaml");
+  ASSERT_EQ(r.exit_status, ExitStatus::Completed) << r.exit_reason;
+  ASSERT_TRUE(r.job);
+  const JobReport& j = *r.job;
+  ASSERT_EQ(j.targets.size(), 3u);
+  double previous_end_s = 0.0;
+  for (const TargetReport& t : j.targets) {
+    ASSERT_TRUE(t.cut && t.cut->separated()) << "branch " << t.branch;
+    // One after another: each starts after the last one ended.
+    ASSERT_TRUE(t.transit_start_s && t.end_s);
+    EXPECT_GE(*t.transit_start_s, previous_end_s - 1e-9);
+    previous_end_s = *t.end_s;
+    // The cut takes at most 1.1 D/u (a snap ends it sooner) and holds the attitude within 2 deg.
+    const double duration_s = *t.cut->separation_s - *t.cut->first_contact_s;
+    EXPECT_LE(duration_s, 1.1 * t.cut->diameter_m / 0.03) << "branch " << t.branch;
+    EXPECT_LT(t.cutting_attitude.max_abs_roll_deg, 2.0);
+    EXPECT_LT(t.cutting_attitude.max_abs_pitch_deg, 2.0);
+    // The piece fell to the ground (its CoM within a few branch radii of it), far from the line.
+    ASSERT_TRUE(t.piece_final_W_m);
+    EXPECT_LT(t.piece_final_W_m->z(), 0.1);
+    EXPECT_FALSE(t.piece_hit_line_s);
+  }
+  // The robot's shape never came within the clearance (1 m) of the line, 3 m from the trunk.
+  ASSERT_TRUE(j.min_line_distance_m);
+  EXPECT_GT(*j.min_line_distance_m, 1.0);
+  // Energy: hover alone draws ~1.3 kW (4 k_m w^3 / 0.8 at w = 404 rad/s); the job is near that.
+  ASSERT_TRUE(j.finished_s);
+  const double hover_Wh = 4.0 * 4.0e-6 * std::pow(404.0, 3) / 0.8 * *j.finished_s / 3600.0;
+  EXPECT_NEAR(j.energy_Wh, hover_Wh, 0.15 * hover_Wh);
+  EXPECT_TRUE(r.checks_passed);
+}
+
+TEST(JobScenarioTest, PieceOverTheLineEntersItsClearance) {
+  const RunResult r = fly("job_piece_onto_line.yaml");
+  ASSERT_TRUE(r.job);
+  ASSERT_EQ(r.job->targets.size(), 1u);
+  const TargetReport& t = r.job->targets[0];
+  ASSERT_TRUE(t.cut && t.cut->separated());
+  ASSERT_TRUE(t.piece_hit_line_s);
+  // It enters the clearance after the separation, within the fall from 1.4 m above the line (0.6 s).
+  EXPECT_GT(*t.piece_hit_line_s, *t.cut->separation_s);
+  EXPECT_LT(*t.piece_hit_line_s, *t.cut->separation_s + 1.5);
+  // The robot itself stayed out of the clearance.
+  EXPECT_GT(*r.job->min_line_distance_m, 0.5);
+  EXPECT_TRUE(r.checks_passed);  // the scenario expects pieces_clear_of_line: false
+}
+
+TEST(JobScenarioTest, BatteryEndsTheJob) {
+  const RunResult r = fly("job_battery.yaml");
+  EXPECT_EQ(r.exit_status, ExitStatus::BatteryEmpty);
+  ASSERT_TRUE(r.job);
+  EXPECT_NEAR(r.job->energy_Wh, 20.0, 0.01);
+  EXPECT_FALSE(r.job->finished_s);
+  EXPECT_TRUE(r.checks_passed);
+}
+
+TEST(JobScenarioTest, SetReachesABranchByIndex) {
+  // A thicker branch by --set on its index: the cut takes longer.
+  const RunResult thin = fly("job_piece_onto_line.yaml");
+  const RunResult thick = fly("job_piece_onto_line.yaml", {"tree.branches.0.diameter_m=0.045"});
+  ASSERT_TRUE(thin.job && thick.job);
+  EXPECT_GT(thick.job->targets[0].cut->diameter_m, thin.job->targets[0].cut->diameter_m);
+  EXPECT_GT(*thick.job->targets[0].cut->separation_s - *thick.job->targets[0].cut->first_contact_s,
+            *thin.job->targets[0].cut->separation_s - *thin.job->targets[0].cut->first_contact_s);
+}
