@@ -203,6 +203,16 @@ const char* kColumns[] = {"exit_status", "cut.attempted", "cut.success", "cut.se
                           "attitude.max_abs_yaw_error_deg", "attitude.rms_roll_error_deg",
                           "attitude.rms_pitch_error_deg", "attitude.rms_yaw_error_deg",
                           "attitude.cutting.max_abs_roll_deg", "attitude.cutting.max_abs_pitch_deg", "passed"};
+/// A pruning job's totals, after the columns above when the sweep's base is a job.
+const char* kJobColumns[] = {"job.targets_total", "job.targets_cut", "job.job_time_s", "job.energy_Wh",
+                             "job.battery_used_fraction", "job.min_line_distance_m", "job.pieces_clear_of_line"};
+
+/// The summary fields results.csv has a column for.
+std::vector<std::string> resultColumns(bool job) {
+  std::vector<std::string> columns(std::begin(kColumns), std::end(kColumns));
+  if (job) columns.insert(columns.end() - 1, std::begin(kJobColumns), std::end(kJobColumns));  // before "passed"
+  return columns;
+}
 
 std::string field(const nlohmann::json& s, const std::string& dotted) {
   const nlohmann::json* n = &s;
@@ -223,7 +233,7 @@ std::string csvCell(const std::string& s) {
   return out + "\"";
 }
 
-std::string header(const std::vector<Run>& runs) {
+std::string header(const std::vector<Run>& runs, const std::vector<std::string>& columns) {
   std::string h = "index";
   if (!runs.empty()) {
     for (const auto& [k, v] : runs.front().values) {
@@ -231,7 +241,7 @@ std::string header(const std::vector<Run>& runs) {
       h += csvCell(k);
     }
   }
-  for (const char* c : kColumns) {
+  for (const std::string& c : columns) {
     h += ',';
     h += c;
   }
@@ -369,7 +379,8 @@ std::vector<double> runMissing(const SweepOptions& o, const Sweep& s, const std:
 
 /// Run r's row of results.csv from its summary in dir (exit_status "error" and empty cells without
 /// one, which counts in errors).
-std::string resultsRow(const Run& r, const fs::path& dir, double wall_s, int& errors) {
+std::string resultsRow(const Run& r, const fs::path& dir, double wall_s, const std::vector<std::string>& columns,
+                       int& errors) {
   nlohmann::json summary;
   std::ifstream in(dir / "summary.json");
   bool ok = static_cast<bool>(in);
@@ -385,9 +396,9 @@ std::string resultsRow(const Run& r, const fs::path& dir, double wall_s, int& er
     row += ',';
     row += csvCell(v);
   }
-  for (const char* c : kColumns) {
+  for (const std::string& c : columns) {
     row += ',';
-    row += csvCell(ok ? field(summary, c) : (std::string(c) == "exit_status" ? "error" : ""));
+    row += csvCell(ok ? field(summary, c) : (c == "exit_status" ? "error" : ""));
   }
   if (!ok) ++errors;
   row += ',';
@@ -437,9 +448,11 @@ int sweepCommand(const SweepOptions& o) {
   const std::vector<double> wall = runMissing(o, s, mine, out);
 
   // results.csv in index order, whatever order the runs finished in
-  std::string csv = header(runs);
+  const std::vector<std::string> columns =
+      resultColumns(sim::loadScenario(s.base).mission.type == sim::MissionType::PruningJob);
+  std::string csv = header(runs, columns);
   int errors = 0;
-  for (std::size_t i = 0; i < mine.size(); ++i) csv += resultsRow(mine[i], runDir(out, mine[i]), wall[i], errors);
+  for (std::size_t i = 0; i < mine.size(); ++i) csv += resultsRow(mine[i], runDir(out, mine[i]), wall[i], columns, errors);
   writeAtomic(out / "results.csv", csv);
   std::printf("results: %s (%zu runs, %d without a summary)\n", (out / "results.csv").c_str(), mine.size(), errors);
   drawEnvelope(o, s, out);

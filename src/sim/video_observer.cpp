@@ -69,6 +69,11 @@ render::Overlay VideoObserver::overlay(const Simulation& sim) const {
   render::Overlay ov;
   ov.t_s = sim.state().t_s;
   ov.phase = row.phase;
+  if (sim.scenario().mission.type == MissionType::PruningJob && sim.state().job_target >= 0) {
+    // A pruning job's HUD names the branch flown to or cut (tree.branches index, counted from 1).
+    ov.phase += "  (branch " + std::to_string(sim.state().job_target + 1) + " of " +
+                std::to_string(sim.scenario().tree.branches.size()) + ")";
+  }
   ov.controller = sim.flightStack().law().name();
   ov.saw_state = nameOf(cutting::kSawStateNames, row.saw_state);
   ov.allocation_mode = control::toString(row.allocation_mode);
@@ -89,6 +94,30 @@ render::Overlay VideoObserver::overlay(const Simulation& sim) const {
   }
   return ov;
 }
+
+namespace {
+
+/// The blade and its marks at the hinge's angle (Bullet integrates the spin); returns the blade's pose.
+Eigen::Isometry3d addSaw(render::Snapshot& snap, const SawConfig& saw, const physics::SawBody& body) {
+  const Eigen::Isometry3d T_W_blade = body.pose_W();
+  snap.objects.push_back({saw.blade_mesh, "", T_W_blade, {0.85f, 0.85f, 0.90f}});
+  if (!saw.blade_marks_mesh.empty()) {
+    snap.objects.push_back({saw.blade_marks_mesh, "teeth", T_W_blade, {0.30f, 0.30f, 0.32f}});
+    snap.objects.push_back({saw.blade_marks_mesh, "stripe", T_W_blade, {0.90f, 0.55f, 0.05f}});
+    snap.objects.push_back({saw.blade_marks_mesh, "nut", T_W_blade, {0.20f, 0.20f, 0.22f}});
+  }
+  return T_W_blade;
+}
+
+/// A tree's fixed part (trunk and limb) and its branch pieces where Bullet has them.
+void addTree(render::Snapshot& snap, const physics::Tree& tree) {
+  snap.objects.push_back({tree.staticMeshPath(), "", Eigen::Isometry3d::Identity(), {0.40f, 0.28f, 0.18f}, 1.0f, true});
+  for (const physics::BranchPiece& piece : tree.pieces()) {
+    snap.objects.push_back({piece.mesh_path, "", piece.mesh_pose_W, {0.45f, 0.33f, 0.20f}});
+  }
+}
+
+}  // namespace
 
 render::Snapshot Simulation::snapshot(const std::vector<std::string>& airframe_parts,
                                       const std::array<double, 4>& rotor_angle_rad,
@@ -125,18 +154,8 @@ render::Snapshot Simulation::snapshot(const std::vector<std::string>& airframe_p
     }
   }
   if (const std::optional<CutScene>& scene = plant_->scene) {
-    const Eigen::Isometry3d T_W_blade = scene->saw->pose_W();  // the hinge's angle: Bullet integrates the spin
-    snap.objects.push_back({sc.robot.saw.blade_mesh, "", T_W_blade, {0.85f, 0.85f, 0.90f}});
-    if (!sc.robot.saw.blade_marks_mesh.empty()) {
-      snap.objects.push_back({sc.robot.saw.blade_marks_mesh, "teeth", T_W_blade, {0.30f, 0.30f, 0.32f}});
-      snap.objects.push_back({sc.robot.saw.blade_marks_mesh, "stripe", T_W_blade, {0.90f, 0.55f, 0.05f}});
-      snap.objects.push_back({sc.robot.saw.blade_marks_mesh, "nut", T_W_blade, {0.20f, 0.20f, 0.22f}});
-    }
-    snap.objects.push_back(
-        {scene->tree->staticMeshPath(), "", Eigen::Isometry3d::Identity(), {0.40f, 0.28f, 0.18f}, 1.0f, true});
-    for (const physics::BranchPiece& piece : scene->tree->pieces()) {
-      snap.objects.push_back({piece.mesh_path, "", piece.mesh_pose_W, {0.45f, 0.33f, 0.20f}});
-    }
+    const Eigen::Isometry3d T_W_blade = addSaw(snap, sc.robot.saw, *scene->saw);
+    addTree(snap, *scene->tree);
     snap.cut_point_W_m = scene->geometry.cut_point_W_m;
     // The kerf while the blade is in the wood: a dark slot in the blade's plane from the branch's
     // near side to the depth reached, across the chord there, a little proud of the bark so that it
@@ -162,6 +181,15 @@ render::Snapshot Simulation::snapshot(const std::vector<std::string>& airframe_p
         T_kerf.translation() = in_plane + (-r - proud + 0.5 * length) * feed_W;
         snap.objects.push_back({render::kUnitBoxMesh, "box", T_kerf, {0.035f, 0.025f, 0.02f}});
       }
+    }
+  } else if (const std::optional<JobScene>& job = plant_->job) {
+    // A pruning job: its one saw, every tree with its pieces as they fall, the cut point of the
+    // branch flown to (the robot's own contact point between targets).
+    addSaw(snap, sc.robot.saw, *job->saw);
+    for (const std::unique_ptr<physics::Tree>& tree : job->trees) addTree(snap, *tree);
+    snap.cut_point_W_m = truth.p_WB_m + truth.q_WB * sc.robot.contact_point_m;
+    for (const JobTarget& target : job->geometry.targets) {
+      if (target.branch == state_.job_target) snap.cut_point_W_m = target.cut_point_W_m;
     }
   } else {
     snap.cut_point_W_m = truth.p_WB_m + truth.q_WB * sc.robot.contact_point_m;

@@ -4,12 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -94,4 +96,42 @@ TEST(SweepCommandTest, BadSweepFilesAreClearErrorsAndWriteNothing) {
     EXPECT_FALSE(std::filesystem::exists(out)) << "nothing written for bad input";
   }
   std::filesystem::remove_all(dir);
+}
+
+TEST(SweepCommandTest, APruningJobSweepHasTheJobsTotals) {
+  // Over a job's keys (a branch by index), results.csv carries the job's totals: every target cut,
+  // the robot at least its clearance (1 m) from the line, no piece on it.
+  const auto dir = std::filesystem::temp_directory_path() / "skyprune_test_job_sweep";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto f = dir / "job.yaml";
+  std::ofstream(f) << "base: " << (kRoot / "scenarios/job_three_branches.yaml").string() << "\n"
+                   << "grid:\n  tree.branches.0.diameter_m: [0.02, 0.03]\n";
+  ASSERT_EQ(runSkyprune("sweep " + f.string() + " -j 2 --out " + (dir / "out").string()).code, 0);
+  const std::string csv = slurp(dir / "out/results.csv");
+  std::istringstream lines(csv);
+  std::string header_line, row;
+  std::getline(lines, header_line);
+  std::vector<std::string> header;
+  std::stringstream hs(header_line);
+  for (std::string c; std::getline(hs, c, ',');) header.push_back(c);
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name << " missing from " << header_line;
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t cut = column("job.targets_cut"), line = column("job.min_line_distance_m"),
+                    clear = column("job.pieces_clear_of_line");
+  int rows = 0;
+  while (std::getline(lines, row)) {
+    std::vector<std::string> cells;
+    std::stringstream rs(row);
+    for (std::string c; std::getline(rs, c, ',');) cells.push_back(c);
+    ASSERT_GT(cells.size(), clear) << row;
+    EXPECT_EQ(cells[cut], "3") << row;
+    EXPECT_GT(std::stod(cells[line]), 1.0) << row;
+    EXPECT_EQ(cells[clear], "true") << row;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 2);
 }
