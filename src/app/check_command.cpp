@@ -80,7 +80,7 @@ std::optional<std::vector<Job>> loadJobs(const CheckOptions& o) {
 /// `skyprune run SCENARIO` with extra arguments and the --set overrides, logging into log.
 ProcessTask runTask(const Job& j, std::vector<std::string> args, const std::vector<std::string>& sets,
                     const std::filesystem::path& log) {
-  ProcessTask t{{"run", j.scenario}, log};
+  ProcessTask t{{"run", j.scenario}, log, {}};
   t.args.insert(t.args.end(), args.begin(), args.end());
   for (const std::string& s : sets) {
     t.args.push_back("--set");

@@ -123,6 +123,7 @@ CLI::App* addSweepCommand(CLI::App& app, SweepArgs& a) {
   sweep->add_option("--shard", a.shard, "run only slice I of N (I from 1), e.g. --shard 2/4");
   sweep->add_option("--out", a.options.out_dir, "output folder (default out/sweep/<sweep name>)")->check(nonEmptyPath);
   sweep->add_flag("--resume", a.options.resume, "keep finished runs, run only what is missing");
+  sweep->add_flag("--yes", a.options.yes, "run a sweep of more than 10000 runs (its disk estimate is printed)");
   return sweep;
 }
 

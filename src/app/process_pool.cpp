@@ -77,6 +77,7 @@ void runPool(const std::function<pid_t(const ProcessTask&)>& start, const std::v
   std::size_t next = 0;
   while (next < tasks.size() || !running.empty()) {
     while (running.size() < static_cast<std::size_t>(std::max(1, jobs)) && next < tasks.size()) {
+      if (tasks[next].prepare) tasks[next].prepare();
       const auto started = Clock::now();
       const pid_t pid = start(tasks[next]);
       running[pid] = {next, started};

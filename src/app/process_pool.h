@@ -13,6 +13,8 @@ namespace skyprune::app {
 struct ProcessTask {
   std::vector<std::string> args;   ///< arguments after the executable
   std::filesystem::path log;       ///< stdout and stderr go here
+  /// Called just before the process starts (a sweep makes the run's folder then); may be empty.
+  std::function<void()> prepare;
 };
 
 /// Runs every task as `exe args...`, `jobs` at once; on_done(index, exit code, wall seconds) as

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -160,6 +161,41 @@ std::uint64_t mix(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
+/// How many runs the sweep expands to (saturating: a product past 2^53 reads as huge).
+double runCount(const Sweep& s) {
+  double n = s.mc_runs > 0 ? static_cast<double>(s.mc_runs) : 1.0;
+  for (const auto& [k, v] : s.grid) n *= static_cast<double>(v.size());
+  return n;
+}
+
+/// Bytes one run's folder takes, estimated from the base scenario: its telemetry rows (duration at
+/// the telemetry rate) at the bytes a row of the shipped scenarios takes, plus the summary, the
+/// expanded scenario, the log and, for cuts and jobs, the generated meshes.
+double runBytesEstimate(const sim::Scenario& base) {
+  constexpr double kBytesPerRow = 400.0;  // a row of the shipped scenarios: 380-390 bytes
+  constexpr double kFixedBytes = 10e3;    // summary.json, scenario.yaml, set.txt, run.log
+  constexpr double kMeshBytes = 40e3;     // tree, branch, stump and free piece as OBJ
+  const double rate_hz = base.output.telemetry_rate_hz > 0.0 ? std::min(base.output.telemetry_rate_hz, base.controller.rate_hz)
+                                                             : base.controller.rate_hz;
+  const double rows = std::floor(base.duration_s * rate_hz) + 2.0;  // the header and the first row
+  const bool meshes = base.mission.type == sim::MissionType::Cut || base.mission.type == sim::MissionType::PruningJob;
+  const double mesh_bytes =
+      meshes ? kMeshBytes * static_cast<double>(std::max<std::size_t>(1, base.tree.branches.size())) : 0.0;
+  return rows * kBytesPerRow + kFixedBytes + mesh_bytes;
+}
+
+std::string humanBytes(double bytes) {
+  const char* units[] = {"B", "kB", "MB", "GB", "TB", "PB"};
+  int u = 0;
+  while (bytes >= 1000.0 && u < 5) {
+    bytes /= 1000.0;
+    ++u;
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof buf, bytes < 10.0 ? "%.1f %s" : "%.0f %s", bytes, units[u]);
+  return buf;
+}
+
 std::vector<Run> expand(const Sweep& s) {
   std::size_t points = 1;
   for (const auto& [k, v] : s.grid) points *= v.size();
@@ -271,9 +307,20 @@ std::string runArgsText(const Run& r) {
 
 /// The sweep and its runs, every run loaded and validated; none, with the reason on stderr, when
 /// any input is bad.
-std::optional<std::pair<Sweep, std::vector<Run>>> loadRuns(const SweepOptions& o) {
+std::optional<std::pair<Sweep, std::vector<Run>>> loadRuns(const SweepOptions& o, double& run_bytes) {
   try {
     Sweep s = loadSweep(o.sweep_file);
+    // The size first, before any run is expanded or validated: a huge sweep asks for --yes.
+    const double count = runCount(s);
+    run_bytes = runBytesEstimate(sim::loadScenario(s.base));
+    if (count > static_cast<double>(kSweepRunsWithoutYes) && !o.yes) {
+      char runs_text[32];
+      std::snprintf(runs_text, sizeof runs_text, "%.0f", count);
+      throw sim::ConfigError(sim::clipText(s.file.string(), 200) + ": " + runs_text +
+                             " runs, more than " + std::to_string(kSweepRunsWithoutYes) + ", expected to take about " +
+                             humanBytes(count * run_bytes) + " of disk (" + humanBytes(run_bytes) +
+                             " a run): give --yes to run it");
+    }
     std::vector<Run> runs = expand(s);
     for (const Run& r : runs) {
       std::vector<std::string> sets;
@@ -316,20 +363,22 @@ fs::path runDir(const fs::path& out, const Run& r) {
   return out / "runs" / name;
 }
 
-/// The process that runs r into dir, its folder made ready (set.txt written, an old summary
-/// removed); none when resuming and dir holds a finished run with the same keys.
+/// The process that runs r into dir, its folder made ready as it starts (set.txt written, an old
+/// summary removed); none when resuming and dir holds a finished run with the same keys.
 std::optional<ProcessTask> prepareRun(const Sweep& s, const Run& r, const fs::path& dir, bool resume) {
-  const std::string args_text = runArgsText(r);
+  std::string args_text = runArgsText(r);
   if (resume && fs::exists(dir / "summary.json") && fs::exists(dir / "set.txt")) {
     std::ifstream in(dir / "set.txt");
     std::stringstream prev;
     prev << in.rdbuf();
     if (prev.str() == args_text) return std::nullopt;  // done before, with the same keys
   }
-  fs::create_directories(dir);
-  fs::remove(dir / "summary.json");
-  writeAtomic(dir / "set.txt", args_text);
-  ProcessTask t{{"run", s.base.string(), "--out", dir.string(), "--no-progress"}, dir / "run.log"};
+  ProcessTask t{{"run", s.base.string(), "--out", dir.string(), "--no-progress"}, dir / "run.log", {}};
+  t.prepare = [dir, text = std::move(args_text)] {
+    fs::create_directories(dir);
+    fs::remove(dir / "summary.json");
+    writeAtomic(dir / "set.txt", text);
+  };
   for (const auto& [k, v] : r.values) {
     t.args.push_back("--set");
     t.args.push_back(k + "=" + v);
@@ -339,7 +388,8 @@ std::optional<ProcessTask> prepareRun(const Sweep& s, const Run& r, const fs::pa
 
 /// Runs what is missing (or everything), -j at a time, with progress and ETA on a terminal.
 /// Returns each run's wall time (0 for a run kept from before).
-std::vector<double> runMissing(const SweepOptions& o, const Sweep& s, const std::vector<Run>& mine, const fs::path& out) {
+std::vector<double> runMissing(const SweepOptions& o, const Sweep& s, const std::vector<Run>& mine, const fs::path& out,
+                               double run_bytes) {
   std::vector<ProcessTask> tasks;
   std::vector<std::size_t> task_run;
   for (std::size_t i = 0; i < mine.size(); ++i) {
@@ -352,8 +402,8 @@ std::vector<double> runMissing(const SweepOptions& o, const Sweep& s, const std:
   const bool tty = isatty(STDERR_FILENO) != 0;
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t done = 0;
-  std::fprintf(stderr, "skyprune: sweep %s: %zu runs (%zu to run), -j %d\n", s.file.string().c_str(), mine.size(),
-               tasks.size(), o.jobs);
+  std::fprintf(stderr, "skyprune: sweep %s: %zu runs (%zu to run), -j %d, about %s of disk\n", s.file.string().c_str(),
+               mine.size(), tasks.size(), o.jobs, humanBytes(static_cast<double>(tasks.size()) * run_bytes).c_str());
   const auto on_done = [&](std::size_t ti, int, double wall_s) {
     wall[task_run[ti]] = wall_s;
     ++done;
@@ -435,7 +485,8 @@ void drawEnvelope(const SweepOptions& o, const Sweep& s, const fs::path& out) {
 
 int sweepCommand(const SweepOptions& o) {
   // Every run loads and validates before any starts.
-  std::optional<std::pair<Sweep, std::vector<Run>>> loaded = loadRuns(o);
+  double run_bytes = 0.0;
+  std::optional<std::pair<Sweep, std::vector<Run>>> loaded = loadRuns(o, run_bytes);
   if (!loaded) return 2;
   const auto& [s, runs] = *loaded;
   const std::vector<Run> mine = shardRuns(runs, o);
@@ -445,7 +496,7 @@ int sweepCommand(const SweepOptions& o) {
                                  {"shard", std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count)}};
   writeAtomic(out / "sweep.json", meta.dump(2) + "\n");
 
-  const std::vector<double> wall = runMissing(o, s, mine, out);
+  const std::vector<double> wall = runMissing(o, s, mine, out, run_bytes);
 
   // results.csv in index order, whatever order the runs finished in
   const std::vector<std::string> columns =

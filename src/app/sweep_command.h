@@ -12,8 +12,9 @@
 //     keys:
 //       plant.inertia_scale: {uniform: [0.9, 1.3]}
 //       cutting.constant_K_Jpmm3: {normal: [0.3, 0.03]}
-// Every run is validated before any starts (exit 2 on bad input, nothing written). Run i goes to
-// OUT/runs/NNNNN; a run folder with its summary is kept, and --resume skips it.
+// Every run is validated before any starts (exit 2 on bad input, nothing written); a sweep of more
+// than 10 000 runs needs --yes. Run i goes to OUT/runs/NNNNN, made as the run starts; a run folder
+// with its summary is kept, and --resume skips it.
 #pragma once
 
 #include <functional>
@@ -22,12 +23,16 @@
 
 namespace skyprune::app {
 
+/// A sweep of more runs than this asks for --yes (exit 2 without it, before anything is written).
+inline constexpr int kSweepRunsWithoutYes = 10000;
+
 struct SweepOptions {
   std::string sweep_file;
   std::string out_dir;     ///< default: out/sweep/<sweep file stem>
   int jobs = 1;
   int shard_index = 0, shard_count = 1;  ///< --shard I/N (I from 1)
   bool resume = false;
+  bool yes = false;        ///< --yes: run a sweep of more than kSweepRunsWithoutYes runs
   std::string self_exe;
   /// When set, each run is a fork of the sweep's process calling this with the arguments of
   /// `self_exe run ...` (the assets loaded once, when the sweep validated its runs); otherwise each

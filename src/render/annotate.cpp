@@ -185,7 +185,136 @@ void statusPanel(cv::Mat& frame, const cv::Rect& r, const Overlay& o, const Metr
   text(panel, o.checks_status, {m.pad, m.pad + ts.height}, m, fail ? cv::Scalar(90, 90, 255) : cv::Scalar(120, 230, 120));
 }
 
+// One quantity of a strip chart: its name in the legend, its colour, its samples (index-aligned
+// with the chart's times).
+struct Series {
+  std::string name;
+  cv::Scalar colour;
+  std::vector<double> values;
+};
+
+// A strip chart in r: its title (quantity and unit) and legend on the top row, the value axis's ends
+// and zero on the left, the time axis (simulated seconds) under the plot; the newest samples that fit.
+void stripChart(cv::Mat& frame, const cv::Rect& r, const std::string& title, const std::vector<double>& t_s,
+                const std::vector<Series>& series, const Metrics& m) {
+  darken(frame, r);
+  cv::Mat panel = frame(r & cv::Rect(0, 0, frame.cols, frame.rows));
+  const double fs = 0.8, small = 0.65;
+  int baseline = 0;
+  const int top = m.pad / 2 + m.line * 2 / 3;
+  text(panel, title, {m.pad, top}, m, kText, fs);
+  int x = m.pad + cv::getTextSize(title, kFont, m.font * fs, m.thick, &baseline).width + m.pad;
+  for (const Series& s : series) {
+    text(panel, s.name, {x, top}, m, s.colour, fs);
+    x += cv::getTextSize(s.name, kFont, m.font * fs, m.thick, &baseline).width + m.pad;
+  }
+  const int label_w = cv::getTextSize("-0000", kFont, m.font * small, m.thick, &baseline).width + m.pad / 2;
+  const cv::Rect plot(m.pad + label_w, m.line, panel.cols - 2 * m.pad - label_w, panel.rows - m.line - m.line * 3 / 4 - m.pad / 2);
+  if (plot.width < 3 || plot.height < 3) return;
+  cv::rectangle(panel, plot, cv::Scalar(90, 90, 90), 1);
+  std::size_t n = t_s.size();
+  for (const Series& s : series) n = std::min(n, s.values.size());
+  const std::size_t first = n > static_cast<std::size_t>(plot.width) ? n - static_cast<std::size_t>(plot.width) : 0;
+  double lo = 1e300, hi = -1e300;
+  for (const Series& s : series) {
+    for (std::size_t i = first; i < n; ++i) {
+      if (std::isfinite(s.values[i])) lo = std::min(lo, s.values[i]), hi = std::max(hi, s.values[i]);
+    }
+  }
+  if (lo > hi) lo = -1, hi = 1;
+  if (hi - lo < 1e-9) lo -= 0.5, hi += 0.5;
+  const double margin = 0.08 * (hi - lo);
+  lo -= margin;
+  hi += margin;
+  const auto yOf = [&](double v) {
+    return plot.br().y - 1 - static_cast<int>(std::lround((v - lo) / (hi - lo) * (plot.height - 1)));
+  };
+  // Value axis: its ends, and zero where it is inside.
+  const auto valueLabel = [&](double v, int y) {
+    const std::string s = fmt(std::abs(v) >= 100.0 ? "%.0f" : "%.3g", v);
+    const int w = cv::getTextSize(s, kFont, m.font * small, m.thick, &baseline).width;
+    text(panel, s, {plot.x - w - m.pad / 3, y}, m, kDim, small);
+  };
+  valueLabel(hi, plot.y + m.line / 2);
+  valueLabel(lo, plot.br().y);
+  if (lo < 0 && hi > 0) {
+    cv::line(panel, {plot.x + 1, yOf(0)}, {plot.br().x - 2, yOf(0)}, cv::Scalar(70, 70, 70), 1);
+    if (yOf(0) > plot.y + m.line && yOf(0) < plot.br().y - m.line) valueLabel(0.0, yOf(0) + m.line / 4);
+  }
+  // Time axis: the first and last sample's times and the axis's name and unit.
+  const int ty = plot.br().y + m.line * 3 / 4;
+  if (n > 0) {
+    text(panel, fmt("%.1f", t_s[first]), {plot.x, ty}, m, kDim, small);
+    const std::string last = fmt("%.1f", t_s[n - 1]);
+    text(panel, last, {plot.br().x - cv::getTextSize(last, kFont, m.font * small, m.thick, &baseline).width, ty}, m,
+         kDim, small);
+  }
+  const std::string axis = "time [s]";
+  text(panel, axis, {plot.x + (plot.width - cv::getTextSize(axis, kFont, m.font * small, m.thick, &baseline).width) / 2, ty},
+       m, kDim, small);
+  if (n - first < 2) return;
+  cv::Mat inner = panel(plot);
+  const int lw = std::max(1, static_cast<int>(std::lround(1.5 * m.s)));
+  for (const Series& s : series) {
+    std::vector<cv::Point> pts;
+    for (std::size_t i = first; i < n; ++i) {
+      if (!std::isfinite(s.values[i])) continue;
+      const double fx = static_cast<double>(i - first) / static_cast<double>(n - 1 - first);
+      pts.emplace_back(static_cast<int>(std::lround(fx * (plot.width - 1))), yOf(s.values[i]) - plot.y);
+    }
+    if (pts.size() > 1) cv::polylines(inner, pts, false, s.colour, lw, cv::LINE_AA);
+  }
+}
+
 }  // namespace
+
+CompositeLayout compositeLayout(const cv::Rect& tile) {
+  const Metrics m = metrics(tile.height);
+  CompositeLayout L;
+  // The HUD: the info panel's rows and bar, then the status line.
+  const int hud_h = std::min(tile.height / 2, m.pad * 3 + m.line * (kInfoLines + 2));
+  L.hud = cv::Rect(tile.x + m.pad, tile.y + m.pad, std::max(tile.width - 2 * m.pad, 0), std::max(hud_h, 0));
+  const int charts_y = L.hud.br().y + m.pad;
+  L.charts = cv::Rect(L.hud.x, charts_y, L.hud.width, std::max(tile.br().y - m.pad - charts_y, 0));
+  // Two by two, a gap of one pad between them.
+  const int cw = (L.charts.width - m.pad) / 2, ch = (L.charts.height - m.pad) / 2;
+  for (int k = 0; k < 4; ++k) {
+    L.chart.emplace_back(L.charts.x + (k % 2) * (cw + m.pad), L.charts.y + (k / 2) * (ch + m.pad), std::max(cw, 0),
+                         std::max(ch, 0));
+  }
+  return L;
+}
+
+void annotateComposite(cv::Mat& frame, const cv::Rect& tile, const Overlay& o) {
+  CV_Assert(frame.type() == CV_8UC3);
+  const cv::Rect inside = tile & cv::Rect(0, 0, frame.cols, frame.rows);
+  if (inside.empty()) return;
+  const Metrics m = metrics(tile.height);
+  const CompositeLayout L = compositeLayout(tile);
+  infoPanel(frame, L.hud, o, m);
+  if (!o.checks_status.empty()) {
+    cv::Mat hud = frame(L.hud);
+    const bool fail = o.checks_status.find("FAIL") != std::string::npos;
+    text(hud, o.checks_status, {m.pad, m.pad + m.line * (kInfoLines + 1) + m.line - m.line / 4}, m,
+         fail ? cv::Scalar(90, 90, 255) : cv::Scalar(120, 230, 120));
+  }
+  Series roll{"roll", cv::Scalar(90, 90, 255), {}}, pitch{"pitch", cv::Scalar(90, 220, 90), {}},
+      yaw{"yaw", cv::Scalar(255, 180, 90), {}};
+  for (const Eigen::Vector3d& e : o.attitude_error_history_rad) {
+    roll.values.push_back(e[0] * kRadToDeg);
+    pitch.values.push_back(e[1] * kRadToDeg);
+    yaw.values.push_back(e[2] * kRadToDeg);
+  }
+  Series est{"ESO est", kEstimate, {}}, truth{"truth", kTruth, {}};
+  for (const auto& [e, t] : o.eso_history) {
+    est.values.push_back(e);
+    truth.values.push_back(t);
+  }
+  stripChart(frame, L.chart[0], "attitude error [deg]", o.history_t_s, {roll, pitch, yaw}, m);
+  stripChart(frame, L.chart[1], "cutting force [N]", o.history_t_s, {{"Fc", kEstimate, o.cutting_force_history_N}}, m);
+  stripChart(frame, L.chart[2], "blade speed [rad/s]", o.history_t_s, {{"w", kTruth, o.blade_speed_history_radps}}, m);
+  stripChart(frame, L.chart[3], "pitch dist. [rad/s^2]", o.history_t_s, {est, truth}, m);
+}
 
 OverlayLayout overlayLayout(int width, int height, const Overlay& overlay) {
   const Metrics m = metrics(height);

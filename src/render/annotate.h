@@ -26,4 +26,19 @@ OverlayLayout overlayLayout(int width, int height, const Overlay& overlay);
 /// stays legible from 640x360 to 1920x1080.
 void annotate(cv::Mat& frame, const Overlay& overlay);
 
+/// The composite's fourth tile (`tile`, the frame's free quadrant): the HUD in a tile of its own at
+/// the top (annotate's info panel and the status line), under it the strip charts, each with its
+/// quantity, unit and time axis: attitude errors (roll, pitch, yaw; deg), cutting force (N), blade
+/// speed (rad/s), the ESO's pitch disturbance estimate against the truth (rad/s^2).
+struct CompositeLayout {
+  cv::Rect hud;                  ///< the HUD tile
+  cv::Rect charts;               ///< the chart tile, holding the four charts
+  std::vector<cv::Rect> chart;   ///< attitude errors, cutting force, blade speed, ESO, in that order
+};
+CompositeLayout compositeLayout(const cv::Rect& tile);
+
+/// Draws the composite's HUD and charts into `tile` of frame (CV_8UC3 BGR); every pixel outside the
+/// tile stays as it was. Text scales with the tile's height, as annotate's with the frame's.
+void annotateComposite(cv::Mat& frame, const cv::Rect& tile, const Overlay& overlay);
+
 }  // namespace skyprune::render

@@ -18,6 +18,12 @@ struct Overlay {
   /// Recent (estimate, truth) samples, oldest first, e.g. the ESO's pitch disturbance; the newest
   /// samples that fit the chart are drawn.
   std::vector<std::pair<double, double>> eso_history;
+  /// The same recent frames for the composite's strip charts, oldest first, one entry per frame
+  /// (index-aligned with eso_history): simulated time, attitude error (attitude minus reference:
+  /// roll, pitch, yaw wrapped to (-pi, pi]), main cutting force, blade speed.
+  std::vector<double> history_t_s;
+  std::vector<Eigen::Vector3d> attitude_error_history_rad;
+  std::vector<double> cutting_force_history_N, blade_speed_history_radps;
   std::string checks_status;
 };
 

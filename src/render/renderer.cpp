@@ -14,6 +14,8 @@
 #include <optional>
 #include <tuple>
 #include <cmath>
+#include <numbers>
+#include <string>
 
 namespace skyprune::render {
 
@@ -351,6 +353,31 @@ assets::MeshPart unitBox() {
   return box;
 }
 
+/// The kerf's slab (kerfMeshPath): the circular segment x <= 2 fraction - 1 of the unit disc,
+/// z in [-0.5, 0.5]; its arc in steps of at most 1/64 turn.
+assets::MeshPart kerfSegment(double fraction) {
+  assets::MeshPart slab;
+  slab.name = "kerf";
+  const double phi0 = std::acos(std::clamp(2.0 * fraction - 1.0, -1.0, 1.0));  // arc from phi0 to 2 pi - phi0
+  const double arc = 2.0 * (std::numbers::pi - phi0);
+  const int n = std::max(2, static_cast<int>(std::ceil(64.0 * arc / (2.0 * std::numbers::pi))));
+  // Vertex 2 i is the arc's point i at z = -0.5, 2 i + 1 the same at z = +0.5.
+  for (int i = 0; i <= n; ++i) {
+    const double phi = phi0 + arc * i / n;
+    for (const double z : {-0.5, 0.5}) slab.vertices_m.emplace_back(std::cos(phi), std::sin(phi), z);
+  }
+  const auto u = [](int i) { return static_cast<unsigned>(i); };
+  for (int i = 1; i < n; ++i) {  // the two faces: fans from the arc's first point (the segment is convex)
+    slab.indices.insert(slab.indices.end(), {u(0), u(2 * i), u(2 * i + 2)});
+    slab.indices.insert(slab.indices.end(), {u(1), u(2 * i + 3), u(2 * i + 1)});
+  }
+  for (int i = 0; i <= n; ++i) {  // the rim along the arc, and the cut's floor (the chord) from point n to 0
+    const int a = i, b = i < n ? i + 1 : 0;
+    slab.indices.insert(slab.indices.end(), {u(2 * a), u(2 * a + 1), u(2 * b + 1), u(2 * a), u(2 * b + 1), u(2 * b)});
+  }
+  return slab;
+}
+
 void uploadInterleaved(const std::vector<float>& data, GLuint& vao, GLuint& vbo) {
   glGenVertexArrays(1, &vao);
   glGenBuffers(1, &vbo);
@@ -510,8 +537,18 @@ Renderer::~Renderer() {
 
 const std::vector<Renderer::GpuPart>& Renderer::mesh(const std::string& path) {
   if (auto it = meshes_.find(path); it != meshes_.end()) return it->second;
-  const std::vector<assets::MeshPart> parts =
-      path == kUnitBoxMesh ? std::vector<assets::MeshPart>{unitBox()} : assets::loadMeshFile(path);  // throws AssetError
+  std::vector<assets::MeshPart> parts;
+  if (path == kUnitBoxMesh) {
+    parts.push_back(unitBox());
+  } else if (path.rfind(kKerfMeshPrefix, 0) == 0) {
+    const std::string per_mille = path.substr(std::string(kKerfMeshPrefix).size());
+    if (per_mille.empty() || per_mille.size() > 4 || per_mille.find_first_not_of("0123456789") != std::string::npos) {
+      throw RenderError("unknown built-in mesh " + path);
+    }
+    parts.push_back(kerfSegment(std::min(std::stoi(per_mille), 1000) / 1000.0));
+  } else {
+    parts = assets::loadMeshFile(path);  // throws AssetError
+  }
   std::vector<GpuPart> gpu;
   for (const assets::MeshPart& part : parts) {
     GpuPart g;

@@ -25,8 +25,19 @@ struct MeshInstance {
 };
 
 /// A mesh the renderer builds itself: the unit cube [-0.5, 0.5]^3, one part "box". A MeshInstance
-/// of it may scale it through pose_W's linear part (rotation * diag(size)): the video's kerf.
+/// of it may scale it through pose_W's linear part (rotation * diag(size)).
 inline constexpr const char* kUnitBoxMesh = "builtin:unit_box";
+
+/// Meshes the renderer builds itself for the video's kerf, one part "kerf": what a straight cut
+/// entering a disc of unit radius from -x removes when it is `fraction` of the diameter deep, the
+/// circular segment x <= 2 fraction - 1 of the disc x^2 + y^2 <= 1, as a slab z in [-0.5, 0.5]. A
+/// MeshInstance scales it through pose_W's linear part (rotation * diag(radius, radius, thickness)).
+/// The fraction is clamped to [0, 1] and kept to 1/1000 (one mesh per step, built on first use).
+inline constexpr const char* kKerfMeshPrefix = "builtin:kerf_segment:";
+inline std::string kerfMeshPath(double fraction) {
+  const double f = fraction > 0.0 ? (fraction < 1.0 ? fraction : 1.0) : 0.0;  // NaN -> 0
+  return kKerfMeshPrefix + std::to_string(static_cast<int>(f * 1000.0 + 0.5));
+}
 
 struct Snapshot {
   double t_s = 0;

@@ -30,7 +30,8 @@ class VideoSink final : public FrameSink {
     if (composite_ && (o.width % 4 != 0 || o.height % 4 != 0)) {
       throw std::invalid_argument("--camera composite: expected a size whose sides divide by 4");
     }
-    // The composite tiles chase, side and saw views at half size; the fourth quarter carries the chart.
+    // The composite tiles chase, side and saw views at half size; the fourth quarter carries the HUD
+    // and the strip charts (annotateComposite), so that nothing is drawn over the views.
     if (o.quality != "full" && o.quality != "preview") {
       throw std::invalid_argument("video quality " + o.quality + ": expected full or preview");
     }
@@ -58,8 +59,12 @@ class VideoSink final : public FrameSink {
     }
     // Annotation and the PNG go with the frame to the encoder's thread, which does them while the
     // next frame renders; without an MP4 they are done here.
-    VideoWriter::Finish finish = [frames_dir = o_.frames_dir, overlay, index = frames_](cv::Mat& f) {
-      annotate(f, overlay);
+    VideoWriter::Finish finish = [frames_dir = o_.frames_dir, overlay, index = frames_, composite = composite_](cv::Mat& f) {
+      if (composite) {
+        annotateComposite(f, cv::Rect(f.cols / 2, f.rows / 2, f.cols / 2, f.rows / 2), overlay);
+      } else {
+        annotate(f, overlay);
+      }
       if (frames_dir.empty()) return;
       char name[32];
       std::snprintf(name, sizeof name, "frame_%06d.png", index);

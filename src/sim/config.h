@@ -87,6 +87,7 @@ struct RobotConfig {
   double mass_kg = 9.0;
   Eigen::Vector3d inertia_kgm2{0.45, 0.80, 1.20};  ///< principal, about the CoM, body axes
   std::string mesh;  ///< collision mesh file (required); relative to the file that names it
+  double mesh_scale = 1.0;  ///< metres per mesh unit (0.001 for a mesh in millimetres), physics and video
   /// Optional, video only: one propeller in its rotor frame (hub at the origin, z = spin axis), parts
   /// "propeller" and "blur_disc". With it, the video draws each rotor's propeller at its simulated
   /// angle inside its translucent disc, in place of the airframe's rotor parts.
@@ -102,6 +103,7 @@ struct RobotConfig {
     v.field("mass_kg", mass_kg, Range::positive());
     v.field("inertia_kgm2", inertia_kgm2, Range::positive());
     v.path("mesh", mesh);
+    v.field("mesh_scale", mesh_scale, Range::closed(1e-6, 1e3));
     v.path("propeller_mesh", propeller_mesh);
     v.field("contact_point_m", contact_point_m);
     v.section("rotors", rotors);
@@ -259,6 +261,7 @@ struct BranchConfig {
   double cut_height_m = 0.5;                 ///< cut this far up the branch from its base
   Eigen::Vector3d base_m{1.5, 0.0, 2.0};     ///< where the branch leaves the limb, W
   std::string mesh;                          ///< optional branch mesh (base at origin, axis +z)
+  double mesh_scale = 1.0;                   ///< metres per mesh unit of `mesh` (0.001: millimetres)
   template <class V> void fields(V& v) {
     v.field("diameter_m", diameter_m, {0.0, 0.3, true});
     v.field("species", species);
@@ -269,6 +272,7 @@ struct BranchConfig {
     v.field("cut_height_m", cut_height_m, Range::positive());
     v.field("base_m", base_m);
     v.path("mesh", mesh);
+    v.field("mesh_scale", mesh_scale, Range::closed(1e-6, 1e3));
   }
 };
 

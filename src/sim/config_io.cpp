@@ -1,7 +1,9 @@
 #include "sim/config_io.h"
 
 #include "assets/mesh.h"
+#include "assets/mesh_check.h"
 #include "cutting/branch_section.h"
+#include "physics/actuators.h"
 #include "sim/controller_plugin.h"
 #include "sim/species_table.h"
 
@@ -10,7 +12,10 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <map>
+#include <mutex>
+#include <set>
 #include <sstream>
 #include <system_error>
 
@@ -785,20 +790,90 @@ void validateTimeline(const Scenario& s, const Reject& bad) {
   }
 }
 
-/// Every mesh read now, so that a file assimp cannot read is bad input naming its key.
+/// Says a mesh finding that is not fatal on stderr, once per key and file in a process (a sweep
+/// validates the same scenario many times).
+void warnMesh(const std::string& label, const std::string& key, const std::string& path, const std::string& msg) {
+  static std::mutex mutex;
+  static std::set<std::string> said;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (!said.insert(key + '\n' + path + '\n' + msg).second) return;
+  std::cerr << "skyprune: warning: " << label << ": key '" << key << "': " << clipText(msg, 300) << "\n";
+}
+
+/// A mesh's findings: the first error is bad input naming its key, the warnings are said.
+void report(const assets::MeshFindings& f, const std::string& key, const std::string& path, const Reject& bad) {
+  if (!f.ok()) bad(key, f.errors.front());
+  for (const std::string& w : f.warnings) warnMesh(bad.label, key, path, w);
+}
+
+/// Every mesh read now, so that a file assimp cannot read is bad input naming its key, and checked
+/// against what it stands for (assets/mesh_check.h): finite, not degenerate, closed (or a
+/// warning), of a plausible size, a branch as thick at the cut as branch.diameter_m, an airframe
+/// with its rotors where the robot file has them and holding the saw.
 void validateMeshes(const Scenario& s, const Reject& bad) {
-  const std::pair<const char*, const std::string*> meshes[] = {{"robot.mesh", &s.robot.mesh},
-                                                               {"robot.propeller_mesh", &s.robot.propeller_mesh},
-                                                               {"robot.saw.blade_mesh", &s.robot.saw.blade_mesh},
-                                                               {"robot.saw.blade_marks_mesh", &s.robot.saw.blade_marks_mesh},
-                                                               {"branch.mesh", &s.branch.mesh}};
-  for (const auto& [key, path] : meshes) {
-    if (path->empty()) continue;
+  auto load = [&](const std::string& key, const std::string& path, double scale) {
     try {
-      (void)assets::loadMeshFile(*path);
+      return assets::scaledMesh(assets::loadMeshFile(path), scale);
     } catch (const assets::AssetError& e) {
       bad(key, "expected a readable triangle mesh: " + clipText(e.what(), 240));
     }
+  };
+  const std::string in_metres = "meshes are read in metres: scale the file";
+  const RobotConfig& r = s.robot;
+  if (!r.mesh.empty()) {
+    assets::AirframeMeshSpec spec;
+    spec.arm_length_m = r.rotors.arm_length_m;
+    spec.rotor_hubs_m = physics::rotorPositions_B(r.rotors.arm_length_m);
+    spec.blade_centre_m = r.saw.blade_centre_m;
+    spec.contact_point_m = r.contact_point_m;
+    spec.blade_radius_m = r.saw.blade.blade_radius_m;
+    const std::string hint = "set robot.mesh_scale: " + formatValue(0.001 * r.mesh_scale);
+    report(assets::checkAirframeMesh(load("robot.mesh", r.mesh, r.mesh_scale), spec, hint), "robot.mesh", r.mesh, bad);
+  }
+  if (!r.propeller_mesh.empty()) {
+    const auto parts = load("robot.propeller_mesh", r.propeller_mesh, 1.0);
+    assets::MeshFindings f = assets::checkMeshGeometry(parts, false);  // video only: a flat disc is fine
+    if (f.ok()) {
+      f.append(assets::checkMeshSize(parts, "a propeller on " + formatValue(r.rotors.arm_length_m) + " m arms",
+                                     0.1 * r.rotors.arm_length_m, 2.0 * r.rotors.arm_length_m, in_metres));
+    }
+    report(f, "robot.propeller_mesh", r.propeller_mesh, bad);
+  }
+  const double R = r.saw.blade.blade_radius_m;
+  const std::pair<const char*, const std::string*> blades[] = {{"robot.saw.blade_mesh", &r.saw.blade_mesh},
+                                                               {"robot.saw.blade_marks_mesh", &r.saw.blade_marks_mesh}};
+  for (const auto& [key, path] : blades) {
+    if (path->empty()) continue;
+    const bool collides = path == &r.saw.blade_mesh;  // the marks are drawn only
+    const auto parts = load(key, *path, 1.0);
+    assets::MeshFindings f = assets::checkMeshGeometry(parts, collides);
+    if (f.ok()) {
+      f.append(assets::checkMeshSize(parts, "a blade of radius " + formatValue(R) + " m", collides ? R : 0.1 * R,
+                                     4.0 * R, in_metres));
+    }
+    report(f, key, *path, bad);
+  }
+  if (!s.branch.mesh.empty()) {
+    assets::BranchMeshSpec spec;
+    spec.diameter_m = s.branch.diameter_m;
+    spec.tip_diameter_m = s.branch.tip_diameter_m.value_or(s.branch.diameter_m / 3.0);
+    spec.cut_height_m = s.branch.cut_height_m;
+    spec.length_m = s.branch.length_m.value_or(cutting::allometricLength_m(s.branch.diameter_m));
+    const std::string hint = "set branch.mesh_scale: " + formatValue(0.001 * s.branch.mesh_scale);
+    report(assets::checkBranchMesh(load("branch.mesh", s.branch.mesh, s.branch.mesh_scale), spec, hint),
+           "branch.mesh", s.branch.mesh, bad);
+  }
+  for (std::size_t i = 0; i < s.tree.branches.size(); ++i) {
+    const TreeBranchConfig& b = s.tree.branches[i];
+    if (b.mesh.empty()) continue;
+    const std::string key = "tree.branches." + std::to_string(i) + ".mesh";
+    assets::BranchMeshSpec spec;
+    spec.diameter_m = b.diameter_m;
+    spec.tip_diameter_m = b.tip_diameter_m.value_or(b.diameter_m / 3.0);
+    spec.cut_height_m = b.cut_height_m;
+    spec.length_m = b.length_m.value_or(cutting::allometricLength_m(b.diameter_m));
+    spec.diameter_key = "tree.branches." + std::to_string(i) + ".diameter_m";
+    report(assets::checkBranchMesh(load(key, b.mesh, 1.0), spec, in_metres), key, b.mesh, bad);
   }
 }
 

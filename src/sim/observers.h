@@ -93,6 +93,9 @@ class VideoObserver final : public Observer {
   std::array<double, 4> rotor_angle_rad_{};  ///< about +z_B, for the propellers drawn
   std::array<Eigen::Vector3d, 4> propeller_hub_B_m_;
   std::vector<std::pair<double, double>> eso_history_;  ///< pitch z3 against the truth, last 240 frames
+  /// The composite's strip charts, the same frames: time, attitude error, cutting force, blade speed.
+  std::vector<double> history_t_s_, cutting_force_history_N_, blade_speed_history_radps_;
+  std::vector<Eigen::Vector3d> attitude_error_history_rad_;
   double depth_reached_m_ = 0.0;                        ///< the deepest cut so far (the HUD keeps it after separation)
 };
 

@@ -1,6 +1,8 @@
 #include "sim/simulation.h"
 
 #include "assets/mesh.h"
+#include "assets/mesh_check.h"
+#include "assets/procedural_mesh.h"
 
 #include <btBulletDynamicsCommon.h>
 #include "physics/frames.h"
@@ -74,6 +76,30 @@ std::filesystem::path makeTempMeshDir() {
          ("skyprune-meshes-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
 }
 
+/// A copy of the mesh at `path` scaled by `scale`, written into `dir` as `name`; its path.
+std::string scaledMeshCopy(const std::string& path, double scale, const std::filesystem::path& dir, const char* name) {
+  std::filesystem::create_directories(dir);
+  const std::string out = (dir / name).string();
+  const std::vector<assets::MeshPart> parts = assets::scaledMesh(assets::loadMeshFile(path), scale);
+  assets::writeObj(out, parts, "skyprune mesh scaled by mesh_scale " + std::to_string(scale) + ": metres");
+  return out;
+}
+
+/// The scenario as the plant builds it: a mesh with a mesh_scale other than 1 replaced by its scaled
+/// copy in the mesh folder (the physics and the video read that copy).
+Scenario withScaledMeshes(const Scenario& sc, const std::filesystem::path& mesh_dir) {
+  Scenario out = sc;
+  if (sc.robot.mesh_scale != 1.0) {
+    out.robot.mesh = scaledMeshCopy(sc.robot.mesh, sc.robot.mesh_scale, mesh_dir, "airframe_scaled.obj");
+    out.robot.mesh_scale = 1.0;
+  }
+  if (!sc.branch.mesh.empty() && sc.branch.mesh_scale != 1.0) {
+    out.branch.mesh = scaledMeshCopy(sc.branch.mesh, sc.branch.mesh_scale, mesh_dir, "branch_scaled.obj");
+    out.branch.mesh_scale = 1.0;
+  }
+  return out;
+}
+
 }  // namespace
 
 Simulation::Plant::Plant(const Scenario& sc, const std::filesystem::path& mesh_dir)
@@ -107,7 +133,8 @@ Simulation::Simulation(const Scenario& sc, SimulationOptions options)
       control_dt_s_(dt_s_ * static_cast<double>(control_div_)),
       total_ticks_(std::llround(sc.duration_s * sc.physics.rate_hz)),
       mesh_dir_(std::move(options.mesh_dir)) {
-  const bool makes_meshes = sc.mission.type == MissionType::Cut || sc.mission.type == MissionType::PruningJob;
+  const bool makes_meshes = sc.mission.type == MissionType::Cut || sc.mission.type == MissionType::PruningJob ||
+                            sc.robot.mesh_scale != 1.0 || (!sc.branch.mesh.empty() && sc.branch.mesh_scale != 1.0);
   if (makes_meshes && mesh_dir_.empty()) mesh_dir_ = temp_mesh_dir_ = makeTempMeshDir();
   user_law_ = options.controller != nullptr;
   build(std::move(options.controller));
@@ -115,7 +142,8 @@ Simulation::Simulation(const Scenario& sc, SimulationOptions options)
 
 void Simulation::build(std::unique_ptr<control::AttitudeController> law) {
   try {
-    plant_ = std::make_unique<Plant>(scenario_, mesh_dir_);
+    plant_scenario_ = withScaledMeshes(scenario_, mesh_dir_);
+    plant_ = std::make_unique<Plant>(plant_scenario_, mesh_dir_);
     mission_ = std::make_unique<Mission>();
     if (plant_->scene) {
       mission_->cut.emplace(scenario_, plant_->scene->geometry, plant_->scene->engine->params().motor.noLoadSpeed_radps());

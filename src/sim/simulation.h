@@ -146,6 +146,9 @@ class Simulation {
 
   const SimulationState& state() const { return state_; }
   const Scenario& scenario() const { return scenario_; }
+  /// The airframe mesh the physics and the video use: robot.mesh, or with robot.mesh_scale other
+  /// than 1 a scaled copy of it in the mesh folder.
+  const std::string& airframeMeshPath() const { return plant_scenario_.robot.mesh; }
   /// The cut's status, for cut missions.
   const cutting::CutStatus* cutStatus() const;
   const control::FlightStack& flightStack() const { return *flight_; }
@@ -190,6 +193,7 @@ class Simulation {
   void recordSample();
 
   Scenario scenario_;
+  Scenario plant_scenario_;  ///< scenario_ with the scaled meshes' copies (mesh_scale) in place of the files
   double dt_s_;
   std::int64_t control_div_;
   double control_dt_s_;

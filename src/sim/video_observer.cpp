@@ -15,7 +15,7 @@ VideoObserver::VideoObserver(Simulation& sim, std::unique_ptr<render::FrameSink>
       ticks_per_frame_(sim.scenario().physics.rate_hz / fps),
       on_frame_(std::move(on_frame)),
       propeller_hub_B_m_(physics::rotorPositions_B(sim.scenario().robot.rotors.arm_length_m)) {
-  for (const assets::MeshPart& part : assets::loadMeshFile(sim.scenario().robot.mesh)) {
+  for (const assets::MeshPart& part : assets::loadMeshFile(sim.airframeMeshPath())) {
     airframe_parts_.push_back(part.name);
     // A propeller turns about the centre of the airframe's disc part of its rotor ("rotor1".."rotor4").
     for (int i = 0; i < 4; ++i) {
@@ -49,8 +49,20 @@ void VideoObserver::onSample(const Simulation& sim) {
   if (due == 0) return;
   const TelemetryRow& row = sim.state().sample;
   eso_history_.emplace_back(row.eso_dist[1], row.dist_true[1]);
+  history_t_s_.push_back(sim.state().t_s);
+  Eigen::Vector3d attitude_error_rad = row.euler_rad - row.euler_ref_rad;
+  attitude_error_rad[2] = std::remainder(attitude_error_rad[2], 2.0 * M_PI);
+  attitude_error_history_rad_.push_back(attitude_error_rad);
+  cutting_force_history_N_.push_back(row.cutting_force_N);
+  blade_speed_history_radps_.push_back(row.blade_speed_radps);
   depth_reached_m_ = std::max(depth_reached_m_, row.cut_depth_m);
-  if (eso_history_.size() > 240) eso_history_.erase(eso_history_.begin());
+  if (eso_history_.size() > 240) {
+    eso_history_.erase(eso_history_.begin());
+    history_t_s_.erase(history_t_s_.begin());
+    attitude_error_history_rad_.erase(attitude_error_history_rad_.begin());
+    cutting_force_history_N_.erase(cutting_force_history_N_.begin());
+    blade_speed_history_radps_.erase(blade_speed_history_radps_.begin());
+  }
   const render::Snapshot snap = sim.snapshot(airframe_parts_, rotor_angle_rad_, propeller_hub_B_m_);
   const render::Overlay ov = overlay(sim);
   for (int i = 0; i < due; ++i) {
@@ -83,6 +95,10 @@ render::Overlay VideoObserver::overlay(const Simulation& sim) const {
   ov.cutting_force_N = row.cutting_force_N;
   ov.blade_speed_radps = row.blade_speed_radps;
   ov.eso_history = eso_history_;
+  ov.history_t_s = history_t_s_;
+  ov.attitude_error_history_rad = attitude_error_history_rad_;
+  ov.cutting_force_history_N = cutting_force_history_N_;
+  ov.blade_speed_history_radps = blade_speed_history_radps_;
   if (const cutting::CutStatus* cs = sim.cutStatus()) {
     ov.cut_diameter_m = cs->diameter_m;
     if (cs->separated()) ov.cut_depth_m = std::max(ov.cut_depth_m, depth_reached_m_);  // the depth reached stays
@@ -139,7 +155,7 @@ render::Snapshot Simulation::snapshot(const std::vector<std::string>& airframe_p
     if (part.rfind("duct", 0) == 0) rgb = {0.20f, 0.35f, 0.65f};
     if (part == "cutter_arm" || part == "saw_motor") rgb = {0.85f, 0.45f, 0.10f};
     if (part.rfind("leg", 0) == 0 || part.rfind("skid", 0) == 0) rgb = {0.25f, 0.25f, 0.25f};
-    snap.objects.push_back({sc.robot.mesh, part, T_WB, rgb});
+    snap.objects.push_back({airframeMeshPath(), part, T_WB, rgb});
   }
   if (propellers) {
     // Each propeller at its rotor's simulated angle: at 30 frames per second a rotor turning
@@ -154,32 +170,36 @@ render::Snapshot Simulation::snapshot(const std::vector<std::string>& airframe_p
     }
   }
   if (const std::optional<CutScene>& scene = plant_->scene) {
-    const Eigen::Isometry3d T_W_blade = addSaw(snap, sc.robot.saw, *scene->saw);
+    addSaw(snap, sc.robot.saw, *scene->saw);
     addTree(snap, *scene->tree);
     snap.cut_point_W_m = scene->geometry.cut_point_W_m;
-    // The kerf while the blade is in the wood: a dark slot in the blade's plane from the branch's
-    // near side to the depth reached, across the chord there, a little proud of the bark so that it
-    // reads on the surface. Drawn at least 4 mm thick (the blade's kerf is ~2 mm: a pixel at 720p).
+    // The kerf while the blade is in the wood, as the cut engine measures it: in the blade's plane,
+    // from the branch's near side (where the axis meets the plane, seen from the blade's centre) to
+    // the depth reached, the segment of the branch's section that a straight cut that deep removes.
+    // Drawn as a dark slab 1 mm proud of the bark, so that it reads on the bark as a notch above and
+    // below the blade; wider than the kerf (2 mm, a pixel of the default view at 720p): 6 mm, or
+    // three kerfs if wider.
     const cutting::CutStatus* cs = cutStatus();
     if (cs != nullptr && cs->depth_m > 0.0 && !cs->separated() && cs->diameter_m > 0.0) {
-      const Eigen::Vector3d centre_W = T_W_blade.translation();
-      const Eigen::Vector3d normal_W = T_W_blade.linear().col(2).normalized();
-      const Eigen::Vector3d& axis_pt = snap.cut_point_W_m;
-      const Eigen::Vector3d in_plane = axis_pt - (axis_pt - centre_W).dot(normal_W) * normal_W;
-      const Eigen::Vector3d to_axis = in_plane - centre_W;
-      if (to_axis.norm() > 1e-6) {
-        const Eigen::Vector3d feed_W = to_axis.normalized();
-        const Eigen::Vector3d across_W = normal_W.cross(feed_W);
-        const double r = 0.5 * cs->diameter_m, d = std::min(cs->depth_m, cs->diameter_m), proud = 1.5e-3;
-        const double half_chord = d >= r ? r : std::sqrt(std::max(0.0, r * r - (r - d) * (r - d)));
-        const double length = d + proud, width = 2.0 * (half_chord + proud);
-        const double thickness = std::max(4.0e-3, 2.0 * sc.robot.saw.blade.kerf_m);
-        Eigen::Isometry3d T_kerf = Eigen::Isometry3d::Identity();
-        Eigen::Matrix3d frame;
-        frame << feed_W, across_W, normal_W;
-        T_kerf.linear() = frame * Eigen::Vector3d(length, width, thickness).asDiagonal();
-        T_kerf.translation() = in_plane + (-r - proud + 0.5 * length) * feed_W;
-        snap.objects.push_back({render::kUnitBoxMesh, "box", T_kerf, {0.035f, 0.025f, 0.02f}});
+      const physics::Tree& tree = *scene->tree;
+      const Eigen::Vector3d centre_W = scene->saw->centre_W(), normal_W = scene->saw->axis_W().normalized();
+      const Eigen::Vector3d o_W = tree.axisOrigin_W(), d_W = tree.axisDirection_W();
+      const double denom = d_W.dot(normal_W);
+      if (std::abs(denom) > 1e-6) {
+        const Eigen::Vector3d axis_in_plane_W = o_W + ((centre_W - o_W).dot(normal_W) / denom) * d_W;
+        const Eigen::Vector3d to_axis = axis_in_plane_W - centre_W;
+        if (to_axis.norm() > 1e-6) {
+          const Eigen::Vector3d feed_W = to_axis.normalized();
+          const double r = 0.5 * cs->diameter_m, radius = r + 1.0e-3;
+          const double floor_fraction = 0.5 * (radius - r + std::min(cs->depth_m, cs->diameter_m)) / radius;
+          const double thickness = std::max(12.0e-3, 6.0 * sc.robot.saw.blade.kerf_m);
+          Eigen::Matrix3d frame;
+          frame << feed_W, normal_W.cross(feed_W), normal_W;
+          Eigen::Isometry3d T_kerf = Eigen::Isometry3d::Identity();
+          T_kerf.linear() = frame * Eigen::Vector3d(radius, radius, thickness).asDiagonal();
+          T_kerf.translation() = axis_in_plane_W;
+          snap.objects.push_back({render::kerfMeshPath(floor_fraction), "kerf", T_kerf, {0.035f, 0.025f, 0.02f}});
+        }
       }
     }
   } else if (const std::optional<JobScene>& job = plant_->job) {

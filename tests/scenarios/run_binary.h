@@ -14,7 +14,11 @@ struct BinaryResult {
 
 /// Runs `skyprune ARGS` (stderr folded into stdout).
 inline BinaryResult runSkyprune(const std::string& args) {
-  const std::string cmd = "'" + std::string(SKYPRUNE_BINARY) + "' " + args + " 2>&1";
+  std::string cmd = "'";  // appended piece by piece: GCC 12 warns (-Wrestrict) on "'" + std::string
+  cmd += SKYPRUNE_BINARY;
+  cmd += "' ";
+  cmd += args;
+  cmd += " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 512> buf{};

@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -134,4 +137,43 @@ TEST(SweepCommandTest, APruningJobSweepHasTheJobsTotals) {
     ++rows;
   }
   EXPECT_EQ(rows, 2);
+}
+
+TEST(SweepCommandTest, AHugeSweepAsksForYesQuicklyAndWritesNothing) {
+  const auto dir = std::filesystem::temp_directory_path() / std::filesystem::path("skyprune_test_sweep_huge").concat(std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto f = dir / "huge.yaml";
+  std::ofstream(f) << "base: " << (kRoot / "scenarios/paper_cut_45mm.yaml").string() << "\n"
+                   << "grid:\n  branch.diameter_m: [0.02, 0.03, 0.04, 0.045, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1]\n"
+                   << "monte_carlo:\n  runs: 10000\n  keys:\n    plant.inertia_scale: {uniform: [0.9, 1.2]}\n";
+  const auto out = dir / "out";
+  const auto t0 = std::chrono::steady_clock::now();
+  const BinaryResult r = runSkyprune("sweep " + f.string() + " --out " + out.string());
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("100000 runs, more than 10000"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("GB of disk"), std::string::npos) << r.out;  // ~0.5 MB a run of the paper cut
+  EXPECT_NE(r.out.find("--yes"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out)) << "nothing written without --yes";
+  EXPECT_LT(wall_s, 5.0) << "asked before the runs are validated";
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SweepCommandTest, RunFoldersAreMadeAsTheRunsStart) {
+  const auto dir = std::filesystem::temp_directory_path() / std::filesystem::path("skyprune_test_sweep_lazy").concat(std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto f = dir / "two.yaml";
+  std::ofstream(f) << "base: " << (kRoot / "scenarios/paper_cut_45mm.yaml").string() << "\n"
+                   << "grid:\n  branch.diameter_m: [0.03, 0.045]\n";
+  const auto out = dir / "out";
+  const BinaryResult r = runSkyprune("sweep " + f.string() + " -j 1 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("of disk"), std::string::npos) << r.out;
+  // With -j 1 the second run's folder (its set.txt) is written after the first run has finished.
+  const auto first_done = std::filesystem::last_write_time(out / "runs/00000/summary.json");
+  const auto second_made = std::filesystem::last_write_time(out / "runs/00001/set.txt");
+  EXPECT_GE(second_made, first_done);
+  std::filesystem::remove_all(dir);
 }

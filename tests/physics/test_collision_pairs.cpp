@@ -1,0 +1,126 @@
+// The collision filter keeps every pair that can meet: the airframe, flown into the trunk, into
+// the branch or dropped onto the ground, is stopped by a contact (docs/reference.md, "Collision
+// pairs"). The blade hangs on the airframe and the scene holds the whole cut world: saw, sensor,
+// tree and branch, with the groups and masks the runs use.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <string>
+
+#include "physics/saw_body.h"
+#include "physics/tree.h"
+#include "physics/world.h"
+
+namespace {
+
+using namespace skyprune::physics;
+
+constexpr double kMass_kg = 9.0;
+constexpr double kG_mps2 = 9.81;
+
+struct Scene {
+  World world{WorldParams{.rate_hz = 1000.0, .gravity_mps2 = kG_mps2}};
+  std::filesystem::path mesh_dir;
+  std::unique_ptr<SawBody> saw;
+  std::unique_ptr<Tree> tree;
+
+  Scene(const Eigen::Vector3d& p_WB_m, const Eigen::Quaterniond& q_WB, const Eigen::Vector3d& v_W_mps,
+        const std::string& name) {
+    mesh_dir = std::filesystem::temp_directory_path() / ("skyprune_collision_pairs_" + name);
+    BodyState s;
+    s.p_WB_m = p_WB_m;
+    s.q_WB = q_WB;
+    s.v_WB_W_mps = v_W_mps;
+    world.addAirframe({kMass_kg, Eigen::Vector3d(0.45, 0.80, 1.20),
+                       std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/airframe.obj"},
+                      s);
+    SawBodyParams sp;
+    sp.mesh_path = std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/saw_blade.obj";
+    saw = std::make_unique<SawBody>(world, sp);
+    TreeParams tp;  // trunk axis at x = 1.8 m, limb at z = 1.95 m, branch from (1, 0, 2) upwards
+    tp.mesh_dir = mesh_dir.string();
+    tree = std::make_unique<Tree>(world, tp);
+  }
+  ~Scene() {
+    tree.reset();
+    saw.reset();
+    std::error_code ignored;
+    std::filesystem::remove_all(mesh_dir, ignored);
+  }
+  /// Hover force for airframe and blade, plus a push in W.
+  void step(const Eigen::Vector3d& push_W_N) {
+    world.applyAirframeForce_W(Eigen::Vector3d(0.0, 0.0, (kMass_kg + 0.25) * kG_mps2) + push_W_N);
+    world.step();
+    saw->syncSensor();
+  }
+};
+
+Eigen::Quaterniond yaw(double rad) { return Eigen::Quaterniond(Eigen::AngleAxisd(rad, Eigen::Vector3d::UnitZ())); }
+
+}  // namespace
+
+// Flown at 1 m/s towards -x into the trunk (blade facing away, at 1 m height: below the limb, far
+// from the branch): the trunk stops it.
+TEST(CollisionPairsTest, AirframeFlownIntoTheTrunkIsStopped) {
+  Scene sc(Eigen::Vector3d(3.0, 0.0, 1.0), Eigen::Quaterniond::Identity(), Eigen::Vector3d(-1.0, 0.0, 0.0), "trunk");
+  bool touched = false;
+  double min_x = 1e9;
+  for (int k = 0; k < 3000; ++k) {
+    sc.step(Eigen::Vector3d(-10.0, 0.0, 0.0));
+    touched = touched || sc.world.airframeTouchesOtherThanGround();
+    min_x = std::min(min_x, sc.world.airframeState().p_WB_m.x());
+  }
+  EXPECT_TRUE(touched);
+  // The trunk's surface is at x = 1.8 + 0.14 m; the airframe's CoM stays in front of it.
+  EXPECT_GT(min_x, 1.94);
+  EXPECT_FALSE(sc.world.airframeTouchesGround());
+}
+
+// Flown at 1 m/s towards +x at 3 m height, where only the branch is in the way (the trunk is at
+// x = 1.8 m and the branch at x of about 1.17 m): the branch stops it.
+TEST(CollisionPairsTest, AirframeFlownIntoTheBranchTouchesIt) {
+  Scene sc(Eigen::Vector3d(0.2, 0.0, 3.0), yaw(std::numbers::pi), Eigen::Vector3d(1.0, 0.0, 0.0), "branch");
+  bool touched = false;
+  for (int k = 0; k < 2000 && !touched; ++k) {
+    sc.step(Eigen::Vector3d(10.0, 0.0, 0.0));
+    touched = sc.tree->branch() != nullptr && sc.world.touching(&sc.world.airframeBody(), sc.tree->branch(), 0.0);
+  }
+  EXPECT_TRUE(touched);
+  EXPECT_LT(sc.world.airframeState().p_WB_m.x(), 1.17);
+}
+
+// Dropped from 0.5 m without hover force: the ground holds it (and the blade, which the ground sees too).
+TEST(CollisionPairsTest, AirframeDroppedOntoTheGroundRestsOnIt) {
+  Scene sc(Eigen::Vector3d(4.0, 4.0, 0.8), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), "ground");
+  bool touched = false;
+  for (int k = 0; k < 2000; ++k) {
+    sc.step(Eigen::Vector3d(0.0, 0.0, -(kMass_kg + 0.25) * kG_mps2));
+    touched = touched || sc.world.airframeTouchesGround();
+  }
+  EXPECT_TRUE(touched);
+  EXPECT_GT(sc.world.airframeState().p_WB_m.z(), 0.2);
+}
+
+// The blade's contact with the branch comes from Bullet: the sensor's manifold with the branch
+// has a penetrating point once the blade is placed in the wood, and none while it is clear of it.
+TEST(CollisionPairsTest, BladeSensorReportsTheBranchFromBullet) {
+  // The branch axis crosses z = 2.9 m at x = 1 + 0.9 tan(0.17) = 1.154 m. The blade (centre
+  // 0.625 m ahead of the CoM and 0.12 m below it, plane horizontal) centred there holds the branch
+  // inside its disc; 0.3 m further back its rim is 0.2 m clear of it.
+  const double x_in = 1.0 + 0.9 * std::tan(0.17) - 0.625;
+  Scene in(Eigen::Vector3d(x_in, 0.0, 3.02), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), "sensor_in");
+  in.step(Eigen::Vector3d::Zero());
+  in.step(Eigen::Vector3d::Zero());
+  EXPECT_TRUE(in.world.touching(&in.saw->sensor(), in.tree->branch(), 0.0));
+  Scene clear(Eigen::Vector3d(x_in - 0.3, 0.0, 3.02), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(),
+              "sensor_clear");
+  clear.step(Eigen::Vector3d::Zero());
+  clear.step(Eigen::Vector3d::Zero());
+  EXPECT_FALSE(clear.world.touching(&clear.saw->sensor(), clear.tree->branch(), 0.0));
+}
