@@ -38,15 +38,19 @@ cutting::CutEngineParams cutEngineParams(const Scenario& s) {
   return p;
 }
 
-CutScene buildCutScene(physics::World& world, const Scenario& s, const std::filesystem::path& mesh_dir) {
-  CutScene scene;
-  scene.geometry = cutGeometry(s);
+physics::SawBodyParams sawBodyParams(const Scenario& s) {
   physics::SawBodyParams sp;
   sp.centre_B_m = s.robot.saw.blade_centre_m;
   sp.mass_kg = s.robot.saw.blade_mass_kg;
   sp.spin_inertia_kgm2 = s.robot.saw.motor.inertia_kgm2;
   sp.mesh_path = s.robot.saw.blade_mesh;
-  scene.saw = std::make_unique<physics::SawBody>(world, sp);
+  return sp;
+}
+
+CutScene buildCutScene(physics::World& world, const Scenario& s, const std::filesystem::path& mesh_dir) {
+  CutScene scene;
+  scene.geometry = cutGeometry(s);
+  scene.saw = std::make_unique<physics::SawBody>(world, sawBodyParams(s));
 
   physics::TreeParams tp;
   tp.base_W_m = s.branch.base_m;

@@ -34,6 +34,9 @@ struct CutScene {
 /// Builds the scene into a world that already has the airframe. Meshes are written to mesh_dir.
 CutScene buildCutScene(physics::World& world, const Scenario& s, const std::filesystem::path& mesh_dir);
 
+/// The saw blade's body from the robot file (single cuts and pruning jobs alike).
+physics::SawBodyParams sawBodyParams(const Scenario& s);
+
 /// The cutting engine's parameters from the robot file, the cutting section and the species.
 cutting::CutEngineParams cutEngineParams(const Scenario& s);
 

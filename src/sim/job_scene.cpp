@@ -88,12 +88,7 @@ JobGeometry jobGeometry(const Scenario& s) {
 JobScene buildJobScene(physics::World& world, const Scenario& s, const std::filesystem::path& mesh_dir) {
   JobScene scene;
   scene.geometry = jobGeometry(s);
-  physics::SawBodyParams sp;
-  sp.centre_B_m = s.robot.saw.blade_centre_m;
-  sp.mass_kg = s.robot.saw.blade_mass_kg;
-  sp.spin_inertia_kgm2 = s.robot.saw.motor.inertia_kgm2;
-  sp.mesh_path = s.robot.saw.blade_mesh;
-  scene.saw = std::make_unique<physics::SawBody>(world, sp);
+  scene.saw = std::make_unique<physics::SawBody>(world, sawBodyParams(s));
   for (const JobTarget& t : scene.geometry.targets) {
     const BranchConfig& b = t.local.branch;
     physics::TreeParams tp;
