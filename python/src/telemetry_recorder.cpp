@@ -74,6 +74,9 @@ const std::vector<Column>& columns() {
       {"saw_contact_sensed", Flag{[](const Row& r) { return static_cast<int>(r.contact_sensed); }}},
       {"blade_tilt_rad", Real{[](const Row& r) { return r.blade_tilt_rad; }}},
       {"saw_current_A", Real{[](const Row& r) { return r.motor_current_A; }}},
+      {"phase_code", Flag{[](const Row& r) { return sim::phaseCode(r.phase); }}},
+      {"allocation_mode_code", Flag{[](const Row& r) { return static_cast<int>(r.allocation_mode); }}},
+      {"saw_state_code", Flag{[](const Row& r) { return static_cast<int>(r.saw_state); }}},
   };
   return c;
 }

@@ -17,7 +17,7 @@ constexpr const char* kHeader =
     "dist_true_yaw_radps2,"
     "allocation_mode,saw_contact,cut_depth_m,cutting_force_N,feed_force_N,blade_speed_radps,saw_state,"
     "collective_N,dist_torque_x_Nm,dist_torque_y_Nm,dist_torque_z_Nm,yaw_split_gamma,saturated,"
-    "saw_contact_sensed,blade_tilt_rad,saw_current_A\n";
+    "saw_contact_sensed,blade_tilt_rad,saw_current_A,phase_code,allocation_mode_code,saw_state_code\n";
 
 /// One row's text, built with std::to_chars: the standard defines its output with a format and a
 /// precision as printf's (%.Ng for general, %.Nf for fixed), so the bytes are those of printf.
@@ -51,6 +51,13 @@ class RowBuffer {
   char* end_ = buf_ + sizeof buf_ - 1;
 };
 }  // namespace
+
+int phaseCode(const char* name) {
+  for (std::size_t i = 0; i < kPhaseNames.size(); ++i) {
+    if (std::strcmp(kPhaseNames[i], name) == 0) return static_cast<int>(i);
+  }
+  return -1;
+}
 
 TelemetryWriter::TelemetryWriter(const std::filesystem::path& final_path, bool job_columns)
     : final_path_(final_path), tmp_path_(final_path.string() + ".tmp"), job_columns_(job_columns) {
@@ -118,6 +125,10 @@ void TelemetryWriter::write(const TelemetryRow& r) {
   n(r.contact_sensed);
   g(r.blade_tilt_rad, 6);
   g(r.motor_current_A, 6);
+  // The text columns again as numbers, for tools that keep numeric columns only.
+  n(phaseCode(r.phase));
+  n(static_cast<int>(r.allocation_mode));
+  n(static_cast<int>(r.saw_state));
   if (job_columns_) {
     n(r.target);
     g(r.energy_Wh, 6);

@@ -7,11 +7,20 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
 namespace skyprune::sim {
+
+/// Every phase name telemetry's `phase` column can carry, over all missions; a name's index here is
+/// its `phase_code`, the same for the single cut and the pruning job (docs/reference.md).
+inline constexpr std::array<const char*, 11> kPhaseNames{"takeoff",  "hover",   "path",    "tracking",
+                                                         "transit",  "settle",  "spin_up", "advance",
+                                                         "cut",      "back_off", "return"};
+/// The `phase_code` of a phase name: its index in kPhaseNames, -1 for a name not there.
+int phaseCode(const char* name);
 
 struct TelemetryRow {
   double t_s = 0.0;

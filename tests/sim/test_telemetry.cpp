@@ -2,6 +2,9 @@
 // of the output contract (%.4f for t_s, %.7g for the vector columns, %.6g for the rest).
 #include "sim/telemetry.h"
 
+#include "sim/cut_mission.h"
+#include "sim/job_mission.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -42,9 +45,11 @@ std::string printfRow(const TelemetryRow& r) {
   add(std::snprintf(buf, sizeof buf, ",%s,%d,%.6g,%.6g,%.6g,%.6g,%s", skyprune::control::toString(r.allocation_mode),
                     r.saw_contact, r.cut_depth_m, r.cutting_force_N, r.feed_force_N, r.blade_speed_radps,
                     nameOf(skyprune::cutting::kSawStateNames, r.saw_state)));
-  add(std::snprintf(buf, sizeof buf, ",%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%.6g,%.6g\n", r.collective_N,
+  add(std::snprintf(buf, sizeof buf, ",%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%.6g,%.6g", r.collective_N,
                     r.disturbance_torque_x_Nm, r.disturbance_torque_y_Nm, r.disturbance_torque_z_Nm, r.gamma,
                     r.saturated, r.contact_sensed, r.blade_tilt_rad, r.motor_current_A));
+  add(std::snprintf(buf, sizeof buf, ",%d,%d,%d\n", skyprune::sim::phaseCode(r.phase),
+                    static_cast<int>(r.allocation_mode), static_cast<int>(r.saw_state)));
   return out;
 }
 
@@ -81,6 +86,8 @@ TEST(TelemetryWriterTest, BytesAreThoseOfThePrintfFormats) {
     TelemetryRow r;
     r.t_s = i % 7 == 0 ? value() : 0.001 * i + (i % 3 == 0 ? 0.00005 : 0.0);
     r.phase = i % 2 == 0 ? "approach" : "cut";
+    r.allocation_mode = static_cast<skyprune::control::AllocationMode>(i % 3);
+    r.saw_state = static_cast<skyprune::cutting::SawState>(i % 7);
     for (Eigen::Vector3d* v : {&r.euler_rad, &r.euler_ref_rad, &r.w_B_radps, &r.p_W_m, &r.v_W_mps, &r.torque_cmd_Nm,
                                &r.eso_dist, &r.dist_true}) {
       *v = Eigen::Vector3d(value(), value(), value());
@@ -111,6 +118,64 @@ TEST(TelemetryWriterTest, BytesAreThoseOfThePrintfFormats) {
     ASSERT_EQ(line + "\n", printfRow(rows[i])) << "row " << i;
   }
   std::filesystem::remove(path);
+}
+
+/// The last fields of a row: the text columns, then their codes as the reference's tables give them.
+std::vector<std::string> lastFields(const TelemetryRow& r, bool job_columns, std::size_t n) {
+  const auto path = std::filesystem::temp_directory_path() / ("skyprune_codes_" + std::to_string(getpid()) + ".csv");
+  {
+    TelemetryWriter w(path, job_columns);
+    w.write(r);
+    w.close();
+  }
+  std::ifstream in(path);
+  std::string header, line;
+  std::getline(in, header);
+  std::getline(in, line);
+  std::filesystem::remove(path);
+  std::vector<std::string> fields;
+  std::stringstream ss(line);
+  for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
+  return {fields.end() - static_cast<std::ptrdiff_t>(n), fields.end()};
+}
+
+TEST(TelemetryWriterTest, TextColumnsCarryTheirDocumentedCodes) {
+  TelemetryRow r;
+  r.phase = "cut";
+  r.allocation_mode = skyprune::control::AllocationMode::Contact;
+  r.saw_state = skyprune::cutting::SawState::Jammed;
+  EXPECT_EQ(lastFields(r, false, 3), (std::vector<std::string>{"8", "2", "5"}));
+  r.phase = "takeoff";
+  r.allocation_mode = skyprune::control::AllocationMode::Free;
+  r.saw_state = skyprune::cutting::SawState::Off;
+  EXPECT_EQ(lastFields(r, false, 3), (std::vector<std::string>{"0", "0", "0"}));
+  // A job's file: the codes before the job's two columns.
+  r.phase = "return";
+  r.allocation_mode = skyprune::control::AllocationMode::Blend;
+  r.saw_state = skyprune::cutting::SawState::Coasting;
+  r.target = 2;
+  EXPECT_EQ(lastFields(r, true, 5), (std::vector<std::string>{"10", "1", "6", "2", "0"}));
+  EXPECT_EQ(skyprune::sim::phaseCode("no such phase"), -1);
+}
+
+TEST(TelemetryWriterTest, EveryMissionPhaseHasACodeSharedAcrossMissions) {
+  using skyprune::sim::CutMission;
+  using skyprune::sim::JobMission;
+  using skyprune::sim::phaseCode;
+  std::vector<int> cut_codes;
+  for (auto p : {CutMission::Phase::Settle, CutMission::Phase::SpinUp, CutMission::Phase::Advance,
+                 CutMission::Phase::Cut, CutMission::Phase::BackOff, CutMission::Phase::Hover}) {
+    cut_codes.push_back(phaseCode(CutMission::name(p)));
+    EXPECT_GE(cut_codes.back(), 0) << CutMission::name(p);
+  }
+  EXPECT_EQ(cut_codes, (std::vector<int>{5, 6, 7, 8, 9, 1}));
+  std::vector<int> job_codes;
+  for (auto p : {JobMission::Phase::Transit, JobMission::Phase::Settle, JobMission::Phase::SpinUp,
+                 JobMission::Phase::Advance, JobMission::Phase::Cut, JobMission::Phase::BackOff,
+                 JobMission::Phase::Return, JobMission::Phase::Hover}) {
+    job_codes.push_back(phaseCode(JobMission::name(p)));
+  }
+  EXPECT_EQ(job_codes, (std::vector<int>{4, 5, 6, 7, 8, 9, 10, 1}));
 }
 
 }  // namespace
