@@ -51,9 +51,14 @@ std::string xmlEscape(const std::string& s) {
   return out;
 }
 
+/// A scenario given to check that is bad input: the path as given and the loader's message.
+struct BadInput {
+  std::string scenario, message;
+};
+
 /// Every scenario loaded and validated, each with its run folder (a name given twice gets _1, _2,
-/// ...); none, with the reason on stderr, when any input is bad.
-std::optional<std::vector<Job>> loadJobs(const CheckOptions& o) {
+/// ...). Every bad one is reported on stderr and in `bad`, not only the first.
+std::vector<Job> loadJobs(const CheckOptions& o, std::vector<BadInput>& bad) {
   std::vector<Job> jobs;
   std::map<std::string, int> names;
   for (const std::string& path : o.scenarios) {
@@ -67,13 +72,10 @@ std::optional<std::vector<Job>> loadJobs(const CheckOptions& o) {
       jobs.push_back(j);
     } catch (const sim::ConfigError& e) {
       std::cerr << "skyprune: " << e.what() << "\n";
-      return std::nullopt;
+      bad.push_back({path, e.what()});
     }
   }
-  if (jobs.empty()) {
-    std::cerr << "skyprune: check: no scenario given\n";
-    return std::nullopt;
-  }
+  if (o.scenarios.empty()) std::cerr << "skyprune: check: no scenario given\n";
   return jobs;
 }
 
@@ -242,19 +244,45 @@ std::string isoTimestamp(std::chrono::system_clock::time_point t) {
 }
 
 void writeJunit(const std::string& file, std::size_t tests, int failed, int errors, const std::string& cases,
-                std::chrono::system_clock::time_point started, double wall_s) {
+                std::chrono::system_clock::time_point started, double wall_s, std::size_t skipped = 0) {
   std::ostringstream junit;
   char time_attr[32];
   std::snprintf(time_attr, sizeof time_attr, "%.3f", wall_s);
   junit << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"skyprune check\" tests=\"" << tests
-        << "\" failures=\"" << failed << "\" errors=\"" << errors << "\" time=\"" << time_attr << "\" timestamp=\""
+        << "\" failures=\"" << failed << "\" errors=\"" << errors << "\" skipped=\"" << skipped << "\" time=\""
+        << time_attr << "\" timestamp=\""
         << isoTimestamp(started) << "\">\n"
         << cases << "</testsuite>\n";
   const std::string tmp = file + ".tmp";
   std::ofstream out(tmp);
   out << junit.str();
   out.close();
-  std::filesystem::rename(tmp, file);
+  std::error_code ec;
+  if (out) std::filesystem::rename(tmp, file, ec);
+  if (!out || ec) {
+    std::filesystem::remove(tmp, ec);
+    std::cerr << "skyprune: " << file << ": the JUnit file could not be written\n";
+  }
+}
+
+/// JUnit for a check that ran nothing because some scenarios are bad input: an <error> for each of
+/// those (type bad_input, the loader's message), every good one <skipped>, so CI shows why.
+void writeBadInputJunit(const std::string& file, const std::vector<Job>& good, const std::vector<BadInput>& bad,
+                        std::chrono::system_clock::time_point started) {
+  std::ostringstream cases;
+  for (const BadInput& b : bad) {
+    cases << "  <testcase classname=\"skyprune.scenarios\" name=\"" << xmlEscape(b.scenario) << "\" time=\"0.000\">\n"
+          << "    <error type=\"bad_input\" message=\"" << xmlEscape(b.message) << "\">" << xmlEscape(b.message)
+          << "</error>\n  </testcase>\n";
+  }
+  const std::string why = "not run: " + std::to_string(bad.size()) + " of the scenarios given " +
+                          (bad.size() == 1 ? "is" : "are") + " bad input";
+  for (const Job& j : good) {
+    cases << "  <testcase classname=\"skyprune.scenarios\" name=\"" << xmlEscape(j.name) << "\" time=\"0.000\">\n"
+          << "    <skipped message=\"" << xmlEscape(why) << "\"/>\n  </testcase>\n";
+  }
+  writeJunit(file, good.size() + bad.size(), 0, static_cast<int>(bad.size()), cases.str(), started, 0.0,
+             good.size());
 }
 
 /// A video of each failing scenario, for a CI artifact: the same run again, rendered.
@@ -282,9 +310,14 @@ void recordFailureVideos(const CheckOptions& o, const std::vector<Job>& jobs, co
 
 int checkCommand(const CheckOptions& o) {
   // Everything is validated before anything runs: bad input is exit 2 with nothing written.
-  std::optional<std::vector<Job>> jobs = loadJobs(o);
-  if (!jobs) return 2;
   const auto started = std::chrono::system_clock::now();
+  std::vector<BadInput> bad;
+  std::optional<std::vector<Job>> jobs = loadJobs(o, bad);
+  if (!bad.empty() || jobs->empty()) {
+    // Exit 2 and nothing run; the JUnit file, when asked for, says which inputs are bad.
+    if (!bad.empty() && !o.junit_file.empty()) writeBadInputJunit(o.junit_file, *jobs, bad, started);
+    return 2;
+  }
   const auto wall_start = std::chrono::steady_clock::now();
   runJobs(o, *jobs);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

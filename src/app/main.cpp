@@ -85,6 +85,20 @@ const CLI::Validator nonEmptyPath(
     [](const std::string& v) { return v.empty() ? std::string("expected a folder path, got \"\"") : std::string(); },
     "PATH");
 
+/// A file the command will write (JUnit): a path in a folder that exists and can be written.
+const CLI::Validator writableFilePath(
+    [](const std::string& v) {
+      if (v.empty()) return std::string("expected a file path, got \"\"");
+      const std::filesystem::path p(v);
+      std::error_code ec;
+      if (std::filesystem::is_directory(p, ec)) return std::string("expected a file path, got a folder");
+      const std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
+      if (!std::filesystem::is_directory(dir, ec)) return std::string("its folder does not exist");
+      if (access(dir.c_str(), W_OK) != 0) return std::string("its folder cannot be written");
+      return std::string();
+    },
+    "FILE");
+
 CLI::App* addRunCommand(CLI::App& app, RunArgs& a) {
   CLI::App* run = app.add_subcommand("run", "run one scenario headless and write its output folder");
   run->add_option("scenario", a.scenario_path, "scenario YAML file")->required();
@@ -109,7 +123,8 @@ CLI::App* addCheckCommand(CLI::App& app, app::CheckOptions& o) {
   CLI::App* check = app.add_subcommand("check", "run scenarios, evaluate their checks, print one table");
   check->add_option("scenarios", o.scenarios, "scenario YAML files")->required();
   check->add_option("-j,--jobs", o.jobs, "scenarios run at once (processes)")->check(CLI::Range(1, 256));
-  check->add_option("--junit", o.junit_file, "write JUnit XML here");
+  check->add_option("--junit", o.junit_file, "write JUnit XML here (also when some scenario is bad input)")
+      ->check(writableFilePath);
   check->add_option("--out", o.out_dir, "run folders go here (default out/check)")->check(nonEmptyPath);
   check->add_option("--set", o.sets, "override a key in every scenario")->take_all();
   check->add_option("--video-on-fail", o.video_on_fail_dir, "keep a video of each failing scenario here");

@@ -60,11 +60,38 @@ TEST(CheckCommandTest, AFailingCheckExitsOneAndNamesIt) {
 TEST(CheckCommandTest, BadInputExitsTwoBeforeRunningAnything) {
   const auto dir = tempDir("bad");
   std::ofstream(dir / "bad.yaml") << "robot: " << (kRoot / "assets/robots/pruner.yaml").string() << "\nduration_s: -3\n";
+  std::ofstream(dir / "bad2.yaml") << "robot: " << (kRoot / "assets/robots/pruner.yaml").string() << "\nsed: 1\n";
   const BinaryResult r = runSkyprune("check " + (kRoot / "scenarios/paper_step.yaml").string() + " " + (dir / "bad.yaml").string() +
-                              " --out " + (dir / "runs").string());
+                              " " + (dir / "bad2.yaml").string() + " --out " + (dir / "runs").string() + " --junit " +
+                              (dir / "junit.xml").string());
   EXPECT_EQ(r.code, 2) << r.out;
+  // Every bad scenario is named, not only the first.
   EXPECT_NE(r.out.find("bad.yaml:2: key 'duration_s'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bad2.yaml:2: unknown key 'sed'"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(dir / "runs")) << "nothing runs when any input is bad";
+  // The JUnit file says why: an <error> per bad scenario, the good one skipped.
+  std::ifstream in(dir / "junit.xml");
+  std::stringstream xml;
+  xml << in.rdbuf();
+  const std::string x = xml.str();
+  EXPECT_NE(x.find("tests=\"3\" failures=\"0\" errors=\"2\" skipped=\"1\""), std::string::npos) << x;
+  EXPECT_NE(x.find("<error type=\"bad_input\" message=\"" + (dir / "bad.yaml").string() + ":2: key 'duration_s'"),
+            std::string::npos)
+      << x;
+  EXPECT_NE(x.find("name=\"paper_step\" time=\"0.000\">\n    <skipped message=\"not run: 2 of the scenarios given are bad input\"/>"),
+            std::string::npos)
+      << x;
+  EXPECT_FALSE(std::filesystem::exists(dir / "junit.xml.tmp"));
+}
+
+TEST(CheckCommandTest, AJunitFileThatCannotBeWrittenIsBadInputBeforeRunning) {
+  const auto dir = tempDir("bad_junit");
+  const BinaryResult r = runSkyprune("check " + (kRoot / "scenarios/paper_step.yaml").string() + " --out " +
+                                     (dir / "runs").string() + " --junit " + (dir / "no_such_folder/junit.xml").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--junit"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("its folder does not exist"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "runs"));
 }
 
 TEST(CheckCommandTest, ACrashedRunIsAJunitErrorWithItsReasonAndTheSuiteIsTimed) {
@@ -79,7 +106,7 @@ TEST(CheckCommandTest, ACrashedRunIsAJunitErrorWithItsReasonAndTheSuiteIsTimed) 
   std::stringstream xml;
   xml << in.rdbuf();
   const std::string x = xml.str();
-  EXPECT_NE(x.find("failures=\"0\" errors=\"1\" time=\""), std::string::npos) << x;
+  EXPECT_NE(x.find("failures=\"0\" errors=\"1\" skipped=\"0\" time=\""), std::string::npos) << x;
   EXPECT_NE(x.find("timestamp=\""), std::string::npos) << x;
   EXPECT_NE(x.find("<error message=\"crashed: tilt exceeded 80 deg\""), std::string::npos) << x;
   EXPECT_EQ(x.find("<failure"), std::string::npos) << x;
