@@ -52,6 +52,7 @@ struct DragConfig {
 struct SawConfig {
   std::string blade_mesh;                       ///< blade mesh (blade frame), relative to the robot file
   std::string blade_marks_mesh;  ///< optional, video only: teeth/stripe/nut drawn on the blade (blade frame)
+  double blade_mesh_scale = 1.0;  ///< metres per mesh unit of both blade meshes (0.001: millimetres)
   Eigen::Vector3d blade_centre_m{0.625, 0.0, -0.12};  ///< in B; spin axis z_B; contact at centre + R x_B
   double blade_mass_kg = 0.25;
   cutting::SawGeometry blade;     ///< radius, teeth, kerf, plate
@@ -59,6 +60,7 @@ struct SawConfig {
   template <class V> void fields(V& v) {
     v.path("blade_mesh", blade_mesh);
     v.path("blade_marks_mesh", blade_marks_mesh);
+    v.field("blade_mesh_scale", blade_mesh_scale, Range::closed(1e-6, 1e3));
     v.field("blade_centre_m", blade_centre_m);
     v.field("blade_mass_kg", blade_mass_kg, Range::positive());
     blade.fields(v);
@@ -92,6 +94,7 @@ struct RobotConfig {
   /// "propeller" and "blur_disc". With it, the video draws each rotor's propeller at its simulated
   /// angle inside its translucent disc, in place of the airframe's rotor parts.
   std::string propeller_mesh;
+  double propeller_mesh_scale = 1.0;  ///< metres per mesh unit of propeller_mesh (0.001: millimetres)
   Eigen::Vector3d contact_point_m{0.70, 0.0, -0.12};  ///< r_T, saw contact point in B
   RotorSpec rotors;
   DuctSpec ducts;
@@ -105,6 +108,7 @@ struct RobotConfig {
     v.path("mesh", mesh);
     v.field("mesh_scale", mesh_scale, Range::closed(1e-6, 1e3));
     v.path("propeller_mesh", propeller_mesh);
+    v.field("propeller_mesh_scale", propeller_mesh_scale, Range::closed(1e-6, 1e3));
     v.field("contact_point_m", contact_point_m);
     v.section("rotors", rotors);
     v.section("ducts", ducts);
@@ -290,6 +294,7 @@ struct TreeBranchConfig {
   std::optional<double> mass_kg;         ///< default: allometry, 0.043 D[cm]^2.79 kg
   std::optional<double> tip_diameter_m;  ///< default: D / 3
   std::string mesh;                      ///< optional branch mesh (base at origin, axis +z)
+  double mesh_scale = 1.0;               ///< metres per mesh unit of `mesh` (0.001: millimetres)
   template <class V> void fields(V& v) {
     v.field("diameter_m", diameter_m, {0.0, 0.3, true});
     v.field("species", species);
@@ -301,6 +306,7 @@ struct TreeBranchConfig {
     v.field("mass_kg", mass_kg, Range::positive());
     v.field("tip_diameter_m", tip_diameter_m, Range::positive());
     v.path("mesh", mesh);
+    v.field("mesh_scale", mesh_scale, Range::closed(1e-6, 1e3));
   }
 };
 

@@ -818,7 +818,6 @@ void validateMeshes(const Scenario& s, const Reject& bad) {
       bad(key, "expected a readable triangle mesh: " + clipText(e.what(), 240));
     }
   };
-  const std::string in_metres = "meshes are read in metres: scale the file";
   const RobotConfig& r = s.robot;
   if (!r.mesh.empty()) {
     assets::AirframeMeshSpec spec;
@@ -831,11 +830,12 @@ void validateMeshes(const Scenario& s, const Reject& bad) {
     report(assets::checkAirframeMesh(load("robot.mesh", r.mesh, r.mesh_scale), spec, hint), "robot.mesh", r.mesh, bad);
   }
   if (!r.propeller_mesh.empty()) {
-    const auto parts = load("robot.propeller_mesh", r.propeller_mesh, 1.0);
+    const auto parts = load("robot.propeller_mesh", r.propeller_mesh, r.propeller_mesh_scale);
     assets::MeshFindings f = assets::checkMeshGeometry(parts, false);  // video only: a flat disc is fine
     if (f.ok()) {
       f.append(assets::checkMeshSize(parts, "a propeller on " + formatValue(r.rotors.arm_length_m) + " m arms",
-                                     0.1 * r.rotors.arm_length_m, 2.0 * r.rotors.arm_length_m, in_metres));
+                                     0.1 * r.rotors.arm_length_m, 2.0 * r.rotors.arm_length_m,
+                                     "set robot.propeller_mesh_scale: " + formatValue(0.001 * r.propeller_mesh_scale)));
     }
     report(f, "robot.propeller_mesh", r.propeller_mesh, bad);
   }
@@ -845,11 +845,12 @@ void validateMeshes(const Scenario& s, const Reject& bad) {
   for (const auto& [key, path] : blades) {
     if (path->empty()) continue;
     const bool collides = path == &r.saw.blade_mesh;  // the marks are drawn only
-    const auto parts = load(key, *path, 1.0);
+    const auto parts = load(key, *path, r.saw.blade_mesh_scale);
     assets::MeshFindings f = assets::checkMeshGeometry(parts, collides);
     if (f.ok()) {
       f.append(assets::checkMeshSize(parts, "a blade of radius " + formatValue(R) + " m", collides ? R : 0.1 * R,
-                                     4.0 * R, in_metres));
+                                     4.0 * R,
+                                     "set robot.saw.blade_mesh_scale: " + formatValue(0.001 * r.saw.blade_mesh_scale)));
     }
     report(f, key, *path, bad);
   }
@@ -873,7 +874,8 @@ void validateMeshes(const Scenario& s, const Reject& bad) {
     spec.cut_height_m = b.cut_height_m;
     spec.length_m = b.length_m.value_or(cutting::allometricLength_m(b.diameter_m));
     spec.diameter_key = "tree.branches." + std::to_string(i) + ".diameter_m";
-    report(assets::checkBranchMesh(load(key, b.mesh, 1.0), spec, in_metres), key, b.mesh, bad);
+    const std::string hint = "set " + key + "_scale: " + formatValue(0.001 * b.mesh_scale);
+    report(assets::checkBranchMesh(load(key, b.mesh, b.mesh_scale), spec, hint), key, b.mesh, bad);
   }
 }
 

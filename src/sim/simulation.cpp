@@ -93,6 +93,29 @@ Scenario withScaledMeshes(const Scenario& sc, const std::filesystem::path& mesh_
     out.robot.mesh = scaledMeshCopy(sc.robot.mesh, sc.robot.mesh_scale, mesh_dir, "airframe_scaled.obj");
     out.robot.mesh_scale = 1.0;
   }
+  if (!sc.robot.propeller_mesh.empty() && sc.robot.propeller_mesh_scale != 1.0) {
+    out.robot.propeller_mesh =
+        scaledMeshCopy(sc.robot.propeller_mesh, sc.robot.propeller_mesh_scale, mesh_dir, "propeller_scaled.obj");
+    out.robot.propeller_mesh_scale = 1.0;
+  }
+  for (std::size_t i = 0; i < out.tree.branches.size(); ++i) {
+    TreeBranchConfig& b = out.tree.branches[i];
+    if (b.mesh.empty() || b.mesh_scale == 1.0) continue;
+    const std::string name = "tree_branch" + std::to_string(i) + "_scaled.obj";
+    b.mesh = scaledMeshCopy(b.mesh, b.mesh_scale, mesh_dir, name.c_str());
+    b.mesh_scale = 1.0;
+  }
+  if (sc.robot.saw.blade_mesh_scale != 1.0) {
+    SawConfig& saw = out.robot.saw;
+    if (!saw.blade_mesh.empty()) {
+      saw.blade_mesh = scaledMeshCopy(saw.blade_mesh, saw.blade_mesh_scale, mesh_dir, "blade_scaled.obj");
+    }
+    if (!saw.blade_marks_mesh.empty()) {
+      saw.blade_marks_mesh =
+          scaledMeshCopy(saw.blade_marks_mesh, saw.blade_mesh_scale, mesh_dir, "blade_marks_scaled.obj");
+    }
+    saw.blade_mesh_scale = 1.0;
+  }
   if (!sc.branch.mesh.empty() && sc.branch.mesh_scale != 1.0) {
     out.branch.mesh = scaledMeshCopy(sc.branch.mesh, sc.branch.mesh_scale, mesh_dir, "branch_scaled.obj");
     out.branch.mesh_scale = 1.0;
@@ -134,7 +157,11 @@ Simulation::Simulation(const Scenario& sc, SimulationOptions options)
       total_ticks_(std::llround(sc.duration_s * sc.physics.rate_hz)),
       mesh_dir_(std::move(options.mesh_dir)) {
   const bool makes_meshes = sc.mission.type == MissionType::Cut || sc.mission.type == MissionType::PruningJob ||
-                            sc.robot.mesh_scale != 1.0 || (!sc.branch.mesh.empty() && sc.branch.mesh_scale != 1.0);
+                            sc.robot.mesh_scale != 1.0 || (!sc.branch.mesh.empty() && sc.branch.mesh_scale != 1.0) ||
+                            (!sc.robot.propeller_mesh.empty() && sc.robot.propeller_mesh_scale != 1.0) ||
+                            sc.robot.saw.blade_mesh_scale != 1.0 ||
+                            std::any_of(sc.tree.branches.begin(), sc.tree.branches.end(),
+                                        [](const TreeBranchConfig& b) { return !b.mesh.empty() && b.mesh_scale != 1.0; });
   if (makes_meshes && mesh_dir_.empty()) mesh_dir_ = temp_mesh_dir_ = makeTempMeshDir();
   user_law_ = options.controller != nullptr;
   build(std::move(options.controller));

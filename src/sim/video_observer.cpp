@@ -138,7 +138,7 @@ void addTree(render::Snapshot& snap, const physics::Tree& tree) {
 render::Snapshot Simulation::snapshot(const std::vector<std::string>& airframe_parts,
                                       const std::array<double, 4>& rotor_angle_rad,
                                       const std::array<Eigen::Vector3d, 4>& propeller_hub_B_m) const {
-  const Scenario& sc = scenario_;
+  const Scenario& sc = plant_scenario_;  // the meshes as the physics has them (scaled copies)
   const physics::BodyState& truth = state_.truth;
   render::Snapshot snap;
   snap.t_s = state_.t_s;

@@ -24,10 +24,10 @@ fs::path scratchDir() {
 
 std::string scenario(const char* name) { return std::string(SKYPRUNE_SOURCE_DIR) + "/scenarios/" + name; }
 
-/// The shipped airframe with every vertex in millimetres.
-fs::path millimetreAirframe(const fs::path& dir) {
-  std::ifstream in(std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/airframe.obj");
-  const fs::path path = dir / "airframe_mm.obj";
+/// A shipped mesh (assets/meshes/NAME.obj) with every vertex in millimetres.
+fs::path millimetreCopy(const fs::path& dir, const std::string& name) {
+  std::ifstream in(std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/" + name + ".obj");
+  const fs::path path = dir / (name + "_mm.obj");
   std::ofstream out(path);
   std::string line;
   while (std::getline(in, line)) {
@@ -39,6 +39,11 @@ fs::path millimetreAirframe(const fs::path& dir) {
     }
   }
   return path;
+}
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 }  // namespace
@@ -64,7 +69,7 @@ TEST(MeshCheckCliTest, AOneMetreCubeAsTheBranchIsBadInputNamingBothDiameters) {
 
 TEST(MeshCheckCliTest, AMillimetreAirframeGetsTheHintAndFliesWithMeshScale) {
   const fs::path dir = scratchDir();
-  const fs::path mm = millimetreAirframe(dir);
+  const fs::path mm = millimetreCopy(dir, "airframe");
   const BinaryResult bad = runSkyprune("run '" + scenario("paper_cut_45mm.yaml") + "' --no-progress --set robot.mesh='" +
                                        mm.string() + "' --out '" + (dir / "out_mm").string() + "'");
   EXPECT_EQ(bad.code, 2) << bad.out;
@@ -78,11 +83,50 @@ TEST(MeshCheckCliTest, AMillimetreAirframeGetsTheHintAndFliesWithMeshScale) {
                                           "' --set robot.mesh_scale=0.001 --out '" + (dir / "out_scaled").string() + "'");
   ASSERT_EQ(shipped.code, 0) << shipped.out;
   ASSERT_EQ(scaled.code, 0) << scaled.out;
-  auto read = [](const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  };
-  EXPECT_EQ(read(dir / "out_m" / "telemetry.csv"), read(dir / "out_scaled" / "telemetry.csv"));
+  EXPECT_EQ(readFile(dir / "out_m" / "telemetry.csv"), readFile(dir / "out_scaled" / "telemetry.csv"));
   EXPECT_TRUE(fs::exists(dir / "out_scaled" / "meshes" / "airframe_scaled.obj"));
+  fs::remove_all(dir);
+}
+
+TEST(MeshCheckCliTest, MillimetreBladeMeshesGetTheHintAndCutAsTheShippedOnesWithTheirScale) {
+  const fs::path dir = scratchDir();
+  const fs::path blade = millimetreCopy(dir, "saw_blade");
+  const fs::path marks = millimetreCopy(dir, "saw_blade_marks");
+  const std::string base = "run '" + scenario("paper_cut_45mm.yaml") + "' --no-progress";
+  const std::string mm = " --set robot.saw.blade_mesh='" + blade.string() + "' --set robot.saw.blade_marks_mesh='" +
+                         marks.string() + "'";
+  const BinaryResult bad = runSkyprune(base + mm + " --out '" + (dir / "out_mm").string() + "'");
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("key 'robot.saw.blade_mesh'"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("millimetres? set robot.saw.blade_mesh_scale: 0.001"), std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(dir / "out_mm"));
+  // Scaled, both are the shipped meshes: the blade's collision hull, and so the cut, row for row.
+  const BinaryResult shipped = runSkyprune(base + " --out '" + (dir / "out_m").string() + "'");
+  const BinaryResult scaled =
+      runSkyprune(base + mm + " --set robot.saw.blade_mesh_scale=0.001 --out '" + (dir / "out_scaled").string() + "'");
+  ASSERT_EQ(shipped.code, 0) << shipped.out;
+  ASSERT_EQ(scaled.code, 0) << scaled.out;
+  EXPECT_EQ(readFile(dir / "out_m" / "telemetry.csv"), readFile(dir / "out_scaled" / "telemetry.csv"));
+  EXPECT_TRUE(fs::exists(dir / "out_scaled" / "meshes" / "blade_scaled.obj"));
+  EXPECT_TRUE(fs::exists(dir / "out_scaled" / "meshes" / "blade_marks_scaled.obj"));
+  fs::remove_all(dir);
+}
+
+TEST(MeshCheckCliTest, AMillimetrePropellerGetsTheHintAndIsDrawnWithItsScale) {
+  const fs::path dir = scratchDir();
+  const fs::path prop = millimetreCopy(dir, "propeller");
+  const std::string base = "run '" + scenario("paper_step.yaml") + "' --no-progress --set duration_s=0.1 --set "
+                           "robot.propeller_mesh='" + prop.string() + "'";
+  const BinaryResult bad = runSkyprune(base + " --out '" + (dir / "out_mm").string() + "'");
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("key 'robot.propeller_mesh'"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("millimetres? set robot.propeller_mesh_scale: 0.001"), std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(dir / "out_mm"));
+  // Scaled, it flies and is drawn from the scaled copy (a short video renders).
+  const BinaryResult scaled = runSkyprune(base + " --set robot.propeller_mesh_scale=0.001 --video --size 320x180 --out '" +
+                                          (dir / "out_scaled").string() + "'");
+  ASSERT_EQ(scaled.code, 0) << scaled.out;
+  EXPECT_TRUE(fs::exists(dir / "out_scaled" / "meshes" / "propeller_scaled.obj"));
+  EXPECT_GT(fs::file_size(dir / "out_scaled" / "video.mp4"), 1000u);
   fs::remove_all(dir);
 }
