@@ -1,8 +1,12 @@
-# The paper cut with five times the sensor noise and bias.
+# The paper cut with five times the sensor noise and bias. Over seeds 1-20 the cut snaps through in
+# 14, binds in 5 and misses the branch in 1, alike at 1 and 2 kHz physics: the noise shakes the
+# blade in its kerf, and where it passes the side clearance the blade binds. Seed 2 is the lowest
+# whose outcome is the same at every accepted physics rate (500 Hz to 5 kHz): it cuts through,
+# its attitude still inside the paper's bounds. cut_bind_gust is the bind.
 name: cut_noisy_sensors
-description: "The paper cut with five times the sensor noise and bias."
+description: "The paper cut with five times the sensor noise and bias: it still cuts through (14 of 20 seeds)."
 duration_s: 12.0
-seed: 1
+seed: 2
 robot: ../assets/robots/pruner.yaml
 controller:
   type: nftsm
@@ -27,5 +31,8 @@ mission:
   standoff_m: 0.05
 checks:
   exit_status: completed
-  cut_success: false
-  cut_failure: bind         # meant to fail: five-fold noise shakes the blade in its kerf past the clearance
+  cut_success: true
+  cut_failure: none
+  max_cut_duration_s: 1.65          # as the paper cut's
+  max_cutting_abs_roll_deg: 2.0
+  max_cutting_abs_pitch_deg: 2.0

@@ -103,6 +103,14 @@ foreach(scn ${shipped_scenarios})
            COMMAND $<TARGET_FILE:skyprune> check ${scn} --out ${CMAKE_CURRENT_BINARY_DIR}/scenario_runs)
   set_tests_properties(scenario.${scn_name} PROPERTIES LABELS scenario TIMEOUT 300)
 endforeach()
+# The ends of physics.rate_hz's range: every shipped scenario passes its checks at 500 Hz and at
+# 5 kHz as it does at 1 kHz (label scenario).
+foreach(rate 500 5000)
+  add_test(NAME scenario.all_at_physics_${rate}Hz
+           COMMAND $<TARGET_FILE:skyprune> check ${shipped_scenarios} --set physics.rate_hz=${rate} -j 2
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/scenario_runs_${rate}Hz)
+  set_tests_properties(scenario.all_at_physics_${rate}Hz PROPERTIES LABELS scenario TIMEOUT 900)
+endforeach()
 
 # Controller plugins (tests/plugins/): the loader's refusals, the scenario keys and the command
 # line's exit codes (label unit), against fixture libraries built here: four broken ones and the
