@@ -3,11 +3,20 @@
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/version.h>
 
 #include <sys/stat.h>
+#include <unistd.h>
 
+#include <atomic>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <mutex>
 
 namespace skyprune::assets {
@@ -94,14 +103,176 @@ MeshCache& cache() {
   return c;
 }
 
+std::atomic<long> g_imports{0}, g_disk_hits{0}, g_memory_hits{0};
+
+// ---- the cross-process cache: one file per imported mesh file, named by a key of its bytes
+
+/// Bumped whenever the file layout or what an import makes of a file (collect, the post-process
+/// flags) changes: older entries are then never read.
+constexpr std::uint32_t kDiskFormat = 1;
+constexpr char kDiskMagic[8] = {'S', 'P', 'M', 'E', 'S', 'H', 'C', '\n'};
+
+/// 64-bit FNV-1a from a given basis; two bases give two independent 64-bit hashes of the bytes.
+std::uint64_t fnv1a(const std::string& bytes, std::uint64_t h) {
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+/// The cache entry's name: both hashes of the bytes, their length, the extension (assimp picks
+/// its importer by it), the assimp version and the format.
+std::string diskKey(const std::string& bytes, const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) {
+    const bool plain = (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9');
+    c = (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : plain ? c : '_';
+  }
+  char name[160];
+  std::snprintf(name, sizeof name, "%016llx%016llx-%zu%s-a%u.%u.%u-f%u.bin",
+                static_cast<unsigned long long>(fnv1a(bytes, 0xcbf29ce484222325ULL)),
+                static_cast<unsigned long long>(fnv1a(bytes, 0x84222325cbf29ce4ULL)), bytes.size(), ext.c_str(),
+                aiGetVersionMajor(), aiGetVersionMinor(), aiGetVersionRevision(), kDiskFormat);
+  return name;
+}
+
+template <class T>
+void putRaw(std::string& out, const T& v) {
+  out.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+
+std::string encodeParts(const std::vector<MeshPart>& parts) {
+  std::string out(kDiskMagic, sizeof kDiskMagic);
+  putRaw(out, kDiskFormat);
+  putRaw(out, static_cast<std::uint64_t>(parts.size()));
+  for (const MeshPart& p : parts) {
+    putRaw(out, static_cast<std::uint64_t>(p.name.size()));
+    out += p.name;
+    putRaw(out, static_cast<std::uint64_t>(p.vertices_m.size()));
+    for (const Eigen::Vector3d& v : p.vertices_m) out.append(reinterpret_cast<const char*>(v.data()), 3 * sizeof(double));
+    putRaw(out, static_cast<std::uint64_t>(p.indices.size()));
+    out.append(reinterpret_cast<const char*>(p.indices.data()), p.indices.size() * sizeof(unsigned));
+  }
+  return out;
+}
+
+/// Reads what encodeParts wrote; false for anything else (truncated, another format, nonsense
+/// counts, indices out of range), so a damaged entry is imported again.
+bool decodeParts(const std::string& in, std::vector<MeshPart>& parts) {
+  std::size_t at = 0;
+  auto take = [&](void* dst, std::size_t n) {
+    if (n > in.size() - at) return false;
+    std::memcpy(dst, in.data() + at, n);
+    at += n;
+    return true;
+  };
+  auto count = [&](std::uint64_t& n, std::size_t item_size) {
+    return take(&n, sizeof n) && n <= (in.size() - at) / item_size;
+  };
+  char magic[sizeof kDiskMagic];
+  std::uint32_t format = 0;
+  std::uint64_t n_parts = 0;
+  if (!take(magic, sizeof magic) || std::memcmp(magic, kDiskMagic, sizeof magic) != 0) return false;
+  if (!take(&format, sizeof format) || format != kDiskFormat || !count(n_parts, 1)) return false;
+  parts.clear();
+  for (std::uint64_t i = 0; i < n_parts; ++i) {
+    MeshPart p;
+    std::uint64_t n = 0;
+    if (!count(n, 1)) return false;
+    p.name.assign(in.data() + at, n);
+    at += n;
+    if (!count(n, 3 * sizeof(double))) return false;
+    p.vertices_m.resize(n);
+    for (Eigen::Vector3d& v : p.vertices_m) take(v.data(), 3 * sizeof(double));
+    if (!count(n, sizeof(unsigned))) return false;
+    p.indices.resize(n);
+    take(p.indices.data(), n * sizeof(unsigned));
+    for (const unsigned idx : p.indices) {
+      if (idx >= p.vertices_m.size()) return false;
+    }
+    parts.push_back(std::move(p));
+  }
+  return at == in.size() && !parts.empty();
+}
+
+bool readWhole(const std::string& path, std::string& out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  out.assign(std::istreambuf_iterator<char>(in), {});
+  return !in.bad();
+}
+
+/// Writes the entry under a name of its own, then renames it into place: processes loading the
+/// same mesh at once each write a whole file, and a reader sees a whole one or none.
+void writeDiskEntry(const std::string& dir, const std::string& key, const std::vector<MeshPart>& parts) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  static std::atomic<unsigned> serial{0};
+  const std::string final_path = dir + "/" + key;
+  const std::string tmp = final_path + ".tmp" + std::to_string(::getpid()) + "_" + std::to_string(serial++);
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) return;  // no cache where it cannot be written
+    const std::string bytes = encodeParts(parts);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    if (!out) {
+      std::filesystem::remove(tmp, ec);
+      return;
+    }
+  }
+  std::filesystem::rename(tmp, final_path, ec);
+  if (ec) std::filesystem::remove(tmp, ec);
+}
+
+/// importMeshFile through the cache folder: the entry for these bytes when there is a whole one,
+/// else an import, kept there for the next process.
+std::vector<MeshPart> importThroughDisk(const std::string& path, const std::string& dir) {
+  std::string bytes;
+  if (!readWhole(path, bytes)) return importMeshFile(path);  // its error
+  const std::string key = diskKey(bytes, path);
+  std::string entry;
+  std::vector<MeshPart> parts;
+  if (readWhole(dir + "/" + key, entry) && decodeParts(entry, parts)) {
+    ++g_disk_hits;
+    return parts;
+  }
+  parts = importMeshFile(path);
+  std::string now;
+  if (readWhole(path, now) && now == bytes) writeDiskEntry(dir, key, parts);  // what was imported is what was keyed
+  return parts;
+}
+
 }  // namespace
+
+std::string meshCacheDir() {
+  if (const char* env = std::getenv("SKYPRUNE_MESH_CACHE")) {
+    return std::strcmp(env, "off") == 0 ? std::string() : std::string(env);
+  }
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg != nullptr && xdg[0] == '/') {
+    return std::string(xdg) + "/skyprune/meshes";
+  }
+  if (const char* home = std::getenv("HOME"); home != nullptr && home[0] == '/') {
+    return std::string(home) + "/.cache/skyprune/meshes";
+  }
+  return {};
+}
+
+MeshLoadCounts meshLoadCounts() { return {g_imports.load(), g_disk_hits.load(), g_memory_hits.load()}; }
 
 std::vector<MeshPart> loadMeshFile(const std::string& path) {
   FileStamp stamp;
   if (!stampOf(path, stamp)) return importMeshFile(path);  // missing or not a file: its error
   std::vector<MeshPart> parts;
-  if (cache().get(path, stamp, parts)) return parts;
-  parts = importMeshFile(path);
+  if (cache().get(path, stamp, parts)) {
+    ++g_memory_hits;
+    return parts;
+  }
+  // The cache folder holds meshes of a size a run reads whole anyway; a huge file goes to assimp alone.
+  constexpr off_t kMaxCachedBytes = 256 << 20;
+  const std::string dir = stamp.size <= kMaxCachedBytes ? meshCacheDir() : std::string();
+  parts = dir.empty() ? importMeshFile(path) : importThroughDisk(path, dir);
   FileStamp after;
   if (stampOf(path, after) && after == stamp) cache().put(path, stamp, parts);  // unchanged while read
   return parts;
@@ -119,6 +290,7 @@ void clearMeshCache() {
 
 std::vector<MeshPart> importMeshFile(const std::string& path) {
   if (!std::filesystem::exists(path)) throw AssetError(path + ": mesh file not found");
+  ++g_imports;
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(
       path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);

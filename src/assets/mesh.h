@@ -28,7 +28,23 @@ struct MeshPart {
 /// Loads every mesh of the file (node transforms applied). Throws AssetError. A file is imported
 /// once per process: later calls for the same path return a copy of what was read, as long as the
 /// file's size, modification time and inode are those it had then (a rewritten file is read again).
+/// Across processes, what assimp made of a file is kept in the mesh cache folder (meshCacheDir),
+/// keyed by the file's bytes, its extension and the assimp version: a later process reads the parts
+/// back bit for bit instead of importing again.
 std::vector<MeshPart> loadMeshFile(const std::string& path);
+
+/// The folder of the cross-process mesh cache: $SKYPRUNE_MESH_CACHE when set ("off" for none),
+/// else $XDG_CACHE_HOME/skyprune/meshes, else $HOME/.cache/skyprune/meshes; empty for none. A
+/// folder that cannot be made or written is no cache (every load then imports).
+std::string meshCacheDir();
+
+/// How the loads of this process were served (for tests and benchmarks).
+struct MeshLoadCounts {
+  long imports = 0;      ///< read by assimp
+  long disk_hits = 0;    ///< read back from the mesh cache folder
+  long memory_hits = 0;  ///< copied from this process's cache
+};
+MeshLoadCounts meshLoadCounts();
 /// loadMeshFile without the cache: always imports the file (and caches nothing).
 std::vector<MeshPart> importMeshFile(const std::string& path);
 /// Records that the file at `path`, as it is on disk now, reads as `parts` (what a writer of that

@@ -1,4 +1,5 @@
-// loadMeshFile's per-process cache, and objAsRead: what a written OBJ reads back as, without the file.
+// loadMeshFile's per-process cache, its cross-process cache folder, and objAsRead: what a written
+// OBJ reads back as, without the file.
 #include "assets/mesh.h"
 #include "assets/procedural_mesh.h"
 
@@ -8,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -95,6 +97,121 @@ TEST(MeshCacheTest, AShippedMeshIsTheSameFromTheCache) {
   clearMeshCache();
   expectSameBits(loadMeshFile(path), importMeshFile(path), "first");
   expectSameBits(loadMeshFile(path), importMeshFile(path), "cached");
+}
+
+/// Points the cross-process cache at `dir` for one test, and back to what it was after.
+class CacheFolder {
+ public:
+  explicit CacheFolder(const std::string& dir) {
+    if (const char* old = std::getenv("SKYPRUNE_MESH_CACHE")) old_ = old;
+    ::setenv("SKYPRUNE_MESH_CACHE", dir.c_str(), 1);
+    clearMeshCache();
+  }
+  ~CacheFolder() {
+    if (old_.empty()) {
+      ::unsetenv("SKYPRUNE_MESH_CACHE");
+    } else {
+      ::setenv("SKYPRUNE_MESH_CACHE", old_.c_str(), 1);
+    }
+    clearMeshCache();
+  }
+
+ private:
+  std::string old_;
+};
+
+std::vector<fs::path> entries(const fs::path& dir) {
+  std::vector<fs::path> out;
+  if (!fs::exists(dir)) return out;
+  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path());
+  return out;
+}
+
+TEST(MeshDiskCacheTest, ALaterProcessReadsTheImportBackBitForBit) {
+  const fs::path dir = tempDir("disk");
+  const fs::path cache_dir = dir / "cache";
+  const CacheFolder folder(cache_dir.string());
+  EXPECT_EQ(meshCacheDir(), cache_dir.string());
+  const std::string path = SKYPRUNE_SOURCE_DIR "/assets/meshes/airframe.obj";
+  const MeshLoadCounts c0 = meshLoadCounts();
+  const std::vector<MeshPart> first = loadMeshFile(path);
+  const MeshLoadCounts c1 = meshLoadCounts();
+  EXPECT_EQ(c1.imports, c0.imports + 1);
+  ASSERT_EQ(entries(cache_dir).size(), 1u) << "one entry, whole, no temporary left";
+  // A new process: nothing in memory, the entry on disk.
+  clearMeshCache();
+  const std::vector<MeshPart> again = loadMeshFile(path);
+  const MeshLoadCounts c2 = meshLoadCounts();
+  EXPECT_EQ(c2.imports, c1.imports) << "not imported again";
+  EXPECT_EQ(c2.disk_hits, c1.disk_hits + 1);
+  expectSameBits(again, first, "from the cache folder");
+  expectSameBits(again, importMeshFile(path), "against a fresh import");
+  // And the same process again: from memory.
+  loadMeshFile(path);
+  EXPECT_EQ(meshLoadCounts().memory_hits, c2.memory_hits + 1);
+  fs::remove_all(dir);
+}
+
+TEST(MeshDiskCacheTest, ADamagedEntryIsImportedAgainAndReplaced) {
+  const fs::path dir = tempDir("damaged");
+  const fs::path cache_dir = dir / "cache";
+  const CacheFolder folder(cache_dir.string());
+  const std::string path = SKYPRUNE_SOURCE_DIR "/assets/meshes/saw_blade.obj";
+  const std::vector<MeshPart> truth = importMeshFile(path);
+  loadMeshFile(path);
+  ASSERT_EQ(entries(cache_dir).size(), 1u);
+  const fs::path entry = entries(cache_dir).front();
+  const auto whole = fs::file_size(entry);
+  // Cut short at every length, and with an index out of range: each is imported again.
+  for (const std::uintmax_t keep : {std::uintmax_t{0}, std::uintmax_t{7}, std::uintmax_t{20}, whole / 2, whole - 1}) {
+    fs::resize_file(entry, keep);
+    clearMeshCache();
+    const long imports = meshLoadCounts().imports;
+    expectSameBits(loadMeshFile(path), truth, "entry cut to " + std::to_string(keep) + " bytes");
+    EXPECT_EQ(meshLoadCounts().imports, imports + 1);
+    EXPECT_EQ(fs::file_size(entry), whole) << "rewritten whole";
+  }
+  {
+    std::fstream f(entry, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(whole - sizeof(unsigned)));
+    const unsigned huge = 0xffffffffu;
+    f.write(reinterpret_cast<const char*>(&huge), sizeof huge);
+  }
+  clearMeshCache();
+  const long imports = meshLoadCounts().imports;
+  expectSameBits(loadMeshFile(path), truth, "an index out of range");
+  EXPECT_EQ(meshLoadCounts().imports, imports + 1);
+  fs::remove_all(dir);
+}
+
+TEST(MeshDiskCacheTest, NewBytesAreANewEntryAndNoFolderMeansNoCache) {
+  const fs::path dir = tempDir("keyed");
+  const std::string path = (dir / "m.obj").string();
+  {
+    const CacheFolder folder((dir / "cache").string());
+    writeObj(path, {frustumMesh("a", {0, 0, 0}, {0, 0, 1}, 0.1, 0.1, 8)}, "first");
+    clearMeshCache();  // the writer remembered it: forget, so that it is imported
+    EXPECT_EQ(loadMeshFile(path).front().name, "a");
+    std::ofstream(path, std::ios::trunc) << "o b\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    clearMeshCache();
+    EXPECT_EQ(loadMeshFile(path).front().name, "b") << "the old entry is not these bytes'";
+    EXPECT_EQ(entries(dir / "cache").size(), 2u);
+  }
+  {  // a folder that cannot be made (a file is in the way): every load imports, nothing breaks
+    std::ofstream(dir / "a_file") << "x";
+    const CacheFolder folder((dir / "a_file" / "cache").string());
+    for (int i = 0; i < 2; ++i) {
+      clearMeshCache();
+      const long imports = meshLoadCounts().imports;
+      EXPECT_EQ(loadMeshFile(path).front().name, "b");
+      EXPECT_EQ(meshLoadCounts().imports, imports + 1);
+    }
+  }
+  {
+    const CacheFolder folder("off");
+    EXPECT_EQ(meshCacheDir(), "");
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace
