@@ -158,6 +158,19 @@ add_test(NAME golden.shipped_scenarios
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py check $<TARGET_FILE:skyprune>)
 set_tests_properties(golden.shipped_scenarios PROPERTIES LABELS scenario TIMEOUT 600)
 
+# A real one-node Slurm cluster (label cluster): scripts/slurm_cluster_test starts munged,
+# slurmctld and slurmd on this machine (Debian's munge and slurm-wlm, from scripts/setup; their
+# config, key, state and logs all in slurm_cluster/), runs sweeps/envelope.yaml as a job array of 4
+# shards, merges them and checks results.csv equal to a local -j 2 sweep's apart from wall time,
+# then stops the daemons. It needs root (slurmd runs the jobs) and fails, never skips, when Slurm
+# cannot start. Alone (RUN_SERIAL): it starts system daemons and takes the machine's cores.
+add_test(NAME cluster.slurm_envelope_shards
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm_cluster_test $<TARGET_FILE:skyprune>
+                 ${CMAKE_CURRENT_BINARY_DIR}/slurm_cluster)
+# (TIMEOUT_SIGNAL_*, CMake 3.27 on, lets it stop its daemons at a timeout; older CMake ignores them.)
+set_tests_properties(cluster.slurm_envelope_shards PROPERTIES LABELS cluster TIMEOUT 300 RUN_SERIAL TRUE
+                     TIMEOUT_SIGNAL_NAME SIGTERM TIMEOUT_SIGNAL_GRACE_PERIOD 30)
+
 # The Python module (label python; python/, built as <build>/python/skyprune): one test per pytest
 # file of tests/python, the examples of examples/python (each exits non-zero unless its checks
 # pass) and, in test_install.py, the package as `cmake --install` lays it out. They run with the
