@@ -22,6 +22,8 @@ World::World(const WorldParams& p) : dt_s_(1.0 / p.rate_hz) {
   world_->setGravity(btVector3(0.0, 0.0, -p.gravity_mps2));
   // Randomised solver order would break repeatability.
   world_->getSolverInfo().m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
+  assert(p.solver_iterations >= 1);
+  world_->getSolverInfo().m_numIterations = p.solver_iterations;
 
   // The ground is a 2 km square slab with its top face at z = 0. A bounded box rather than an
   // infinite plane: the broadphase then skips the narrowphase while the robot is in the air (an

@@ -29,6 +29,7 @@ namespace skyprune::physics {
 struct WorldParams {
   double rate_hz = 1000.0;
   double gravity_mps2 = 9.81;
+  int solver_iterations = 10;  ///< the constraint solver's iterations per step, >= 1
 };
 
 struct AirframeBodyParams {

@@ -123,12 +123,14 @@ struct RobotConfig {
 struct PhysicsConfig {
   double rate_hz = 1000.0;
   double gravity_mps2 = 9.81;
+  int solver_iterations = 10;  ///< Bullet's sequential-impulse iterations per step (its default 10)
   template <class V> void fields(V& v) {
-    // 500 Hz to 5 kHz: the shipped scenarios pass their checks at both ends but for the marginal
-    // noisy-sensor bind (tests/scenarios/test_cut_scenarios.cpp); at 10 kHz the paper cut pitches
-    // over after the separation, which is not understood yet (docs/reference.md, "Scenarios").
+    // 500 Hz to 5 kHz: every shipped scenario passes its checks at both ends (tests/CMakeLists.txt,
+    // scenario.all_at_physics_*); at 10 kHz the paper cut pitches over after the separation, which
+    // is not understood yet (docs/reference.md, "Scenarios").
     v.field("rate_hz", rate_hz, Range::closed(500.0, 5000.0));
     v.field("gravity_mps2", gravity_mps2, Range::nonNegative());
+    v.field("solver_iterations", solver_iterations, 1, 100);
   }
 };
 

@@ -126,7 +126,7 @@ Scenario withScaledMeshes(const Scenario& sc, const std::filesystem::path& mesh_
 }  // namespace
 
 Simulation::Plant::Plant(const Scenario& sc, const std::filesystem::path& mesh_dir)
-    : world({sc.physics.rate_hz, sc.physics.gravity_mps2}),
+    : world({sc.physics.rate_hz, sc.physics.gravity_mps2, sc.physics.solver_iterations}),
       rotors(sc.robot.rotors),
       ducts(sc.robot.ducts),
       drag{sc.robot.drag.linear_Nspm, sc.robot.drag.quadratic_Ns2pm2, sc.robot.drag.angular_Nmspr},
