@@ -88,6 +88,10 @@ void CutEngine::fail(CutFailure f, double t_s) {
 }
 
 void CutEngine::beforeStep(double /*t_s*/, double dt_s) {
+  // Contact as Bullet's step sees it: the poses the step starts from (its collision detection runs
+  // before it moves the bodies).
+  btRigidBody* held = tree_.branch();
+  contact_at_step_start_ = held != nullptr && saw_.touches(*held);
   const double omega = saw_.speed_radps();
   status_.blade_speed_radps = omega;
   const Geometry g = measure();
@@ -171,11 +175,10 @@ void CutEngine::beforeStep(double /*t_s*/, double dt_s) {
 }
 
 void CutEngine::afterStep(double t_s) {
-  saw_.syncSensor();
   const double omega = saw_.speed_radps();
   status_.blade_speed_radps = omega;
   btRigidBody* branch = tree_.branch();
-  status_.contact = branch != nullptr && world_.touching(&saw_.sensor(), branch, 0.0);
+  status_.contact = branch != nullptr && contact_at_step_start_;
   const Geometry g = measure();
 
   if (!status_.engaged && status_.contact && g.valid && g.depth_m > 0.0 && status_.failure == CutFailure::None &&

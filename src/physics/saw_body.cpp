@@ -1,6 +1,7 @@
 #include "physics/saw_body.h"
 
 #include <btBulletDynamicsCommon.h>
+#include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
 
 namespace skyprune::physics {
 
@@ -30,21 +31,13 @@ SawBody::SawBody(World& world, const SawBodyParams& p) : world_(world), p_(p) {
   body_->setLinearVelocity(frame.getVelocityInLocalPoint(T_WS.getOrigin() - T_WB.getOrigin()));
   body_->setAngularVelocity(frame.getAngularVelocity());
   world.dynamics().addRigidBody(body_.get(), collision::kBlade,
-                                collision::kAll ^ (collision::kBranch | collision::kBladeSensor));
+                                collision::kAll ^ collision::kBranch);
   hinge_ = std::make_unique<btHingeConstraint>(frame, *body_, toBt(p.centre_B_m), btVector3(0, 0, 0),
                                                btVector3(0, 0, 1), btVector3(0, 0, 1), false);
   world.dynamics().addConstraint(hinge_.get(), true);  // no collisions between blade and airframe
-
-  // The contact sensor: the blade's shape, no contact response, seeing branches only.
-  sensor_ = std::make_unique<btCollisionObject>();
-  sensor_->setCollisionShape(shape_.compound.get());
-  sensor_->setCollisionFlags(sensor_->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
-  sensor_->setWorldTransform(T_WS);
-  world.dynamics().addCollisionObject(sensor_.get(), collision::kBladeSensor, collision::kBranch);
 }
 
 SawBody::~SawBody() {
-  world_.dynamics().removeCollisionObject(sensor_.get());
   world_.dynamics().removeConstraint(hinge_.get());
   world_.dynamics().removeRigidBody(body_.get());
 }
@@ -87,6 +80,47 @@ void SawBody::setSpeed(double speed_radps) {
   body_->setAngularVelocity(world_.airframeBody().getAngularVelocity() + axis * speed_radps);
 }
 
-void SawBody::syncSensor() { sensor_->setWorldTransform(body_->getWorldTransform()); }
+namespace {
+
+/// Calls f(convex child, its pose in W) for every convex shape of a compound, or the shape itself.
+template <class F>
+void forEachConvex(const btCollisionShape* shape, const btTransform& T_W, F&& f) {
+  if (shape->isCompound()) {
+    const auto* compound = static_cast<const btCompoundShape*>(shape);
+    for (int i = 0; i < compound->getNumChildShapes(); ++i) {
+      forEachConvex(compound->getChildShape(i), T_W * compound->getChildTransform(i), f);
+    }
+  } else if (shape->isConvex()) {
+    f(static_cast<const btConvexShape*>(shape), T_W);
+  }
+}
+
+/// Two convex shapes touch when their margin-grown surfaces meet: GJK between their cores finds
+/// them overlapping, or closer than the two margins. A GJK that fails (degenerate simplex) falls
+/// back to the penetration solver.
+bool convexTouch(const btConvexShape* a, const btTransform& T_a, const btConvexShape* b, const btTransform& T_b) {
+  btGjkEpaSolver2::sResults r;
+  const btVector3 guess = T_b.getOrigin() - T_a.getOrigin();
+  if (btGjkEpaSolver2::Distance(a, T_a, b, T_b, guess, r)) return r.distance < a->getMargin() + b->getMargin();
+  if (r.status == btGjkEpaSolver2::sResults::Penetrating) return true;
+  return btGjkEpaSolver2::Penetration(a, T_a, b, T_b, guess, r);
+}
+
+}  // namespace
+
+bool SawBody::touches(const btCollisionObject& other) const {
+  const btTransform& T_blade = body_->getWorldTransform();
+  btVector3 lo_a, hi_a, lo_b, hi_b;
+  shape_.compound->getAabb(T_blade, lo_a, hi_a);
+  other.getCollisionShape()->getAabb(other.getWorldTransform(), lo_b, hi_b);
+  if (!TestAabbAgainstAabb2(lo_a, hi_a, lo_b, hi_b)) return false;
+  bool touch = false;
+  forEachConvex(shape_.compound.get(), T_blade, [&](const btConvexShape* a, const btTransform& T_a) {
+    forEachConvex(other.getCollisionShape(), other.getWorldTransform(), [&](const btConvexShape* b, const btTransform& T_b) {
+      touch = touch || convexTouch(a, T_a, b, T_b);
+    });
+  });
+  return touch;
+}
 
 }  // namespace skyprune::physics

@@ -29,7 +29,7 @@ struct SawBodyParams {
 
 class SawBody {
  public:
-  /// Adds the blade, its hinge and its contact sensor to the world (the airframe must exist).
+  /// Adds the blade and its hinge to the world (the airframe must exist).
   SawBody(World& world, const SawBodyParams& p);
   ~SawBody();
   SawBody(const SawBody&) = delete;
@@ -50,9 +50,11 @@ class SawBody {
   void applyForceAt_W(const Eigen::Vector3d& force_W_N, const Eigen::Vector3d& point_W_m);
   /// Sets the blade spin (relative to the airframe), e.g. to start a run at speed.
   void setSpeed(double speed_radps);
-  /// Call after each world step: moves the contact sensor onto the blade.
-  void syncSensor();
-  const btCollisionObject& sensor() const { return *sensor_; }
+  /// Whether the blade, as it is now, touches `other` (a body of the world): Bullet's GJK between
+  /// each pair of their convex hulls (margins included, as in a contact manifold), after their
+  /// bounding boxes overlap. The blade's contact with the branch: the blade itself does not collide
+  /// with branches (the cutting model decides what the wood does to it).
+  bool touches(const btCollisionObject& other) const;
   btRigidBody& body() { return *body_; }
   const SawBodyParams& params() const { return p_; }
 
@@ -63,7 +65,6 @@ class SawBody {
   std::unique_ptr<btDefaultMotionState> motion_;
   std::unique_ptr<btRigidBody> body_;
   std::unique_ptr<btHingeConstraint> hinge_;
-  std::unique_ptr<btCollisionObject> sensor_;
 };
 
 }  // namespace skyprune::physics

@@ -193,11 +193,11 @@ void Tree::separate(const Eigen::Vector3d& point_W_m, const Eigen::Vector3d& nor
   const btVector3 r = toBt(T_W_branch * com_local) - toBt(T_W_com.translation());
   free_->setLinearVelocity(v + w.cross(r));
   free_->setAngularVelocity(w);
-  // The piece may come to rest and sleep: still for Bullet's 2 s, nothing is computed for it until
-  // something touches it again (Bullet wakes it then). "Still" is below 0.05 m/s and 0.3 rad/s, a
-  // sixteenth and a third of Bullet's defaults: a thin piece at rest on the ground jitters at up to
-  // ~0.15 rad/s about its axis (a millimetre a second at its surface) and ~g dt in speed, and would
-  // never sleep below that (tests/physics/test_piece_rest.cpp).
+  // The piece may come to rest and sleep: still for half a second (World), nothing is computed for
+  // it until something touches it again (Bullet wakes it then). "Still" is below 0.05 m/s and
+  // 0.3 rad/s, a sixteenth and a third of Bullet's defaults: a thin piece at rest on the ground
+  // jitters at up to ~0.15 rad/s about its axis (a millimetre a second at its surface) and ~g dt in
+  // speed, and would never sleep below that (tests/physics/test_piece_rest.cpp).
   free_->forceActivationState(ACTIVE_TAG);
   free_->setSleepingThresholds(0.05, 0.3);
 }

@@ -24,6 +24,9 @@ World::World(const WorldParams& p) : dt_s_(1.0 / p.rate_hz) {
   world_->getSolverInfo().m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
   assert(p.solver_iterations >= 1);
   world_->getSolverInfo().m_numIterations = p.solver_iterations;
+  // A body allowed to sleep (only a cut-off piece: every other body disables it) sleeps once still
+  // for half a second, not Bullet's 2 s. Bullet keeps this one figure for the whole process.
+  gDeactivationTime = 0.5;
 
   // The ground is a 2 km square slab with its top face at z = 0. A bounded box rather than an
   // infinite plane: the broadphase then skips the narrowphase while the robot is in the air (an
@@ -70,7 +73,7 @@ void World::addAirframe(const AirframeBodyParams& p, const BodyState& initial) {
   airframe_body_->setFlags(BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY);
   airframe_body_->setLinearVelocity(toBt(initial.v_WB_W_mps));
   airframe_body_->setAngularVelocity(toBt(initial.q_WB * initial.w_WB_B_radps));
-  world_->addRigidBody(airframe_body_.get(), collision::kDefault, collision::kAll ^ collision::kBladeSensor);
+  world_->addRigidBody(airframe_body_.get(), collision::kDefault, collision::kAll);
 }
 
 BodyState World::airframeState() const {

@@ -39,14 +39,12 @@ struct AirframeBodyParams {
 };
 
 /// Collision groups (Bullet filter bits). The blade does not touch the branch as a solid: the
-/// cutting model decides what the wood does to it. A sensor copy of the blade (its own group)
-/// reports the blade-branch contact to the cutting glue.
+/// cutting model decides what the wood does to it, and SawBody::touches reports their contact.
 namespace collision {
 constexpr int kDefault = 1;         // Bullet's DefaultFilter: the airframe
 constexpr int kStatic = 2;          // Bullet's StaticFilter: ground, trunk, limb, branch stump
 constexpr int kBlade = 1 << 6;
 constexpr int kBranch = 1 << 7;
-constexpr int kBladeSensor = 1 << 8;
 constexpr int kAll = -1;
 }  // namespace collision
 

@@ -13,6 +13,8 @@
 #include <numbers>
 #include <string>
 
+#include <btBulletDynamicsCommon.h>
+
 #include "physics/saw_body.h"
 #include "physics/tree.h"
 #include "physics/world.h"
@@ -57,7 +59,6 @@ struct Scene {
   void step(const Eigen::Vector3d& push_W_N) {
     world.applyAirframeForce_W(Eigen::Vector3d(0.0, 0.0, (kMass_kg + 0.25) * kG_mps2) + push_W_N);
     world.step();
-    saw->syncSensor();
   }
 };
 
@@ -107,20 +108,48 @@ TEST(CollisionPairsTest, AirframeDroppedOntoTheGroundRestsOnIt) {
   EXPECT_GT(sc.world.airframeState().p_WB_m.z(), 0.2);
 }
 
-// The blade's contact with the branch comes from Bullet: the sensor's manifold with the branch
-// has a penetrating point once the blade is placed in the wood, and none while it is clear of it.
-TEST(CollisionPairsTest, BladeSensorReportsTheBranchFromBullet) {
+// The blade's contact with the branch comes from Bullet: SawBody::touches (GJK between their hulls)
+// says the blade placed in the wood touches it and the blade clear of it does not, and it agrees
+// with Bullet's full narrowphase (a contact-pair test of the blade's shape against the branch, a
+// penetrating point) at every millimetre of an approach through the branch's surface.
+TEST(CollisionPairsTest, BladeContactWithTheBranchComesFromBullet) {
   // The branch axis crosses z = 2.9 m at x = 1 + 0.9 tan(0.17) = 1.154 m. The blade (centre
   // 0.625 m ahead of the CoM and 0.12 m below it, plane horizontal) centred there holds the branch
   // inside its disc; 0.3 m further back its rim is 0.2 m clear of it.
   const double x_in = 1.0 + 0.9 * std::tan(0.17) - 0.625;
   Scene in(Eigen::Vector3d(x_in, 0.0, 3.02), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), "sensor_in");
   in.step(Eigen::Vector3d::Zero());
-  in.step(Eigen::Vector3d::Zero());
-  EXPECT_TRUE(in.world.touching(&in.saw->sensor(), in.tree->branch(), 0.0));
+  EXPECT_TRUE(in.saw->touches(*in.tree->branch()));
   Scene clear(Eigen::Vector3d(x_in - 0.3, 0.0, 3.02), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(),
               "sensor_clear");
   clear.step(Eigen::Vector3d::Zero());
-  clear.step(Eigen::Vector3d::Zero());
-  EXPECT_FALSE(clear.world.touching(&clear.saw->sensor(), clear.tree->branch(), 0.0));
+  EXPECT_FALSE(clear.saw->touches(*clear.tree->branch()));
+
+  // The approach, blade moved in 1 mm steps from clear into the wood, against contactPairTest.
+  struct Penetrating : btCollisionWorld::ContactResultCallback {
+    bool hit = false;
+    btScalar addSingleResult(btManifoldPoint& cp, const btCollisionObjectWrapper*, int, int,
+                             const btCollisionObjectWrapper*, int, int) override {
+      hit = hit || cp.getDistance() < 0.0;
+      return 0.0;
+    }
+  };
+  btRigidBody& blade = clear.saw->body();
+  btCollisionObject probe;
+  probe.setCollisionShape(blade.getCollisionShape());
+  const btTransform start = blade.getWorldTransform();
+  int touching = 0;
+  for (int mm = 0; mm <= 300; ++mm) {
+    btTransform T = start;
+    T.setOrigin(start.getOrigin() + btVector3(0.001 * mm, 0.0, 0.0));
+    blade.setWorldTransform(T);
+    probe.setWorldTransform(T);
+    Penetrating reference;
+    clear.world.dynamics().contactPairTest(&probe, clear.tree->branch(), reference);
+    EXPECT_EQ(clear.saw->touches(*clear.tree->branch()), reference.hit) << mm << " mm in";
+    touching += reference.hit ? 1 : 0;
+  }
+  EXPECT_GT(touching, 50);   // the approach crosses the surface:
+  EXPECT_LT(touching, 300);  // clear at first, in the wood at the end
+  blade.setWorldTransform(start);
 }

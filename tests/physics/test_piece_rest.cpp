@@ -1,6 +1,6 @@
 // A cut-off piece of branch comes to rest on the ground and sleeps (Bullet stops computing it), and
 // wakes when something lands on it. Sleeping only once still: below 0.05 m/s and 0.3 rad/s (Bullet's
-// defaults are 0.8 m/s and 1 rad/s) for Bullet's 2 s.
+// defaults are 0.8 m/s and 1 rad/s) for half a second (Bullet's default is 2 s).
 #include <gtest/gtest.h>
 
 #include <btBulletDynamicsCommon.h>
@@ -49,10 +49,10 @@ TEST(PieceRestTest, AFallenPieceSleepsOnTheGroundAndWakesWhenHit) {
     ASSERT_GT(asleep_s, 0.0) << "the piece never came to rest within 12 s: at " << position(piece).transpose()
                              << ", v " << piece.getLinearVelocity().length() << " m/s, w "
                              << piece.getAngularVelocity().length() << " rad/s";
-    // On the ground (its CoM within its radius of it), and not before it could have fallen and
-    // stayed still for 2 s.
+    // On the ground (its CoM within its radius of it), and not before it could have fallen 2 m
+    // (0.64 s) and stayed still for half a second.
     EXPECT_LT(position(piece).z(), 0.05);
-    EXPECT_GT(asleep_s, 2.5);
+    EXPECT_GT(asleep_s, 1.14);
     // Asleep, it stays exactly where it is.
     const Eigen::Vector3d rest = position(piece);
     for (int k = 0; k < 500; ++k) world.step();
