@@ -98,10 +98,16 @@ void forEachConvex(const btCollisionShape* shape, const btTransform& T_W, F&& f)
 /// Two convex shapes touch when their margin-grown surfaces meet: GJK between their cores finds
 /// them overlapping, or closer than the two margins. A GJK that fails (degenerate simplex) falls
 /// back to the penetration solver.
-bool convexTouch(const btConvexShape* a, const btTransform& T_a, const btConvexShape* b, const btTransform& T_b) {
+/// `guess` starts GJK's search (the last answer's separating direction, so that a pair that moves
+/// little from step to step takes an iteration or two) and is updated.
+bool convexTouch(const btConvexShape* a, const btTransform& T_a, const btConvexShape* b, const btTransform& T_b,
+                 btVector3& guess) {
   btGjkEpaSolver2::sResults r;
-  const btVector3 guess = T_b.getOrigin() - T_a.getOrigin();
-  if (btGjkEpaSolver2::Distance(a, T_a, b, T_b, guess, r)) return r.distance < a->getMargin() + b->getMargin();
+  if (guess.fuzzyZero()) guess = T_b.getOrigin() - T_a.getOrigin();
+  if (btGjkEpaSolver2::Distance(a, T_a, b, T_b, guess, r)) {
+    guess = r.witnesses[1] - r.witnesses[0];
+    return r.distance < a->getMargin() + b->getMargin();
+  }
   if (r.status == btGjkEpaSolver2::sResults::Penetrating) return true;
   return btGjkEpaSolver2::Penetration(a, T_a, b, T_b, guess, r);
 }
@@ -117,7 +123,7 @@ bool SawBody::touches(const btCollisionObject& other) const {
   bool touch = false;
   forEachConvex(shape_.compound.get(), T_blade, [&](const btConvexShape* a, const btTransform& T_a) {
     forEachConvex(other.getCollisionShape(), other.getWorldTransform(), [&](const btConvexShape* b, const btTransform& T_b) {
-      touch = touch || convexTouch(a, T_a, b, T_b);
+      touch = touch || convexTouch(a, T_a, b, T_b, gjk_guess_);
     });
   });
   return touch;

@@ -10,6 +10,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <LinearMath/btVector3.h>
+
 #include <memory>
 #include <string>
 
@@ -65,6 +67,7 @@ class SawBody {
   std::unique_ptr<btDefaultMotionState> motion_;
   std::unique_ptr<btRigidBody> body_;
   std::unique_ptr<btHingeConstraint> hinge_;
+  mutable btVector3 gjk_guess_{0.0, 0.0, 0.0};  ///< touches(): where GJK starts, its last answer
 };
 
 }  // namespace skyprune::physics
