@@ -1,7 +1,8 @@
 // Rendering throughput on this machine: frames rendered, read back, annotated and encoded per
 // wall-clock second, with the split between the four. Usage: bench_render [WIDTHxHEIGHT] [FRAMES]
 // [MSAA] [SHADOW_MAP_PX] [REPEAT] (default 1280x720, 120, 4, 2048, 3; MSAA 4 + 2048 is the video's
-// "full" quality, 0 0 its "preview"). The scene is the paper cut's as the video draws it: airframe
+// "full" quality, 0 0 its "preview"). The scene is the paper cut's as the video's default camera
+// (`cut`) draws it: airframe
 // by parts with translucent rotor discs, four propellers, the blade and its marks, tree (scenery)
 // and branch. The FRAMES are encoded REPEAT times, each into a new MP4; the best repetition is
 // reported with its split, and the median frame rate beside it (the machine is shared: compare
@@ -103,7 +104,7 @@ int main(int argc, char** argv) {
       snap.objects.push_back({tree, "", Eigen::Isometry3d::Identity(), {0.4f, 0.28f, 0.18f}, 1.0f, true});
       snap.focus_W_m = T.translation();
       snap.cut_point_W_m = Eigen::Vector3d(1.5, 0.0, 2.5);
-      cv::Mat frame = renderer.render(snap, render::cameraFor("chase", snap));
+      cv::Mat frame = renderer.render(snap, render::cameraFor("cut", snap));  // the video's default camera
       r.draw_s += renderer.lastTimings().draw_s;
       r.read_s += renderer.lastTimings().readback_s;
       render::Overlay ov;

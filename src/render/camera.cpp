@@ -72,14 +72,16 @@ CameraPose cameraFor(const std::string& name, const Snapshot& snapshot) {
   const Eigen::Vector3d left_W(-sy, cy, 0.0);
   CameraPose pose;
   if (name == "cut") {
-    // Three-quarter view from the saw's (the robot's right) side and a little ahead, just above the
-    // blade's plane and under the rotors': the blade's face, the cut on the branch's near side and the
-    // whole airframe behind them. It aims between the cut point and the robot, so it follows the
-    // contact as the robot closes in, and leaves room below the cut for the falling piece.
+    // Three-quarter view from the saw's (the robot's right) side and a little ahead, above the
+    // blade's plane: the blade's face, the cut on the branch's near side and the whole airframe. It
+    // aims between the robot and the cut point, nearer the robot, so the airframe sits left of the
+    // centre, the saw and the cut right of it and the trunk (0.8 m beyond the cut) at the frame's
+    // edge; it follows the contact as the robot closes in, and leaves room below the cut for the
+    // falling piece.
     const Eigen::Vector3d up_W = Eigen::Vector3d::UnitZ();
-    pose.target = 0.7 * snapshot.cut_point_W_m + 0.3 * snapshot.focus_W_m - 0.12 * up_W;
-    pose.eye = pose.target + 0.45 * forward_W - 1.55 * left_W + 0.38 * up_W;
-    pose.fov_y_rad = 50.0 * std::numbers::pi / 180.0;
+    pose.target = 0.4 * snapshot.cut_point_W_m + 0.6 * snapshot.focus_W_m - 0.10 * up_W;
+    pose.eye = pose.target + 0.32 * forward_W - 1.35 * left_W + 0.42 * up_W;
+    pose.fov_y_rad = 46.0 * std::numbers::pi / 180.0;
   } else if (name == "chase") {
     // 2.6 m behind, 1.1 m above: the whole airframe (1.4 m across) and the branch ahead fit in 50 deg.
     pose.target = snapshot.focus_W_m;
