@@ -85,7 +85,7 @@ void flightStackBenchmark(benchmark::State& state, sim::ControllerType type) {
   sc.controller.type = type;
   sc.mission.type = sim::MissionType::Tracking;
   const double control_dt_s = 1.0 / sc.controller.rate_hz;
-  const std::unique_ptr<control::FlightStack> stack = sim::makeFlightStack(sc, control_dt_s);
+  const std::unique_ptr<control::FlightStack> stack = sim::makeFlightStack(sc, control_dt_s, sc.initial.position_m.z());  // in the air: no land detector
 
   // Readings and targets precomputed per table entry: the quaternion conversion belongs to the sensors.
   const std::vector<TickInput>& table = inputTable();

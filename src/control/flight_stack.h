@@ -112,6 +112,8 @@ class FlightStack {
   /// Input gains b0 = 1/J of the current allocation frame.
   Eigen::Vector3d b0() const { return inertia_kgm2_.cwiseInverse(); }
   AllocationMode allocationMode() const;
+  /// The land detector: the robot still counts as on the ground (observers and integrators held).
+  bool landed() const { return maybe_landed_; }
   const AttitudeController& law() const { return *law_; }
   /// Hands the law back (the stack is unusable afterwards): to fly it again in a new stack.
   std::unique_ptr<AttitudeController> releaseLaw() { return std::move(law_); }

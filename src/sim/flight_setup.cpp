@@ -8,7 +8,7 @@
 
 namespace skyprune::sim {
 
-control::FlightStackConfig flightStackConfig(const Scenario& s, double control_dt_s) {
+control::FlightStackConfig flightStackConfig(const Scenario& s, double control_dt_s, double rest_z_m) {
   const ControllerConfig& c = s.controller;
   control::FlightStackConfig f;
   f.control_dt_s = control_dt_s;
@@ -34,7 +34,7 @@ control::FlightStackConfig flightStackConfig(const Scenario& s, double control_d
   f.position.max_speed_xy_mps = c.position.max_speed_xy_mps;
   f.position.max_speed_z_mps = c.position.max_speed_z_mps;
   f.position.max_tilt_rad = c.position.max_tilt_deg * M_PI / 180.0;
-  if (s.initial.on_ground) f.landed_below_z_m = s.initial.position_m.z() + 0.1;
+  if (s.initial.on_ground) f.landed_below_z_m = rest_z_m + 0.1;
   return f;
 }
 
@@ -47,10 +47,10 @@ std::unique_ptr<control::AttitudeController> makeAttitudeController(const Scenar
   return std::make_unique<control::NftsmAttitudeController>(c.nftsm);
 }
 
-std::unique_ptr<control::FlightStack> makeFlightStack(const Scenario& s, double control_dt_s,
+std::unique_ptr<control::FlightStack> makeFlightStack(const Scenario& s, double control_dt_s, double rest_z_m,
                                                       std::unique_ptr<control::AttitudeController> law) {
   if (!law) law = makeAttitudeController(s);
-  return std::make_unique<control::FlightStack>(flightStackConfig(s, control_dt_s), std::move(law));
+  return std::make_unique<control::FlightStack>(flightStackConfig(s, control_dt_s, rest_z_m), std::move(law));
 }
 
 MissionPoint missionPoint(const MissionConfig& m, double t_s) {

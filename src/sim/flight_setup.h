@@ -9,14 +9,16 @@
 
 namespace skyprune::sim {
 
-/// The flight stack's config for scenario s at control period control_dt_s.
-control::FlightStackConfig flightStackConfig(const Scenario& s, double control_dt_s);
+/// The flight stack's config for scenario s at control period control_dt_s. rest_z_m: the CoM's
+/// height where the robot rests on the ground (its skids on it), for the land detector of a robot
+/// that starts on the ground: it counts as landed until the position reading is 10 cm above that.
+control::FlightStackConfig flightStackConfig(const Scenario& s, double control_dt_s, double rest_z_m);
 
 /// The scenario's attitude law: nftsm, mpc, pid or the plugin of controller.plugin.
 std::unique_ptr<control::AttitudeController> makeAttitudeController(const Scenario& s);
 
 /// The flight stack flying `law`, or the scenario's own law when law is empty.
-std::unique_ptr<control::FlightStack> makeFlightStack(const Scenario& s, double control_dt_s,
+std::unique_ptr<control::FlightStack> makeFlightStack(const Scenario& s, double control_dt_s, double rest_z_m,
                                                       std::unique_ptr<control::AttitudeController> law = {});
 
 /// Where a hover or path mission wants the robot at t_s (cut missions have their own sequencer).

@@ -188,7 +188,9 @@ void Simulation::build(std::unique_ptr<control::AttitudeController> law) {
       log.piece_min_m.resize(n);
       log.piece_hit_s.resize(n);
     }
-    flight_ = makeFlightStack(scenario_, control_dt_s_, std::move(law));
+    // Where the plant put the robot: for one on the ground, resting on its skids.
+    const double rest_z_m = plant_->world.airframeState().p_WB_m.z();
+    flight_ = makeFlightStack(scenario_, control_dt_s_, rest_z_m, std::move(law));
   } catch (...) {
     plant_.reset();  // the scene's meshes first, then their folder
     if (!temp_mesh_dir_.empty()) std::filesystem::remove_all(temp_mesh_dir_);

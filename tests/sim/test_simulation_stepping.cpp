@@ -135,3 +135,23 @@ TEST(SimulationSteppingTest, ALawThatThrowsEndsTheRunWithItsOwnStatus) {
   EXPECT_EQ(rows.rows.size(), 100u);
   EXPECT_EQ(sim.flightStack().law().name(), std::string("failing"));
 }
+
+TEST(SimulationSteppingTest, TheLandDetectorHoldsUntilTheRobotHasLiftedOffItsSkids) {
+  // takeoff_hover starts on the ground: the CoM rests on the skids ~0.29 m up (the scenario's
+  // initial z is 0). The detector holds the observers until the position reading is 10 cm above
+  // the resting height, not above z = 0, which the resting robot already is.
+  Simulation sim(scenario("takeoff_hover.yaml"));
+  const double rest_z_m = sim.state().truth.p_WB_m.z();
+  EXPECT_GT(rest_z_m, 0.2);
+  sim.step();
+  EXPECT_TRUE(sim.flightStack().landed());
+  double released_at_z_m = -1.0;
+  while (!sim.done() && released_at_z_m < 0.0) {
+    sim.step();
+    if (!sim.flightStack().landed()) released_at_z_m = sim.state().truth.p_WB_m.z();
+  }
+  ASSERT_GT(released_at_z_m, 0.0) << "the detector never let go";
+  // Released once lifted by 10 cm (position readings: 5 mm noise, 50 Hz, so within 3 cm of it).
+  EXPECT_NEAR(released_at_z_m, rest_z_m + 0.1, 0.03);
+}
+
