@@ -37,6 +37,7 @@ checks:
   exit_status: completed
   all_targets_cut: true
   pieces_clear_of_line: true
+  robot_clear_of_tree: true       # trunk, limbs, branches and stumps (a falling piece is not the tree)
   min_line_distance_m: 1.0        # the line's clearance
   max_job_time_s: 100.0
   max_energy_Wh: 45.0

@@ -105,13 +105,17 @@ void World::step() { world_->stepSimulation(dt_s_, 0, dt_s_); }
 bool World::airframeTouchesGround() const { return touching(airframe_body_.get(), ground_body_.get(), 0.005); }
 
 bool World::airframeTouchesOtherThanGround() const {
+  return airframeTouches([](const btCollisionObject*) { return true; });
+}
+
+bool World::airframeTouches(const std::function<bool(const btCollisionObject*)>& which) const {
   const int n = dispatcher_->getNumManifolds();
   for (int i = 0; i < n; ++i) {
     const btPersistentManifold* m = dispatcher_->getManifoldByIndexInternal(i);
-    const void* other = m->getBody0() == airframe_body_.get()   ? m->getBody1()
-                        : m->getBody1() == airframe_body_.get() ? m->getBody0()
-                                                                : nullptr;
-    if (other == nullptr || other == ground_body_.get()) continue;
+    const btCollisionObject* other = m->getBody0() == airframe_body_.get()   ? m->getBody1()
+                                     : m->getBody1() == airframe_body_.get() ? m->getBody0()
+                                                                             : nullptr;
+    if (other == nullptr || other == ground_body_.get() || !which(other)) continue;
     for (int c = 0; c < m->getNumContacts(); ++c) {
       if (m->getContactPoint(c).getDistance() < 0.0) return true;
     }

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -22,6 +23,7 @@ class btSequentialImpulseConstraintSolver;
 class btDiscreteDynamicsWorld;
 class btCollisionShape;
 class btRigidBody;
+class btCollisionObject;
 class btDefaultMotionState;
 
 namespace skyprune::physics {
@@ -77,6 +79,8 @@ class World {
   bool airframeTouchesGround() const;
   /// True when the airframe has a contact point with any body but the ground (a tree, a piece).
   bool airframeTouchesOtherThanGround() const;
+  /// Whether the airframe penetrates a body (not the ground) for which `which` says yes.
+  bool airframeTouches(const std::function<bool(const btCollisionObject*)>& which) const;
   const AirframeBodyParams& airframeParams() const { return airframe_params_; }
 
   /// The Bullet objects, for the glue that adds bodies and constraints (saw, tree, kerf).

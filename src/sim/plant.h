@@ -52,6 +52,7 @@ struct Simulation::Mission {
     std::vector<AttitudeAccumulator> cutting;
     std::vector<std::optional<double>> piece_min_m, piece_hit_s;
     std::optional<double> min_line_m, min_line_s, tree_contact_s;
+    std::optional<double> piece_contact_s;  ///< the airframe first touched a falling piece
     long tree_contact_samples = 0;
   } job_log;
 };

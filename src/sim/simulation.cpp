@@ -448,10 +448,15 @@ void Simulation::watchJob() {
       if (piece_m < scenario_.power_line.clearance_m && !log.piece_hit_s[i]) log.piece_hit_s[i] = t_s;
     }
   }
-  if (plant_->world.airframeTouchesOtherThanGround()) {
+  // A falling piece is no tree: a contact with one is logged on its own.
+  auto is_piece = [&](const btCollisionObject* o) {
+    return std::any_of(js.trees.begin(), js.trees.end(), [&](const auto& tree) { return o == tree->freePiece(); });
+  };
+  if (plant_->world.airframeTouches([&](const btCollisionObject* o) { return !is_piece(o); })) {
     ++log.tree_contact_samples;
     if (!log.tree_contact_s) log.tree_contact_s = t_s;
   }
+  if (!log.piece_contact_s && plant_->world.airframeTouches(is_piece)) log.piece_contact_s = t_s;
 }
 
 std::optional<JobReport> Simulation::jobReport() const {
@@ -471,6 +476,7 @@ std::optional<JobReport> Simulation::jobReport() const {
   r.min_line_distance_s = log.min_line_s;
   r.tree_contact_s = log.tree_contact_s;
   r.tree_contact_samples = log.tree_contact_samples;
+  r.piece_contact_s = log.piece_contact_s;
   for (const Route& route : mission_->job->routes()) r.routes_W_m.push_back(route.points_W_m);
   std::vector<bool> listed(js.trees.size(), false);
   auto report = [&](const JobMission::Visit* v, std::size_t b) {

@@ -77,8 +77,9 @@ struct JobReport {
   bool has_line = false;
   double line_clearance_m = 0.0;
   std::optional<double> min_line_distance_m, min_line_distance_s;  ///< robot (airframe, saw) to the line
-  std::optional<double> tree_contact_s;          ///< the airframe first touched the tree or a piece
+  std::optional<double> tree_contact_s;          ///< the airframe first touched the tree (trunk, limb, branch, stump)
   long tree_contact_samples = 0;
+  std::optional<double> piece_contact_s;         ///< the airframe first touched a falling piece
   std::vector<std::vector<Eigen::Vector3d>> routes_W_m;  ///< the transit routes planned, in order
 };
 

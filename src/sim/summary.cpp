@@ -191,6 +191,7 @@ nlohmann::ordered_json jobJson(const Scenario& sc, const RunResult& r, const Job
   job["piece_hit_line"] = hits;
   job["robot_tree_contact_time_s"] = opt(j.tree_contact_s);
   job["robot_tree_contact_samples"] = j.tree_contact_samples;
+  job["robot_piece_contact_time_s"] = opt(j.piece_contact_s);
   nlohmann::ordered_json routes = nlohmann::ordered_json::array();
   for (const auto& route : j.routes_W_m) {
     nlohmann::ordered_json pts = nlohmann::ordered_json::array();

@@ -94,6 +94,11 @@ TEST(CollisionPairsTest, AirframeFlownIntoTheBranchTouchesIt) {
   }
   EXPECT_TRUE(touched);
   EXPECT_LT(sc.world.airframeState().p_WB_m.x(), 1.17);
+  // airframeTouches picks bodies: the branch is what it touches, nothing else.
+  const btCollisionObject* branch = sc.tree->branch();
+  EXPECT_TRUE(sc.world.airframeTouches([&](const btCollisionObject* o) { return o == branch; }));
+  EXPECT_FALSE(sc.world.airframeTouches([&](const btCollisionObject* o) { return o != branch; }));
+  EXPECT_TRUE(sc.world.airframeTouchesOtherThanGround());
 }
 
 // Dropped from 0.5 m without hover force: the ground holds it (and the blade, which the ground sees too).

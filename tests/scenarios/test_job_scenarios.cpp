@@ -42,6 +42,10 @@ TEST(JobScenarioTest, ThreeBranchesAllCutClearOfTheLine) {
     EXPECT_LT(t.piece_final_W_m->z(), 0.1);
     EXPECT_FALSE(t.piece_hit_line_s);
   }
+  // The airframe never touched the tree (trunk, limbs, branches, stumps); a falling piece it may
+  // touch is reported on its own, not as the tree.
+  EXPECT_FALSE(j.tree_contact_s) << "at " << j.tree_contact_s.value_or(-1.0) << " s";
+  EXPECT_EQ(j.tree_contact_samples, 0);
   // The robot's shape never came within the clearance (1 m) of the line, 3 m from the trunk.
   ASSERT_TRUE(j.min_line_distance_m);
   EXPECT_GT(*j.min_line_distance_m, 1.0);
