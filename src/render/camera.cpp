@@ -80,7 +80,7 @@ CameraPose cameraFor(const std::string& name, const Snapshot& snapshot) {
     // falling piece.
     const Eigen::Vector3d up_W = Eigen::Vector3d::UnitZ();
     pose.target = 0.4 * snapshot.cut_point_W_m + 0.6 * snapshot.focus_W_m - 0.10 * up_W;
-    pose.eye = pose.target + 0.32 * forward_W - 1.35 * left_W + 0.42 * up_W;
+    pose.eye = pose.target + 0.35 * forward_W - 1.55 * left_W + 0.45 * up_W;
     pose.fov_y_rad = 46.0 * std::numbers::pi / 180.0;
   } else if (name == "chase") {
     // 2.6 m behind, 1.1 m above: the whole airframe (1.4 m across) and the branch ahead fit in 50 deg.
