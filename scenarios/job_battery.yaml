@@ -36,6 +36,7 @@ mission:
   approach_speed_mps: 0.03
   standoff_m: 0.05
   transit_speed_mps: 0.5
+  battery_reserve_fraction: -1.0   # no check before a target: it flies on until the battery is empty
 checks:
   exit_status: battery_empty        # the run ends when the battery would be empty
   all_targets_cut: false

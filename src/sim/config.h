@@ -367,6 +367,10 @@ struct MissionConfig {
   double transit_yaw_rate_radps = 0.3;       ///< at most, turning to face the next target
   double transit_margin_m = 0.3;             ///< kept beyond the robot's radius from the tree in transit
   bool return_to_start = true;               ///< fly back to the start after the last target
+  /// Before each target: go on only if the battery, less this fraction of its capacity kept in
+  /// reserve, holds what the target and the flight home are estimated to take; else fly home.
+  /// Negative: no check (the job flies on until the battery is empty).
+  double battery_reserve_fraction = 0.15;
   Eigen::Vector3d hover_point_m{0.0, 0.0, 2.0};   ///< hover: target; tracking: altitude hold
   Eigen::Vector3d path_end_m{5.0, 0.0, 2.0};      ///< path: straight line from hover_point_m
   double path_speed_mps = 0.5;
@@ -389,6 +393,7 @@ struct MissionConfig {
     v.field("transit_yaw_rate_radps", transit_yaw_rate_radps, Range::closed(0.01, 3.0));
     v.field("transit_margin_m", transit_margin_m, Range::closed(0.0, 5.0));
     v.field("return_to_start", return_to_start);
+    v.field("battery_reserve_fraction", battery_reserve_fraction, Range::closed(-1.0, 0.9));
     v.field("duct_feed_N", duct_feed_N, Range::closed(0.0, 30.0));
     v.field("hover_point_m", hover_point_m);
     v.field("path_end_m", path_end_m);

@@ -15,6 +15,18 @@ constexpr double kTransitAccel_mps2 = 0.2;
 /// The creep from the approach point to the stand-off.
 constexpr double kCreepSpeed_mps = 0.08;
 constexpr double kCreepAccel_mps2 = 0.08;
+/// The battery check's estimate: the hover power times the time, by this factor for what hovering
+/// leaves out (manoeuvres, the ducts, a gust), and this much time per arrival (settling within
+/// kArrive_m and kArriveSpeed_mps).
+constexpr double kEstimateFactor = 1.25;
+constexpr double kArrivalAllowance_s = 1.5;
+
+/// The time a trapezoidal profile (accelerate at a to v, cruise, brake) takes over length_m.
+double trapezoidTime_s(double length_m, double speed_mps, double accel_mps2) {
+  if (length_m <= 0.0) return 0.0;
+  if (length_m < speed_mps * speed_mps / accel_mps2) return 2.0 * std::sqrt(length_m / accel_mps2);
+  return length_m / speed_mps + speed_mps / accel_mps2;
+}
 }  // namespace
 
 const char* JobMission::name(Phase p) {
@@ -35,7 +47,43 @@ JobMission::JobMission(const Scenario& s, const JobGeometry& g, double no_load_s
     : s_(s), g_(g), no_load_speed_radps_(no_load_speed_radps), start_W_m_(s.initial.position_m),
       start_yaw_rad_(s.initial.yaw_rad), hold_W_m_(s.initial.position_m), yaw_hold_rad_(s.initial.yaw_rad) {
   for (std::size_t i = 0; i < g.targets.size(); ++i) remaining_.push_back(static_cast<int>(i));
+  // Hovering, as the flight computer knows the robot: each rotor at sqrt(m g / 4 k_f).
+  const RotorSpec& rotors = s.robot.rotors;
+  const double hover_radps = std::sqrt(s.robot.mass_kg * s.physics.gravity_mps2 / (4.0 * rotors.k_f));
+  hover_W_ = 4.0 * rotors.k_m * std::pow(hover_radps, 3) / s.robot.power.motor_esc_efficiency + s.robot.power.avionics_W;
   next(0.0, start_W_m_, -1);
+}
+
+double JobMission::routeSpeed_mps(const Route& r, double yaw_delta_rad, bool creep) const {
+  double v_mps = creep ? kCreepSpeed_mps : s_.mission.transit_speed_mps;
+  if (std::abs(yaw_delta_rad) > 1e-9 && r.length_m > 0.0) {
+    v_mps = std::min(v_mps, r.length_m * s_.mission.transit_yaw_rate_radps / std::abs(yaw_delta_rad));
+  }
+  return v_mps;
+}
+
+double JobMission::targetEstimate_Wh(const Route& to, int c) const {
+  const JobTarget& t = g_.targets[static_cast<std::size_t>(c)];
+  const MissionConfig& m = s_.mission;
+  // There: the transit, the creep to the stand-off, and settling at both ends.
+  const double turn_rad = std::remainder(t.yaw_rad - yaw_hold_rad_, 2.0 * M_PI);
+  double time_s = trapezoidTime_s(to.length_m, routeSpeed_mps(to, turn_rad, false), kTransitAccel_mps2) +
+                  trapezoidTime_s((t.standoff_W_m - t.approach_W_m).norm(), kCreepSpeed_mps, kCreepAccel_mps2) +
+                  2.0 * kArrivalAllowance_s;
+  // The cut: settle, spin up, advance the stand-off and through the branch, back off.
+  const double cut_s = m.approach_speed_mps > 0.0 ? (m.standoff_m + t.local.branch.diameter_m) / m.approach_speed_mps : 0.0;
+  const double saw_s = m.spin_up_s + cut_s;
+  time_s += m.settle_s + saw_s + m.back_off_distance_m / m.back_off_speed_mps;
+  // Home from the stand-off, when the job flies home.
+  if (m.return_to_start) {
+    const Route home = planRoute(g_.route_world, t.standoff_W_m, start_W_m_, c, -1);
+    const double home_turn_rad = std::remainder(start_yaw_rad_ - t.yaw_rad, 2.0 * M_PI);
+    if (home.clear) time_s += trapezoidTime_s(home.length_m, routeSpeed_mps(home, home_turn_rad, false), kTransitAccel_mps2);
+  }
+  // The saw at its current limit while it runs.
+  const cutting::SawMotorConfig& motor = s_.robot.saw.motor;
+  const double saw_W = motor.supply_V * motor.current_limit_A / s_.robot.power.motor_esc_efficiency;
+  return (kEstimateFactor * hover_W_ * time_s + saw_W * saw_s) / 3600.0;
 }
 
 void JobMission::beginTransit(double t_s, const Route& r, double yaw_to_rad, bool creep) {
@@ -47,10 +95,7 @@ void JobMission::beginTransit(double t_s, const Route& r, double yaw_to_rad, boo
   yaw_from_rad_ = yaw_hold_rad_;
   yaw_delta_rad_ = std::remainder(yaw_to_rad - yaw_hold_rad_, 2.0 * M_PI);
   // Slow enough that the turn to face the target keeps within the yaw rate.
-  route_speed_mps_ = creep ? kCreepSpeed_mps : s_.mission.transit_speed_mps;
-  if (std::abs(yaw_delta_rad_) > 1e-9 && r.length_m > 0.0) {
-    route_speed_mps_ = std::min(route_speed_mps_, r.length_m * s_.mission.transit_yaw_rate_radps / std::abs(yaw_delta_rad_));
-  }
+  route_speed_mps_ = routeSpeed_mps(r, yaw_delta_rad_, creep);
 }
 
 void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
@@ -78,10 +123,25 @@ void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
       }
       continue;
     }
+    const double estimate_Wh = targetEstimate_Wh(best, chosen);
+    const double reserve = s_.mission.battery_reserve_fraction;
+    if (reserve >= 0.0 && energy_Wh_ + estimate_Wh > (1.0 - reserve) * s_.robot.power.battery_capacity_Wh) {
+      // Not enough left to take it and come home with the reserve: this and the rest are skipped.
+      for (int c : remaining_) {
+        Visit v;
+        v.branch = g_.targets[static_cast<std::size_t>(c)].branch;
+        v.battery_reserve = true;
+        if (c == chosen) v.estimate_Wh = estimate_Wh;
+        visits_.push_back(v);
+      }
+      remaining_.clear();
+      break;
+    }
     remaining_.erase(std::find(remaining_.begin(), remaining_.end(), chosen));
     current_ = chosen;
     Visit v;
     v.branch = g_.targets[static_cast<std::size_t>(chosen)].branch;
+    v.estimate_Wh = estimate_Wh;
     v.transit_start_s = t_s;
     v.route_length_m = best.length_m;
     visits_.push_back(v);
@@ -101,6 +161,7 @@ void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
 }
 
 JobMission::Output JobMission::update(const Input& in, double dt_s) {
+  energy_Wh_ = in.energy_Wh;
   Output out{};
   out.target = current_ >= 0 ? g_.targets[static_cast<std::size_t>(current_)].branch : -1;
   out.p_ref_W_m = hold_W_m_;

@@ -31,6 +31,7 @@ class JobMission {
     Eigen::Vector3d p_W_m, v_W_mps;  ///< position readings
     double blade_speed_radps;
     bool contact_sensed, separated, failed;  ///< the active target's saw and cut
+    double energy_Wh = 0.0;                  ///< drawn from the battery so far
   };
   struct Output {
     Phase phase;
@@ -44,6 +45,8 @@ class JobMission {
   struct Visit {
     int branch = -1;
     bool no_route = false;           ///< no clear route: skipped
+    bool battery_reserve = false;    ///< skipped: the battery would not keep its reserve
+    double estimate_Wh = 0.0;        ///< what the target and the flight home were estimated to take
     std::optional<double> transit_start_s, arrive_s, end_s;
     double route_length_m = 0.0;
   };
@@ -63,6 +66,10 @@ class JobMission {
   /// route reaches.
   void next(double t_s, const Eigen::Vector3d& from, int from_owner);
   void beginTransit(double t_s, const Route& r, double yaw_to_rad, bool creep = false);
+  /// The transit speed for a route that turns the robot by yaw_delta_rad on the way.
+  double routeSpeed_mps(const Route& r, double yaw_delta_rad, bool creep) const;
+  /// The energy, Wh, to fly `to` from where the robot is, cut target c and fly home from it.
+  double targetEstimate_Wh(const Route& to, int c) const;
 
   const Scenario& s_;
   const JobGeometry& g_;
@@ -83,6 +90,8 @@ class JobMission {
   Eigen::Vector3d hold_W_m_;
   double yaw_hold_rad_ = 0.0;
   std::optional<double> finished_s_;
+  double energy_Wh_ = 0.0;      ///< drawn so far, as the last update saw it
+  double hover_W_ = 0.0;        ///< the electrical power of hovering, nominal
 };
 
 }  // namespace skyprune::sim

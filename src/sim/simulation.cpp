@@ -485,6 +485,8 @@ std::optional<JobReport> Simulation::jobReport() const {
     listed[b] = true;
     if (v != nullptr) {
       t.no_route = v->no_route;
+      t.battery_reserve = v->battery_reserve;
+      t.estimate_Wh = v->estimate_Wh;
       t.transit_start_s = v->transit_start_s;
       t.arrive_s = v->arrive_s;
       t.end_s = v->end_s;
@@ -582,7 +584,7 @@ void Simulation::planJob() {
   const JobMission::Output plan =
       mission_->job->update({t_s, state_.readings.p_W_m, state_.readings.v_W_mps, js.saw->speed_radps(),
                              state_.contact_sensed, cs != nullptr && cs->separated(),
-                             cs != nullptr && cs->failure != cutting::CutFailure::None},
+                             cs != nullptr && cs->failure != cutting::CutFailure::None, state_.energy_Wh},
                             control_dt_s_);
   if (plan.target >= 0 && plan.target != log.live) {
     // On to the next branch: the last one's saw is off already (backed off); the new one's engine

@@ -56,6 +56,8 @@ struct AttitudeStats {
 struct TargetReport {
   int branch = -1;                              ///< index in tree.branches
   bool no_route = false;                        ///< skipped: no route clear of the tree and the line
+  bool battery_reserve = false;                 ///< skipped: the battery would not have kept its reserve
+  double estimate_Wh = 0.0;                     ///< the battery check's estimate for it and the way home
   std::optional<double> transit_start_s, arrive_s, end_s;
   double route_length_m = 0.0;
   std::optional<cutting::CutStatus> cut;        ///< the cut's status (targets reached)

@@ -111,6 +111,7 @@ nlohmann::ordered_json energyJson(const std::vector<std::pair<std::string, doubl
 std::pair<std::string, nlohmann::ordered_json> targetOutcome(const TargetReport& t, const RunResult& r) {
   const std::string ended = r.exit_status == ExitStatus::BatteryEmpty ? "battery_empty" : "run_ended";
   if (t.no_route) return {"skipped", "no_route"};
+  if (t.battery_reserve) return {"skipped", "battery_reserve"};
   if (!t.arrive_s) return {"not_attempted", t.transit_start_s ? nlohmann::ordered_json(ended) : nullptr};
   if (t.cut && t.cut->separated()) return {"cut", nullptr};
   if (t.cut && t.cut->failure != cutting::CutFailure::None) return {"failed", cutting::toString(t.cut->failure)};
@@ -154,6 +155,7 @@ nlohmann::ordered_json jobJson(const Scenario& sc, const RunResult& r, const Job
     o["separation_time_s"] = t.cut ? opt(t.cut->separation_s) : nullptr;
     o["end_s"] = opt(t.end_s);
     o["route_length_m"] = tidy(t.route_length_m);
+    o["estimate_Wh"] = t.estimate_Wh > 0.0 ? nlohmann::ordered_json(tidy(t.estimate_Wh)) : nullptr;
     const bool separated = t.cut && t.cut->separated() && t.cut->first_contact_s;
     o["cut_duration_s"] = separated ? nlohmann::ordered_json(tidy(*t.cut->separation_s - *t.cut->first_contact_s)) : nullptr;
     o["separation"] = separated ? nlohmann::ordered_json(nameOf(cutting::kSeparationNames, t.cut->separation)) : nullptr;

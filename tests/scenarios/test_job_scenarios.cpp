@@ -54,6 +54,37 @@ TEST(JobScenarioTest, ThreeBranchesAllCutClearOfTheLine) {
   const double hover_Wh = 4.0 * 4.0e-6 * std::pow(404.0, 3) / 0.8 * *j.finished_s / 3600.0;
   EXPECT_NEAR(j.energy_Wh, hover_Wh, 0.15 * hover_Wh);
   EXPECT_TRUE(r.checks_passed);
+  // The battery check's estimate for the last target and the way home: above what they took, and
+  // not so far above that it throws capacity away.
+  const TargetReport& last = j.targets.back();
+  double return_Wh = 0.0;
+  for (const auto& [phase, e_Wh] : j.energy_by_phase_Wh) return_Wh += phase == "return" ? e_Wh : 0.0;
+  const double took_Wh = last.energy_Wh + return_Wh;
+  EXPECT_GT(last.estimate_Wh, took_Wh);
+  EXPECT_LT(last.estimate_Wh, 1.6 * took_Wh);
+}
+
+TEST(JobScenarioTest, TheBatteryCheckSkipsWhatTheReserveCannotCoverAndFliesHome) {
+  // 35 Wh, 15 % kept: after two branches (18 Wh) the third and the way home are estimated at 21 Wh,
+  // more than the 11.7 Wh left above the reserve.
+  const RunResult r = fly("job_battery_reserve.yaml");
+  ASSERT_EQ(r.exit_status, ExitStatus::Completed) << r.exit_reason;
+  ASSERT_TRUE(r.job);
+  const JobReport& j = *r.job;
+  ASSERT_EQ(j.targets.size(), 3u);
+  EXPECT_TRUE(j.targets[0].cut && j.targets[0].cut->separated());
+  EXPECT_TRUE(j.targets[1].cut && j.targets[1].cut->separated());
+  EXPECT_TRUE(j.targets[2].battery_reserve);
+  EXPECT_FALSE(j.targets[2].arrive_s) << "never flown to";
+  ASSERT_TRUE(j.finished_s) << "home again";
+  EXPECT_LT(j.energy_Wh, 0.85 * 35.0);
+  EXPECT_TRUE(r.checks_passed);
+  // Without the check the job takes the third branch too and lands with its reserve spent (33 of
+  // 35 Wh): the check gave up a branch to keep the reserve.
+  const RunResult unchecked = fly("job_battery_reserve.yaml", {"mission.battery_reserve_fraction=-1"});
+  ASSERT_TRUE(unchecked.job);
+  EXPECT_EQ(unchecked.exit_status, ExitStatus::Completed);
+  EXPECT_GT(unchecked.job->energy_Wh, 0.85 * 35.0);
 }
 
 TEST(JobScenarioTest, PieceOverTheLineEntersItsClearance) {
