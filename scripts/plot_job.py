@@ -58,7 +58,9 @@ def main():
         tx, ty = bx - length * math.sin(lean) * math.cos(az), by - length * math.sin(lean) * math.sin(az)
         ax.plot([cx, bx], [cy, by], color="#6b4a2b", lw=3, zorder=3)
         ax.plot([bx, tx], [by, ty], color="#2e7d32", lw=1.5 + 60 * b["diameter_m"], zorder=3)
-        ax.annotate(f"branch {i}\n{100 * b['diameter_m']:.1f} cm, h {b['height_m']:.1f} m", (bx, by),
+        outcome = {t["branch"]: t for t in summary["job"]["targets"]}.get(i, {})
+        note = "" if outcome.get("result") in (None, "cut") else f"\n{outcome['result']}: {outcome.get('failure')}"
+        ax.annotate(f"branch {i}\n{100 * b['diameter_m']:.1f} cm, h {b['height_m']:.1f} m{note}", (bx, by),
                     xytext=(cx + 2.9 * math.cos(az), cy + 2.9 * math.sin(az)), fontsize=8, ha="center", va="center",
                     arrowprops={"arrowstyle": "-", "color": "0.6", "lw": 0.6}, zorder=5)
     # The route flown, a colour per target (grey: before the first and the return).
