@@ -1,7 +1,7 @@
 # The paper cut with five times the sensor noise and bias. Over seeds 1-20 the cut snaps through in
 # 14, binds in 5 and misses the branch in 1, alike at 1 and 2 kHz physics: the noise shakes the
 # blade in its kerf, and where it passes the side clearance the blade binds. Seed 2 is the lowest
-# whose outcome is the same at every accepted physics rate (500 Hz to 5 kHz): it cuts through,
+# whose outcome is the same at every accepted physics rate (500 Hz to 10 kHz): it cuts through,
 # its attitude still inside the paper's bounds. cut_bind_gust is the bind.
 name: cut_noisy_sensors
 description: "The paper cut with five times the sensor noise and bias: it still cuts through (14 of 20 seeds)."

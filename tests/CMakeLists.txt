@@ -104,8 +104,8 @@ foreach(scn ${shipped_scenarios})
   set_tests_properties(scenario.${scn_name} PROPERTIES LABELS scenario TIMEOUT 300)
 endforeach()
 # The ends of physics.rate_hz's range: every shipped scenario passes its checks at 500 Hz and at
-# 5 kHz as it does at 1 kHz (label scenario).
-foreach(rate 500 5000)
+# 10 kHz as it does at 1 kHz (label scenario).
+foreach(rate 500 10000)
   add_test(NAME scenario.all_at_physics_${rate}Hz
            COMMAND $<TARGET_FILE:skyprune> check ${shipped_scenarios} --set physics.rate_hz=${rate} -j 2
                    --out ${CMAKE_CURRENT_BINARY_DIR}/scenario_runs_${rate}Hz)

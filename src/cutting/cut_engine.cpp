@@ -175,6 +175,10 @@ void CutEngine::beforeStep(double /*t_s*/, double dt_s) {
 }
 
 void CutEngine::afterStep(double t_s) {
+  if (blade_in_kerf_ && !saw_.touches(*tree_.stump())) {
+    tree_.stump()->setIgnoreCollisionCheck(&saw_.body(), false);
+    blade_in_kerf_ = false;
+  }
   const double omega = saw_.speed_radps();
   status_.blade_speed_radps = omega;
   btRigidBody* branch = tree_.branch();
@@ -201,6 +205,14 @@ void CutEngine::afterStep(double t_s) {
         status_.separation_s = t_s;
         release();
         tree_.separate(g.cut_centre_W, saw_.axis_W());
+        // The blade sits in the kerf it cut, the stump's new face at the cut plane: it cannot be
+        // pushed out by wood that is not there. Their contact waits until the blade is clear of the
+        // stump (Bullet would otherwise resolve the overlap of a plate in its own kerf as a
+        // penetration, a kick that grows with the physics rate).
+        if (btRigidBody* stump = tree_.stump()) {
+          stump->setIgnoreCollisionCheck(&saw_.body(), true);
+          blade_in_kerf_ = true;
+        }
       } else if (status_.failure == CutFailure::None) {
         const double noload = p_.motor.noLoadSpeed_radps();
         JamState js{status_.tilt_rad, status_.width_m, 0.0, status_.kerf_closure_m,

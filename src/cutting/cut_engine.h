@@ -111,6 +111,7 @@ class CutEngine {
   CutEngineParams p_;
   SawMotor motor_model_;
   bool contact_at_step_start_ = false;  ///< the blade touched the branch as the step began
+  bool blade_in_kerf_ = false;          ///< after separation, until the blade is clear of the stump
   bool motor_on_ = false;
   std::unique_ptr<btGeneric6DofSpring2Constraint> kerf_;
   Eigen::Vector3d axis_at_engagement_W_ = Eigen::Vector3d::UnitZ();

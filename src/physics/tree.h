@@ -78,6 +78,8 @@ class Tree {
   void applyForceAt_W(const Eigen::Vector3d& force_W_N, const Eigen::Vector3d& point_W_m);
   std::vector<BranchPiece> pieces() const;
   const btRigidBody* freePiece() const { return free_.get(); }
+  /// The stump left on the limb after the cut (static), null before it.
+  btRigidBody* stump() { return stump_.get(); }
   /// The static trunk-and-limb mesh (world frame).
   const std::string& staticMeshPath() const { return tree_mesh_path_; }
 

@@ -125,10 +125,9 @@ struct PhysicsConfig {
   double gravity_mps2 = 9.81;
   int solver_iterations = 10;  ///< Bullet's sequential-impulse iterations per step (its default 10)
   template <class V> void fields(V& v) {
-    // 500 Hz to 5 kHz: every shipped scenario passes its checks at both ends (tests/CMakeLists.txt,
-    // scenario.all_at_physics_*); at 10 kHz the paper cut pitches over after the separation, which
-    // is not understood yet (docs/reference.md, "Scenarios").
-    v.field("rate_hz", rate_hz, Range::closed(500.0, 5000.0));
+    // 500 Hz to 10 kHz: every shipped scenario passes its checks at both ends (tests/CMakeLists.txt,
+    // scenario.all_at_physics_*); at 20 kHz job_piece_onto_line's piece misses the line's clearance.
+    v.field("rate_hz", rate_hz, Range::closed(500.0, 10000.0));
     v.field("gravity_mps2", gravity_mps2, Range::nonNegative());
     v.field("solver_iterations", solver_iterations, 1, 100);
   }

@@ -132,17 +132,20 @@ TEST(CutScenarioTest, SwitchingOffOrTheBaselinesHoldTheCutWorse) {
 
 TEST(CutScenarioTest, TheDetectionLagShakesTheRobotAtSeparation) {
   // After separation the controller keeps the pivot's model (pitch gain x6.7) for the sensor's
-  // lag on a free airframe: the exit transient grows with the lag.
+  // lag on a free airframe: a long lag makes the exit transient far larger than an instant
+  // detection does. (Short lags, 20-50 ms, fall either side: the transient also depends on where
+  // the branch's last release finds the pitch oscillation; measured 2.2 deg at 0, 4.9 at 20 ms,
+  // 2.0 at 50 ms, 6.2 at 0.1 s and 5.4 at 0.2 s.)
   auto exitPeak = [](const Flown& f) {
     const double t1 = *f.result.cut->separation_s;
     return peakError_deg(f, 1, t1, t1 + 0.8);
   };
   const Flown lag0 = fly("paper_cut_45mm.yaml", {"contact_detection.lag_s=0"});
-  const Flown lag = fly("paper_cut_45mm.yaml");
+  const Flown lag1 = fly("paper_cut_45mm.yaml", {"contact_detection.lag_s=0.1"});
   const Flown lag2 = fly("paper_cut_45mm.yaml", {"contact_detection.lag_s=0.2"});
-  for (const Flown* f : {&lag0, &lag, &lag2}) ASSERT_TRUE(f->result.cut->separated());
-  EXPECT_LT(exitPeak(lag0), exitPeak(lag));
-  EXPECT_LT(exitPeak(lag), exitPeak(lag2));
+  for (const Flown* f : {&lag0, &lag1, &lag2}) ASSERT_TRUE(f->result.cut->separated());
+  EXPECT_GT(exitPeak(lag1), 1.8 * exitPeak(lag0));
+  EXPECT_GT(exitPeak(lag2), 1.8 * exitPeak(lag0));
 }
 
 TEST(CutScenarioTest, AnUprightBranchIsCutThroughInDOverU) {
@@ -174,12 +177,12 @@ TEST(CutScenarioTest, ABranchMeshFromTheScenarioIsCutLikeTheGeneratedOne) {
 }
 
 TEST(CutScenarioTest, ThePaperCutPassesItsChecksAtBothEndsOfThePhysicsRateRange) {
-  // physics.rate_hz accepts 500 Hz to 5 kHz: the cut at both ends is the 1 kHz cut within its
+  // physics.rate_hz accepts 500 Hz to 10 kHz: the cut at both ends is the 1 kHz cut within its
   // checks (success, attitude bounds, cut duration), and the cut's duration within 10 % of 1 kHz's.
   const Flown base = fly("paper_cut_45mm.yaml");
   ASSERT_TRUE(base.result.cut && base.result.cut->separated());
   const double base_s = *base.result.cut->separation_s - *base.result.cut->first_contact_s;
-  for (const char* rate : {"500", "5000"}) {
+  for (const char* rate : {"500", "10000"}) {
     SCOPED_TRACE(std::string("physics.rate_hz = ") + rate);
     const Flown f = fly("paper_cut_45mm.yaml", {std::string("physics.rate_hz=") + rate});
     EXPECT_EQ(f.result.exit_status, ExitStatus::Completed);
@@ -188,6 +191,6 @@ TEST(CutScenarioTest, ThePaperCutPassesItsChecksAtBothEndsOfThePhysicsRateRange)
     EXPECT_NEAR(*f.result.cut->separation_s - *f.result.cut->first_contact_s, base_s, 0.1 * base_s);
   }
   // Outside the range: bad input.
-  EXPECT_THROW(loadScenario(kRoot / "scenarios/paper_cut_45mm.yaml", {"physics.rate_hz=10000"}), ConfigError);
+  EXPECT_THROW(loadScenario(kRoot / "scenarios/paper_cut_45mm.yaml", {"physics.rate_hz=20000"}), ConfigError);
 }
 
