@@ -144,6 +144,7 @@ RunResult runSimulation(Simulation& sim, const RunOptions& options, std::chrono:
   if (options.progress) options.progress(1.0);
 
   const SimulationState& st = sim.state();
+  result.controller_law = sim.flightStack().law().name();
   result.exit_status = st.exit_status;
   result.exit_reason = st.exit_reason;
   result.sim_time_s = static_cast<double>(st.tick) * sim.dt_s();

@@ -230,6 +230,7 @@ struct RunOptions {
 };
 
 struct RunResult {
+  std::string controller_law;  ///< the attitude law's own name (a plugin's or a Python law's, too)
   ExitStatus exit_status = ExitStatus::Completed;
   std::string exit_reason;
   double sim_time_s = 0.0;

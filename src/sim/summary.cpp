@@ -302,6 +302,7 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
   nlohmann::ordered_json s;
   s["scenario"] = sc.name;
   s["controller"] = nameOf(kControllerTypeNames, sc.controller.type);
+  if (!r.controller_law.empty()) s["controller_law"] = r.controller_law;  // a plugin's or a Python law's own name
   s["seed"] = sc.seed;
   const std::string exit_status = toString(r.exit_status);
   s["exit_status"] = exit_status;

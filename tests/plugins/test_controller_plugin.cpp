@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -386,4 +387,16 @@ TEST(PluginCommandLineTest, APluginRefusedAtRunIsBadInputAndOtherRunFailuresExit
     EXPECT_TRUE(contains(r.out, "ERROR    " + std::to_string(3 - fail))) << r.out;
     EXPECT_TRUE(contains(r.out, "0 passed, 1 failed")) << r.out;
   }
+}
+
+TEST(PluginCommandLineTest, TheSummaryNamesThePluginsOwnLaw) {
+  const std::string scenario = (kRoot / "scenarios" / "paper_step.yaml").string();
+  const std::string out = (scratchDir() / "out_law_name").string();
+  const BinaryResult r = runSkyprune("run '" + scenario + "' --set controller.type=plugin --set 'controller.plugin=" + kPd +
+                                     "' --set duration_s=0.2 --no-progress --out '" + out + "'");
+  EXPECT_EQ(r.code, 0) << r.out;
+  std::ifstream in(std::filesystem::path(out) / "summary.json");
+  const std::string summary((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE(contains(summary, "\"controller\": \"plugin\"")) << summary.substr(0, 300);
+  EXPECT_TRUE(contains(summary, "\"controller_law\": \"pd\"")) << summary.substr(0, 300);
 }
