@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
   std::printf("  annotate %.1f ms  encode %.1f ms  per frame on the encoder thread; the main thread waited %.1f ms\n"
               "  per frame for it, and %.0f ms at the end for the last frames\n",
               b.annotate_s * per, b.encode_s * per, b.wait_s * per, b.drain_s * 1000.0);
-  std::printf("  %.1f frames per second, median of %d %.1f (target at 1280x720 on this machine: 30)\n", b.fps, repeat,
-              rates[rates.size() / 2]);
+  std::printf("  %.1f frames per second, median of %d %.1f (target at 1280x720 full quality on this machine: 60)\n",
+              b.fps, repeat, rates[rates.size() / 2]);
   return 0;
 }
