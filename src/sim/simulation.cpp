@@ -85,41 +85,42 @@ std::string scaledMeshCopy(const std::string& path, double scale, const std::fil
   return out;
 }
 
+/// Every mesh key of a scenario with its scale key and the name of its scaled copy (the two blade
+/// meshes share one scale). Sc is Scenario or const Scenario.
+template <class Sc>
+auto meshSlots(Sc& sc) {
+  struct Slot {
+    decltype(&sc.robot.mesh) path;
+    decltype(&sc.robot.mesh_scale) scale;
+    std::string copy_name;
+  };
+  std::vector<Slot> slots{{&sc.robot.mesh, &sc.robot.mesh_scale, "airframe_scaled.obj"},
+                          {&sc.robot.propeller_mesh, &sc.robot.propeller_mesh_scale, "propeller_scaled.obj"},
+                          {&sc.robot.saw.blade_mesh, &sc.robot.saw.blade_mesh_scale, "blade_scaled.obj"},
+                          {&sc.robot.saw.blade_marks_mesh, &sc.robot.saw.blade_mesh_scale, "blade_marks_scaled.obj"},
+                          {&sc.branch.mesh, &sc.branch.mesh_scale, "branch_scaled.obj"}};
+  for (std::size_t i = 0; i < sc.tree.branches.size(); ++i) {
+    slots.push_back({&sc.tree.branches[i].mesh, &sc.tree.branches[i].mesh_scale,
+                     "tree_branch" + std::to_string(i) + "_scaled.obj"});
+  }
+  return slots;
+}
+
+/// Whether the scenario names a mesh with a scale other than 1.
+bool hasScaledMeshes(const Scenario& sc) {
+  const auto slots = meshSlots(sc);
+  return std::any_of(slots.begin(), slots.end(), [](const auto& m) { return !m.path->empty() && *m.scale != 1.0; });
+}
+
 /// The scenario as the plant builds it: a mesh with a mesh_scale other than 1 replaced by its scaled
 /// copy in the mesh folder (the physics and the video read that copy).
 Scenario withScaledMeshes(const Scenario& sc, const std::filesystem::path& mesh_dir) {
   Scenario out = sc;
-  if (sc.robot.mesh_scale != 1.0) {
-    out.robot.mesh = scaledMeshCopy(sc.robot.mesh, sc.robot.mesh_scale, mesh_dir, "airframe_scaled.obj");
-    out.robot.mesh_scale = 1.0;
+  const auto slots = meshSlots(out);
+  for (const auto& m : slots) {
+    if (!m.path->empty() && *m.scale != 1.0) *m.path = scaledMeshCopy(*m.path, *m.scale, mesh_dir, m.copy_name.c_str());
   }
-  if (!sc.robot.propeller_mesh.empty() && sc.robot.propeller_mesh_scale != 1.0) {
-    out.robot.propeller_mesh =
-        scaledMeshCopy(sc.robot.propeller_mesh, sc.robot.propeller_mesh_scale, mesh_dir, "propeller_scaled.obj");
-    out.robot.propeller_mesh_scale = 1.0;
-  }
-  for (std::size_t i = 0; i < out.tree.branches.size(); ++i) {
-    TreeBranchConfig& b = out.tree.branches[i];
-    if (b.mesh.empty() || b.mesh_scale == 1.0) continue;
-    const std::string name = "tree_branch" + std::to_string(i) + "_scaled.obj";
-    b.mesh = scaledMeshCopy(b.mesh, b.mesh_scale, mesh_dir, name.c_str());
-    b.mesh_scale = 1.0;
-  }
-  if (sc.robot.saw.blade_mesh_scale != 1.0) {
-    SawConfig& saw = out.robot.saw;
-    if (!saw.blade_mesh.empty()) {
-      saw.blade_mesh = scaledMeshCopy(saw.blade_mesh, saw.blade_mesh_scale, mesh_dir, "blade_scaled.obj");
-    }
-    if (!saw.blade_marks_mesh.empty()) {
-      saw.blade_marks_mesh =
-          scaledMeshCopy(saw.blade_marks_mesh, saw.blade_mesh_scale, mesh_dir, "blade_marks_scaled.obj");
-    }
-    saw.blade_mesh_scale = 1.0;
-  }
-  if (!sc.branch.mesh.empty() && sc.branch.mesh_scale != 1.0) {
-    out.branch.mesh = scaledMeshCopy(sc.branch.mesh, sc.branch.mesh_scale, mesh_dir, "branch_scaled.obj");
-    out.branch.mesh_scale = 1.0;
-  }
+  for (const auto& m : slots) *m.scale = 1.0;  // after every copy: the blade's two meshes share theirs
   return out;
 }
 
@@ -156,12 +157,8 @@ Simulation::Simulation(const Scenario& sc, SimulationOptions options)
       control_dt_s_(dt_s_ * static_cast<double>(control_div_)),
       total_ticks_(std::llround(sc.duration_s * sc.physics.rate_hz)),
       mesh_dir_(std::move(options.mesh_dir)) {
-  const bool makes_meshes = sc.mission.type == MissionType::Cut || sc.mission.type == MissionType::PruningJob ||
-                            sc.robot.mesh_scale != 1.0 || (!sc.branch.mesh.empty() && sc.branch.mesh_scale != 1.0) ||
-                            (!sc.robot.propeller_mesh.empty() && sc.robot.propeller_mesh_scale != 1.0) ||
-                            sc.robot.saw.blade_mesh_scale != 1.0 ||
-                            std::any_of(sc.tree.branches.begin(), sc.tree.branches.end(),
-                                        [](const TreeBranchConfig& b) { return !b.mesh.empty() && b.mesh_scale != 1.0; });
+  const bool makes_meshes =
+      sc.mission.type == MissionType::Cut || sc.mission.type == MissionType::PruningJob || hasScaledMeshes(sc);
   if (makes_meshes && mesh_dir_.empty()) mesh_dir_ = temp_mesh_dir_ = makeTempMeshDir();
   user_law_ = options.controller != nullptr;
   build(std::move(options.controller));
