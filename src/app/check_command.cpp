@@ -19,7 +19,6 @@
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -312,14 +311,14 @@ int checkCommand(const CheckOptions& o) {
   // Everything is validated before anything runs: bad input is exit 2 with nothing written.
   const auto started = std::chrono::system_clock::now();
   std::vector<BadInput> bad;
-  std::optional<std::vector<Job>> jobs = loadJobs(o, bad);
-  if (!bad.empty() || jobs->empty()) {
+  std::vector<Job> jobs = loadJobs(o, bad);
+  if (!bad.empty() || jobs.empty()) {
     // Exit 2 and nothing run; the JUnit file, when asked for, says which inputs are bad.
-    if (!bad.empty() && !o.junit_file.empty()) writeBadInputJunit(o.junit_file, *jobs, bad, started);
+    if (!bad.empty() && !o.junit_file.empty()) writeBadInputJunit(o.junit_file, jobs, bad, started);
     return 2;
   }
   const auto wall_start = std::chrono::steady_clock::now();
-  runJobs(o, *jobs);
+  runJobs(o, jobs);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
   // One table, in the order given.
@@ -327,8 +326,8 @@ int checkCommand(const CheckOptions& o) {
   std::vector<std::size_t> failed_jobs;
   std::string cases;
   std::printf("%-28s %-26s %-8s %-16s %s\n", "scenario", "check", "result", "value", "limit");
-  for (std::size_t i = 0; i < jobs->size(); ++i) {
-    const JobOutcome outcome = jobOutcome((*jobs)[i]);
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const JobOutcome outcome = jobOutcome(jobs[i]);
     if (outcome.passed()) {
       ++passed;
     } else {
@@ -336,10 +335,10 @@ int checkCommand(const CheckOptions& o) {
       ++(outcome.error.empty() ? check_failures : errors);
       failed_jobs.push_back(i);
     }
-    cases += junitCase((*jobs)[i], outcome);
+    cases += junitCase(jobs[i], outcome);
   }
-  if (!o.junit_file.empty()) writeJunit(o.junit_file, jobs->size(), check_failures, errors, cases, started, wall_s);
-  if (!o.video_on_fail_dir.empty() && !failed_jobs.empty()) recordFailureVideos(o, *jobs, failed_jobs);
+  if (!o.junit_file.empty()) writeJunit(o.junit_file, jobs.size(), check_failures, errors, cases, started, wall_s);
+  if (!o.video_on_fail_dir.empty() && !failed_jobs.empty()) recordFailureVideos(o, jobs, failed_jobs);
   std::printf("%d passed, %d failed\n", passed, failed);
   return failed == 0 ? 0 : 1;
 }
