@@ -3,6 +3,7 @@
 #include "assets/mesh.h"
 #include "assets/mesh_check.h"
 #include "assets/procedural_mesh.h"
+#include "common/denormals.h"
 
 #include <btBulletDynamicsCommon.h>
 #include "physics/frames.h"
@@ -256,6 +257,7 @@ void Simulation::advanceTo(double t_s) {
 
 void Simulation::step() {
   if (done()) return;
+  const FlushDenormalsScope flush_denormals;
   state_.t_s = static_cast<double>(state_.tick) * dt_s_;
   sense();
   if (state_.tick % control_div_ == 0) {

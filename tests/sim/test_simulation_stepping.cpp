@@ -53,6 +53,20 @@ class FailingLaw final : public control::AttitudeController {
   double t_fail_s_;
 };
 
+/// A law that gives no torque and records what 1e-300 * 1e-10 (a subnormal, 1e-310) comes to
+/// inside the step.
+class SubnormalProbe final : public control::AttitudeController {
+ public:
+  void reset(const control::AttitudeObservation&) override {}
+  Eigen::Vector3d update(const control::AttitudeObservation&) override {
+    volatile double tiny = 1e-300;
+    inside_step = tiny * 1e-10;
+    return Eigen::Vector3d::Zero();
+  }
+  const char* name() const override { return "subnormal_probe"; }
+  double inside_step = -1.0;
+};
+
 }  // namespace
 
 TEST(SimulationSteppingTest, SteppedByHandIsTheCommandLinesRun) {
@@ -155,3 +169,21 @@ TEST(SimulationSteppingTest, TheLandDetectorHoldsUntilTheRobotHasLiftedOffItsSki
   EXPECT_NEAR(released_at_z_m, rest_z_m + 0.1, 0.03);
 }
 
+
+#if defined(__SSE2__) || defined(__aarch64__)
+TEST(SimulationSteppingTest, AStepFlushesSubnormalsAndGivesTheCallerItsOwnMode) {
+  // Subnormals cost the CPU tens of cycles per operation (a stalled cut's resting branch ran twice
+  // as slowly on them), so a step flushes them to zero; the caller's arithmetic keeps them.
+  auto probe_owner = std::make_unique<SubnormalProbe>();
+  SubnormalProbe* probe = probe_owner.get();
+  SimulationOptions options;
+  options.controller = std::move(probe_owner);
+  Simulation sim(scenario("paper_step.yaml", {"duration_s=0.1"}), std::move(options));
+  sim.step();
+  EXPECT_EQ(probe->inside_step, 0.0);
+  volatile double tiny = 1e-300;
+  const double outside = tiny * 1e-10;
+  EXPECT_GT(outside, 0.0);
+  EXPECT_LT(outside, 1e-305);
+}
+#endif
