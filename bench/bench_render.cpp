@@ -104,7 +104,9 @@ int main(int argc, char** argv) {
       snap.objects.push_back({tree, "", Eigen::Isometry3d::Identity(), {0.4f, 0.28f, 0.18f}, 1.0f, true});
       snap.focus_W_m = T.translation();
       snap.cut_point_W_m = Eigen::Vector3d(1.5, 0.0, 2.5);
-      cv::Mat frame = renderer.render(snap, render::cameraFor("cut", snap));  // the video's default camera
+      // The video's default camera, into a buffer the encoder has finished with (as the video does).
+      cv::Mat frame = writer.frameBuffer();
+      renderer.render(snap, render::cameraFor("cut", snap), frame);
       r.draw_s += renderer.lastTimings().draw_s;
       r.read_s += renderer.lastTimings().readback_s;
       render::Overlay ov;
@@ -118,7 +120,7 @@ int main(int argc, char** argv) {
       for (int k = 0; k < 200; ++k) ov.eso_history.emplace_back(std::sin(0.05 * k), std::sin(0.05 * k + 0.1));
       ov.checks_status = "cut: in progress";
       // As the video does it: annotated on the encoder thread while the next frame renders.
-      writer.write(frame, [ov, &r](cv::Mat& f) {
+      writer.write(std::move(frame), [ov, &r](cv::Mat& f) {
         const auto a = Clock::now();
         render::annotate(f, ov);
         r.annotate_s += since(a);

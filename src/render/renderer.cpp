@@ -802,6 +802,12 @@ std::vector<Renderer::Rect> Renderer::objectRects(const Snapshot& snapshot, cons
 }
 
 cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
+  cv::Mat frame;
+  render(snapshot, camera, frame);
+  return frame;
+}
+
+void Renderer::render(const Snapshot& snapshot, const CameraPose& camera, cv::Mat& out) {
   using Clock = std::chrono::steady_clock;
   const Clock::time_point t0 = Clock::now();
   context_->makeCurrent();
@@ -821,11 +827,10 @@ cv::Mat Renderer::render(const Snapshot& snapshot, const CameraPose& camera) {
   }
   glFinish();  // the readback would wait for this anyway; finishing here only splits the timing
   const Clock::time_point t1 = Clock::now();
-  cv::Mat frame = readBack();
+  readBack(out);
   const Clock::time_point t2 = Clock::now();
   timings_.draw_s = std::chrono::duration<double>(t1 - t0).count();
   timings_.readback_s = std::chrono::duration<double>(t2 - t1).count();
-  return frame;
 }
 
 Eigen::Matrix4d Renderer::sunViewProj(const Eigen::Vector3d& focus_W) {
@@ -956,18 +961,18 @@ void Renderer::compositeObjectRect() {
   checkGl("composite");
 }
 
-cv::Mat Renderer::readBack() {
-  // GL rows start at the bottom: flip to top-first.
+void Renderer::readBack(cv::Mat& out) {
+  // GL rows start at the bottom: flip to top-first. Both buffers are reused: at 1280x720 a fresh
+  // 2.7 MB image per frame is a fresh mapping whose pages the kernel zeroes on first touch.
   glBindFramebuffer(GL_READ_FRAMEBUFFER, frame_fbo_);
-  cv::Mat bottom_up(height_, width_, CV_8UC3);
+  readback_.create(height_, width_, CV_8UC3);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, width_, height_, GL_BGR, GL_UNSIGNED_BYTE, bottom_up.data);
+  glReadPixels(0, 0, width_, height_, GL_BGR, GL_UNSIGNED_BYTE, readback_.data);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   glBindVertexArray(0);
   checkGl("readback");
-  cv::Mat frame;
-  cv::flip(bottom_up, frame, 0);
-  return frame;
+  out.create(height_, width_, CV_8UC3);
+  cv::flip(readback_, out, 0);
 }
 
 }  // namespace skyprune::render

@@ -47,6 +47,10 @@ class Renderer {
   /// cannot be read, RenderError for an unknown part name or a GL failure.
   /// Deterministic: the same snapshot and camera give the same pixels.
   cv::Mat render(const Snapshot& snapshot, const CameraPose& camera);
+  /// The same into out, which is reused when it already is width x height CV_8UC3 (and otherwise
+  /// allocated): a video draws every frame into a recycled buffer and touches no new memory. out
+  /// must not share its pixels with another image the caller still reads.
+  void render(const Snapshot& snapshot, const CameraPose& camera, cv::Mat& out);
 
   int width() const { return width_; }
   int height() const { return height_; }
@@ -105,8 +109,8 @@ class Renderer {
   void drawObjectRect(const Snapshot& snapshot, const Eigen::Matrix4d& view_proj, const Rect& r);
   /// Lays the layer's rectangle (the scissor) over the frame by its coverage, once per pixel.
   void compositeObjectRect();
-  /// The frame, top row first.
-  cv::Mat readBack();
+  /// The frame, top row first, into out (see render).
+  void readBack(cv::Mat& out);
 
   const std::vector<GpuPart>& mesh(const std::string& path);
   /// Shadow: opaque meshes into the sun's depth map; DepthOnly and TranslucentDepth: the opaque or
@@ -140,6 +144,7 @@ class Renderer {
   unsigned empty_vao_ = 0, footprint_vao_ = 0, footprint_vbo_ = 0;
   std::map<std::string, std::vector<GpuPart>> meshes_;
   Timings timings_;
+  cv::Mat readback_;  ///< glReadPixels' rows, bottom first, reused from frame to frame
   Rect shadow_dirty_;  ///< texels of the sun's map not at the far plane (set in the constructor: all)
 };
 

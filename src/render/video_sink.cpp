@@ -47,15 +47,20 @@ class VideoSink final : public FrameSink {
   }
 
   void frame(const Snapshot& snapshot, const Overlay& overlay) override {
-    cv::Mat image;
+    // With an MP4 the frame is drawn into a buffer the encoder has finished with.
+    cv::Mat image = writer_ ? writer_->frameBuffer() : cv::Mat();
     if (composite_) {
-      image = cv::Mat(o_.height, o_.width, CV_8UC3, cv::Scalar(40, 36, 32));
+      image.create(o_.height, o_.width, CV_8UC3);
+      image.setTo(cv::Scalar(40, 36, 32));
       const int w = o_.width / 2, h = o_.height / 2;
-      renderer_->render(snapshot, cameraFor("chase", snapshot)).copyTo(image(cv::Rect(0, 0, w, h)));
-      renderer_->render(snapshot, cameraFor("side", snapshot)).copyTo(image(cv::Rect(w, 0, w, h)));
-      renderer_->render(snapshot, cameraFor("saw", snapshot)).copyTo(image(cv::Rect(0, h, w, h)));
+      renderer_->render(snapshot, cameraFor("chase", snapshot), tile_);
+      tile_.copyTo(image(cv::Rect(0, 0, w, h)));
+      renderer_->render(snapshot, cameraFor("side", snapshot), tile_);
+      tile_.copyTo(image(cv::Rect(w, 0, w, h)));
+      renderer_->render(snapshot, cameraFor("saw", snapshot), tile_);
+      tile_.copyTo(image(cv::Rect(0, h, w, h)));
     } else {
-      image = renderer_->render(snapshot, cameraFor(o_.camera, snapshot));
+      renderer_->render(snapshot, cameraFor(o_.camera, snapshot), image);
     }
     // Annotation and the PNG go with the frame to the encoder's thread, which does them while the
     // next frame renders; without an MP4 they are done here.
@@ -73,7 +78,7 @@ class VideoSink final : public FrameSink {
       std::filesystem::rename(tmp, frames_dir / name);
     };
     if (writer_) {
-      writer_->write(image, std::move(finish));
+      writer_->write(std::move(image), std::move(finish));
     } else {
       finish(image);
     }
@@ -91,6 +96,7 @@ class VideoSink final : public FrameSink {
   bool composite_ = false;
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<VideoWriter> writer_;
+  cv::Mat tile_;  ///< the composite's views, one after the other
   int frames_ = 0;
 };
 

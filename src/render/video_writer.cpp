@@ -198,6 +198,9 @@ void VideoWriter::encodeLoop() {
     }
     const Clock::time_point t2 = Clock::now();
     std::lock_guard<std::mutex> lock(mutex_);
+    if (spare_.size() < kQueueFrames + 2 && job.frame.u != nullptr && job.frame.u->refcount == 1) {
+      spare_.push_back(std::move(job.frame));  // nobody else holds its pixels: reusable
+    }
     finish_s_ += std::chrono::duration<double>(t1 - t0).count();
     encode_s_ += std::chrono::duration<double>(t2 - t1).count();
   }
@@ -213,6 +216,28 @@ void VideoWriter::stopEncoder() {
 }
 
 void VideoWriter::write(const cv::Mat& bgr, Finish finish) {
+  cv::Mat copy = frameBuffer();  // the caller reuses its buffer for the next frame
+  if (bgr.type() == CV_8UC3 && bgr.cols == width_ && bgr.rows == height_) {
+    bgr.copyTo(copy);
+  } else {
+    copy = bgr;  // write() below names what is wrong with it
+  }
+  write(std::move(copy), std::move(finish));
+}
+
+cv::Mat VideoWriter::frameBuffer() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!spare_.empty()) {
+      cv::Mat m = std::move(spare_.back());
+      spare_.pop_back();
+      return m;
+    }
+  }
+  return cv::Mat(height_, width_, CV_8UC3);
+}
+
+void VideoWriter::write(cv::Mat&& bgr, Finish finish) {
   if (closed_) throw RenderError(path_ + ": write after close");
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -223,14 +248,14 @@ void VideoWriter::write(const cv::Mat& bgr, Finish finish) {
                       " CV_8UC3 BGR, got " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) +
                       " type " + std::to_string(bgr.type()));
   }
-  cv::Mat copy = bgr.clone();  // the caller reuses its buffer for the next frame
+  cv::Mat frame = std::move(bgr);
   {
     using Clock = std::chrono::steady_clock;
     const Clock::time_point t0 = Clock::now();
     std::unique_lock<std::mutex> lock(mutex_);
     changed_.wait(lock, [this] { return queue_.size() < kQueueFrames; });
     wait_s_ += std::chrono::duration<double>(Clock::now() - t0).count();
-    queue_.push_back({std::move(copy), std::move(finish)});
+    queue_.push_back({std::move(frame), std::move(finish)});
   }
   changed_.notify_all();
   ++frames_;

@@ -25,6 +25,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace skyprune::render {
 
@@ -59,6 +60,13 @@ class VideoWriter {
   /// close(), and rethrows what a Finish of an earlier frame (or the encoder) threw (no frame is
   /// encoded after it).
   void write(const cv::Mat& bgr, Finish finish = {});
+  /// The same without the copy: the frame is the writer's from here on (the caller keeps no other
+  /// header of its pixels), and once encoded its buffer comes back through frameBuffer().
+  void write(cv::Mat&& bgr, Finish finish = {});
+  /// A width x height CV_8UC3 buffer to draw the next frame into: one the encoder is done with
+  /// when there is one, else a new one. Frames of a video then recycle kQueueFrames + 2 buffers
+  /// instead of touching fresh memory every frame.
+  cv::Mat frameBuffer();
   /// Encodes what is queued, finishes the file (index first) and renames it to the final path.
   /// Idempotent. Throws RenderError if the encoder or the rename fails, or what a Finish threw (then
   /// the file keeps its temporary name).
@@ -91,6 +99,7 @@ class VideoWriter {
     Finish finish;
   };
   std::deque<Job> queue_;
+  std::vector<cv::Mat> spare_;  ///< encoded frames' buffers, for frameBuffer()
   bool stopping_ = false;
   std::exception_ptr error_;  ///< the first Finish (or encode) that threw; later frames are dropped
   double finish_s_ = 0.0, encode_s_ = 0.0, wait_s_ = 0.0;

@@ -105,3 +105,34 @@ TEST(VideoWriter, FinishRunsOnEveryFrameInOrderAndItsErrorReachesTheCaller) {
   }
   fs::remove_all(dir);
 }
+
+TEST(VideoWriter, FrameBuffersAreRecycledAndEachFrameKeepsItsOwnPixels) {
+  // A video draws each frame into frameBuffer() and hands it over: a handful of buffers go round,
+  // and every frame reaches the encoder with the pixels drawn into it, whatever buffer it was.
+  const fs::path dir = fs::temp_directory_path() / ("skyprune_video_recycle_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  constexpr int kFrames = 40;
+  std::set<const unsigned char*> buffers;
+  std::vector<double> seen_mean;  // written by the encoder thread, read after close() joined it
+  cv::Mat kept;
+  {
+    VideoWriter w((dir / "recycle.mp4").string(), 64, 48, 30.0);
+    for (int i = 0; i < kFrames; ++i) {
+      cv::Mat f = w.frameBuffer();
+      ASSERT_EQ(f.rows, 48);
+      ASSERT_EQ(f.cols, 64);
+      ASSERT_EQ(f.type(), CV_8UC3);
+      buffers.insert(f.data);
+      f.setTo(cv::Scalar(5 * i, 5 * i, 5 * i));
+      if (i == 3) kept = f;  // the caller still holds this one: it must not come back
+      w.write(std::move(f), [&seen_mean](cv::Mat& m) { seen_mean.push_back(cv::mean(m)[0]); });
+    }
+    w.close();
+  }
+  ASSERT_EQ(seen_mean.size(), static_cast<std::size_t>(kFrames));
+  for (int i = 0; i < kFrames; ++i) EXPECT_DOUBLE_EQ(seen_mean[static_cast<std::size_t>(i)], 5.0 * i) << "frame " << i;
+  // At most kQueueFrames queued, one being encoded, one being drawn, plus the one kept.
+  EXPECT_LE(buffers.size(), VideoWriter::kQueueFrames + 3);
+  EXPECT_DOUBLE_EQ(cv::mean(kept)[0], 15.0) << "a buffer the caller kept was drawn over";
+  fs::remove_all(dir);
+}
