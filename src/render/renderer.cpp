@@ -882,9 +882,10 @@ void Renderer::drawBackground(const Snapshot& snapshot, const Eigen::Matrix4d& v
   // multisampling, every opaque mesh).
   glBindFramebuffer(GL_FRAMEBUFFER, frame_fbo_);
   glViewport(0, 0, width_, height_);
-  glClearColor(kHorizon.x(), kHorizon.y(), kHorizon.z(), 1.0f);
+  // Depth and stencil only: every pixel's colour is drawn below (the scenery, else the ground or
+  // the sky of the backdrop), so clearing it would be a pass over the frame for nothing.
   glClearStencil(0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+  glClear(GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glUseProgram(scene_prog_);
