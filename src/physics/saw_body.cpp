@@ -1,5 +1,7 @@
 #include "physics/saw_body.h"
 
+#include "physics/separation.h"
+
 #include <btBulletDynamicsCommon.h>
 #include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
 
@@ -10,6 +12,8 @@ btVector3 toBt(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 Eigen::Vector3d toEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 /// The blade is 2 mm thick: Bullet's usual 2 mm skin would triple it.
 constexpr double kBladeMargin_m = 0.0005;
+/// touches(): slack on the margins when a support-plane gap proves two hulls apart (m).
+constexpr double kApartSlack_m = 1e-6;
 }  // namespace
 
 SawBody::SawBody(World& world, const SawBodyParams& p) : world_(world), p_(p) {
@@ -121,9 +125,20 @@ bool SawBody::touches(const btCollisionObject& other) const {
   other.getCollisionShape()->getAabb(other.getWorldTransform(), lo_b, hi_b);
   if (!TestAabbAgainstAabb2(lo_a, hi_a, lo_b, hi_b)) return false;
   bool touch = false;
+  std::size_t pair = 0;
   forEachConvex(shape_.compound.get(), T_blade, [&](const btConvexShape* a, const btTransform& T_a) {
     forEachConvex(other.getCollisionShape(), other.getWorldTransform(), [&](const btConvexShape* b, const btTransform& T_b) {
-      touch = touch || convexTouch(a, T_a, b, T_b, gjk_guess_);
+      if (pair == apart_dirs_W_.size()) apart_dirs_W_.emplace_back(0.0, 0.0, 0.0);
+      btVector3& apart_W = apart_dirs_W_[pair++];
+      if (touch) return;
+      // Apart along the last direction they were found apart in, by more than the two margins:
+      // GJK would say the same (physics/separation.h).
+      if (!apart_W.fuzzyZero() &&
+          supportGap_m(*a, T_a, *b, T_b, apart_W) > a->getMargin() + b->getMargin() + kApartSlack_m) {
+        return;
+      }
+      touch = convexTouch(a, T_a, b, T_b, gjk_guess_);
+      apart_W = touch || gjk_guess_.fuzzyZero() ? btVector3(0.0, 0.0, 0.0) : gjk_guess_.normalized();
     });
   });
   return touch;

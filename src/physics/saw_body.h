@@ -14,6 +14,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 class btRigidBody;
 class btHingeConstraint;
@@ -68,6 +69,10 @@ class SawBody {
   std::unique_ptr<btRigidBody> body_;
   std::unique_ptr<btHingeConstraint> hinge_;
   mutable btVector3 gjk_guess_{0.0, 0.0, 0.0};  ///< touches(): where GJK starts, its last answer
+  /// touches(): for each pair of hulls, in the order they are visited, the direction along which
+  /// GJK last found them apart (zero: none yet). Any direction is a valid test; a recent one is a
+  /// tight one.
+  mutable std::vector<btVector3> apart_dirs_W_;
 };
 
 }  // namespace skyprune::physics

@@ -15,6 +15,7 @@ Eigen::Vector3d toEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 World::World(const WorldParams& p) : dt_s_(1.0 / p.rate_hz) {
   collision_config_ = std::make_unique<btDefaultCollisionConfiguration>();
   dispatcher_ = std::make_unique<btCollisionDispatcher>(collision_config_.get());
+  if (p.separation_test) separation_ = std::make_unique<SeparationTest>(*dispatcher_, *collision_config_);
   broadphase_ = std::make_unique<btDbvtBroadphase>();
   solver_ = std::make_unique<btSequentialImpulseConstraintSolver>();
   world_ = std::make_unique<btDiscreteDynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(),
@@ -122,6 +123,8 @@ bool World::airframeTouches(const std::function<bool(const btCollisionObject*)>&
   }
   return false;
 }
+
+SeparationStats World::separationStats() const { return separation_ ? separation_->stats() : SeparationStats{}; }
 
 bool World::touching(const void* a, const void* b, double distance_m) const {
   const int n = dispatcher_->getNumManifolds();

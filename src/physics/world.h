@@ -7,6 +7,7 @@
 #pragma once
 
 #include "physics/collision_shape.h"
+#include "physics/separation.h"
 #include "physics/sensors.h"
 
 #include <Eigen/Core>
@@ -32,6 +33,9 @@ struct WorldParams {
   double rate_hz = 1000.0;
   double gravity_mps2 = 9.81;
   int solver_iterations = 10;  ///< the constraint solver's iterations per step, >= 1
+  /// Skip Bullet's GJK for convex pairs proved apart (physics/separation.h). The steps are the same
+  /// bits either way; off only to compare against plain Bullet.
+  bool separation_test = true;
 };
 
 struct AirframeBodyParams {
@@ -89,12 +93,16 @@ class World {
   const btRigidBody& airframeBody() const { return *airframe_body_; }
   /// Manifolds between two collision objects with at least one point closer than `distance_m`.
   bool touching(const void* a, const void* b, double distance_m = 0.0) const;
+  /// Convex-pair narrowphase calls so far, and how many of them the separation test skipped
+  /// (all zero with WorldParams::separation_test off).
+  SeparationStats separationStats() const;
 
  private:
   double dt_s_;
   // Owned in creation order; the destructor unlinks the bodies first (bullet3 HelloWorld.cpp).
   std::unique_ptr<btDefaultCollisionConfiguration> collision_config_;
   std::unique_ptr<btCollisionDispatcher> dispatcher_;
+  std::unique_ptr<SeparationTest> separation_;  // outlives the world's collision algorithms
   std::unique_ptr<btBroadphaseInterface> broadphase_;
   std::unique_ptr<btSequentialImpulseConstraintSolver> solver_;
   std::unique_ptr<btDiscreteDynamicsWorld> world_;
