@@ -6,6 +6,8 @@
 // B  a bare loop over the same Bullet world for the same number of ticks: the airframe with the
 //    scenario's mesh, true mass and inertia, held up by a constant hover force, world.step() and
 //    nothing else. A / B is the price of sensors, control, actuators, bookkeeping and summary.
+// B' B with Bullet's own narrowphase for every pair (the separation test off, physics/separation.h):
+//    the loop as plain Bullet would step it; B and the run skip GJK for pairs proved apart.
 // B0 B with no ticks: world construction and mesh import, paid by A and B alike.
 // A' the same run writing its output folder (telemetry.csv, scenario.yaml, summary.json) to a
 //    temporary folder, removed afterwards: the cost of the file I/O.
@@ -74,7 +76,7 @@ struct Timing {
 };
 
 /// B: the same bodies as runScenario creates, stepped for `ticks` with a constant hover force.
-double bareBulletLoop_s(const sim::Scenario& sc, std::int64_t ticks) {
+double bareBulletLoop_s(const sim::Scenario& sc, std::int64_t ticks, bool separation_test = true) {
   const auto start = Clock::now();
   const double mass_kg = sc.robot.mass_kg * sc.plant.mass_scale;
   const Eigen::Vector3d inertia_kgm2 = sc.robot.inertia_kgm2 * sc.plant.inertia_scale;
@@ -85,7 +87,8 @@ double bareBulletLoop_s(const sim::Scenario& sc, std::int64_t ticks) {
     initial.p_WB_m.z() = -assets::meshBounds(assets::loadMeshFile(sc.robot.mesh)).first.z() + physics::kHullMargin_m;
   }
   if (sc.mission.type == sim::MissionType::Cut) initial.p_WB_m = sim::cutGeometry(sc).standoff_p_W_m;
-  physics::World world({sc.physics.rate_hz, sc.physics.gravity_mps2});
+  physics::World world(
+      {.rate_hz = sc.physics.rate_hz, .gravity_mps2 = sc.physics.gravity_mps2, .separation_test = separation_test});
   world.addAirframe({mass_kg, inertia_kgm2, sc.robot.mesh}, initial);
   // A cut mission's world also holds the saw blade on its hinge, the tree and the branch.
   std::optional<sim::CutScene> scene;
@@ -139,6 +142,8 @@ int benchmarkScenario(const std::filesystem::path& scenario_path, const sim::Sce
   // ---- B: bare Bullet loop
   Timing bare;
   for (int r = 0; r < repeat; ++r) bare.add(bareBulletLoop_s(sc, ticks));
+  Timing plain;
+  for (int r = 0; r < repeat; ++r) plain.add(bareBulletLoop_s(sc, ticks, false));
   // B with no ticks: world construction, mesh import and hull building, which A pays as well.
   Timing setup;
   for (int r = 0; r < repeat; ++r) setup.add(bareBulletLoop_s(sc, 0));
@@ -177,6 +182,8 @@ int benchmarkScenario(const std::filesystem::path& scenario_path, const sim::Sce
   std::printf("%-28s %10.4f %12.3f %10.1f\n", "A  runScenario, headless", run.best_s, run.best_s * per_tick, rtf);
   std::printf("%-28s %10.4f %12.3f %10.1f\n", "B  bare Bullet loop", bare.best_s, bare.best_s * per_tick,
               result.sim_time_s / bare.best_s);
+  std::printf("%-28s %10.4f %12.3f %10.1f\n", "B' bare loop, plain Bullet", plain.best_s, plain.best_s * per_tick,
+              result.sim_time_s / plain.best_s);
   if (std::isfinite(run_io.best_s)) {
     std::printf("%-28s %10.4f %12.3f %10.1f   (+%.1f %%, telemetry.csv %.1f kB)\n", "A' runScenario, writing files",
                 run_io.best_s, run_io.best_s * per_tick, result.sim_time_s / run_io.best_s,
@@ -185,13 +192,14 @@ int benchmarkScenario(const std::filesystem::path& scenario_path, const sim::Sce
   std::printf("%-28s %10.4f\n", "B0 world + airframe setup", setup.best_s);
   std::printf("\nA / B           %.3f   (target <= %.1f: %s)\n", ratio, kTargetRatio, verdict(ratio <= kTargetRatio));
   std::printf("(A-B0) / (B-B0) %.3f   (the same, setup taken out of both)\n", stepping_ratio);
+  std::printf("A / B'          %.3f   (against plain Bullet's narrowphase)\n", run.best_s / plain.best_s);
   std::printf("RSS             %.1f MB after loading, %.1f MB right after A\n", rss_loaded_MB, rss_after_run_MB);
   std::printf("peak RSS        %.1f MB after A (target < %.0f MB: %s), %.1f MB at the end\n", peak_after_run_MB,
               kTargetPeak_MB, verdict(peak_after_run_MB < kTargetPeak_MB), peak_end_MB);
   std::printf("\nbench_run: scenario=%s run_s=%.6f bare_s=%.6f ratio=%.4f rtf=%.2f io_run_s=%.6f rss_after_run_mb=%.2f "
-              "peak_rss_mb=%.2f peak_rss_end_mb=%.2f setup_s=%.6f\n",
+              "peak_rss_mb=%.2f peak_rss_end_mb=%.2f setup_s=%.6f plain_bare_s=%.6f\n",
               sc.name.c_str(), run.best_s, bare.best_s, ratio, rtf, run_io.best_s, rss_after_run_MB, peak_after_run_MB,
-              peak_end_MB, setup.best_s);
+              peak_end_MB, setup.best_s, plain.best_s);
   return 0;
 }
 
