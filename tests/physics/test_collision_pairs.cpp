@@ -15,47 +15,21 @@
 
 #include <btBulletDynamicsCommon.h>
 
-#include "physics/saw_body.h"
-#include "physics/tree.h"
-#include "physics/world.h"
+#include "cut_world.h"
 
 namespace {
 
 using namespace skyprune::physics;
 
-constexpr double kMass_kg = 9.0;
+constexpr double kMass_kg = test_support::kAirframeMass_kg;
 constexpr double kG_mps2 = 9.81;
 
-struct Scene {
-  World world{WorldParams{.rate_hz = 1000.0, .gravity_mps2 = kG_mps2}};
-  std::filesystem::path mesh_dir;
-  std::unique_ptr<SawBody> saw;
-  std::unique_ptr<Tree> tree;
-
+/// The cut world, with a hover force for airframe and blade and a push in W on each step.
+struct Scene : test_support::CutWorld {
   Scene(const Eigen::Vector3d& p_WB_m, const Eigen::Quaterniond& q_WB, const Eigen::Vector3d& v_W_mps,
-        const std::string& name) {
-    mesh_dir = std::filesystem::temp_directory_path() / ("skyprune_collision_pairs_" + name);
-    BodyState s;
-    s.p_WB_m = p_WB_m;
-    s.q_WB = q_WB;
-    s.v_WB_W_mps = v_W_mps;
-    world.addAirframe({kMass_kg, Eigen::Vector3d(0.45, 0.80, 1.20),
-                       std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/airframe.obj"},
-                      s);
-    SawBodyParams sp;
-    sp.mesh_path = std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/saw_blade.obj";
-    saw = std::make_unique<SawBody>(world, sp);
-    TreeParams tp;  // trunk axis at x = 1.8 m, limb at z = 1.95 m, branch from (1, 0, 2) upwards
-    tp.mesh_dir = mesh_dir.string();
-    tree = std::make_unique<Tree>(world, tp);
-  }
-  ~Scene() {
-    tree.reset();
-    saw.reset();
-    std::error_code ignored;
-    std::filesystem::remove_all(mesh_dir, ignored);
-  }
-  /// Hover force for airframe and blade, plus a push in W.
+        const std::string& name)
+      : CutWorld(WorldParams{.rate_hz = 1000.0, .gravity_mps2 = kG_mps2}, p_WB_m, q_WB, v_W_mps,
+                 "collision_pairs_" + name) {}
   void step(const Eigen::Vector3d& push_W_N) {
     world.applyAirframeForce_W(Eigen::Vector3d(0.0, 0.0, (kMass_kg + 0.25) * kG_mps2) + push_W_N);
     world.step();

@@ -16,10 +16,8 @@
 
 #include <btBulletDynamicsCommon.h>
 
-#include "physics/saw_body.h"
+#include "cut_world.h"
 #include "physics/separation.h"
-#include "physics/tree.h"
-#include "physics/world.h"
 
 namespace {
 
@@ -73,41 +71,16 @@ TEST(SeparationTest, SupportGapIsALowerBoundOnTheDistance) {
 
 namespace {
 
-constexpr double kMass_kg = 9.0;
+constexpr double kMass_kg = test_support::kAirframeMass_kg;
 constexpr double kG_mps2 = 9.81;
 
-/// The cut world (airframe, blade, tree, branch) with the separation test on or off.
-struct Scene {
-  World world;
-  std::filesystem::path mesh_dir;
-  std::unique_ptr<SawBody> saw;
-  std::unique_ptr<Tree> tree;
-
+/// The cut world with the separation test on or off; a force on the airframe on each step.
+struct Scene : test_support::CutWorld {
   Scene(bool separation_test, const Eigen::Vector3d& p_WB_m, double yaw_rad, const Eigen::Vector3d& v_W_mps,
         const std::string& name)
-      : world(WorldParams{.rate_hz = 1000.0, .gravity_mps2 = kG_mps2, .separation_test = separation_test}) {
-    mesh_dir = std::filesystem::temp_directory_path() /
-               ("skyprune_separation_" + name + (separation_test ? "_on" : "_off"));
-    BodyState s;
-    s.p_WB_m = p_WB_m;
-    s.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()));
-    s.v_WB_W_mps = v_W_mps;
-    world.addAirframe({kMass_kg, Eigen::Vector3d(0.45, 0.80, 1.20),
-                       std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/airframe.obj"},
-                      s);
-    SawBodyParams sp;
-    sp.mesh_path = std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/saw_blade.obj";
-    saw = std::make_unique<SawBody>(world, sp);
-    TreeParams tp;  // trunk axis at x = 1.8 m, limb at z = 1.95 m, branch from (1, 0, 2) upwards
-    tp.mesh_dir = mesh_dir.string();
-    tree = std::make_unique<Tree>(world, tp);
-  }
-  ~Scene() {
-    tree.reset();
-    saw.reset();
-    std::error_code ignored;
-    std::filesystem::remove_all(mesh_dir, ignored);
-  }
+      : CutWorld(WorldParams{.rate_hz = 1000.0, .gravity_mps2 = kG_mps2, .separation_test = separation_test}, p_WB_m,
+                 Eigen::Quaterniond(Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ())), v_W_mps,
+                 "separation_" + name + (separation_test ? "_on" : "_off")) {}
   void step(const Eigen::Vector3d& force_W_N) {
     world.applyAirframeForce_W(force_W_N);
     world.step();
