@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Sweep throughput from -j 1 to -j 2 (target: at least 1.8x on a 2-core machine): the envelope
+# Sweep throughput from -j 1 to -j 2 (target: at least 1.9x on a 2-core machine): the envelope
 # sweep (42 runs of the paper cut) run REPEAT times at each -j, alternating, best of each.
 # The throughput is the sweep's own "runs per second" line: the runs only, not the figure drawn after.
 # Usage: bench/sweep_scaling.sh [BUILD_DIR] [REPEAT]   (default build, 2). Exits 0 whatever the ratio.
@@ -21,4 +21,4 @@ done
 r1="$(best < "$tmp/rate1")"
 r2="$(best < "$tmp/rate2")"
 ratio="$(awk -v a="$r1" -v b="$r2" 'BEGIN { printf "%.2f", b / a }')"
-echo "sweep_scaling: runs_per_s_j1=$r1 runs_per_s_j2=$r2 ratio=$ratio (target >= 1.8) cores=$(nproc)"
+echo "sweep_scaling: runs_per_s_j1=$r1 runs_per_s_j2=$r2 ratio=$ratio (target >= 1.9) cores=$(nproc)"
