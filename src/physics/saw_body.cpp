@@ -12,8 +12,6 @@ btVector3 toBt(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 Eigen::Vector3d toEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 /// The blade is 2 mm thick: Bullet's usual 2 mm skin would triple it.
 constexpr double kBladeMargin_m = 0.0005;
-/// touches(): slack on the margins when a support-plane gap proves two hulls apart (m).
-constexpr double kApartSlack_m = 1e-6;
 }  // namespace
 
 SawBody::SawBody(World& world, const SawBodyParams& p) : world_(world), p_(p) {
@@ -134,7 +132,7 @@ bool SawBody::touches(const btCollisionObject& other) const {
       // Apart along the last direction they were found apart in, by more than the two margins:
       // GJK would say the same (physics/separation.h).
       if (!apart_W.fuzzyZero() &&
-          supportGap_m(*a, T_a, *b, T_b, apart_W) > a->getMargin() + b->getMargin() + kApartSlack_m) {
+          supportGap_m(*a, T_a, *b, T_b, apart_W) > a->getMargin() + b->getMargin() + kSeparationSlack_m) {
         return;
       }
       touch = convexTouch(a, T_a, b, T_b, gjk_guess_);

@@ -13,9 +13,6 @@ namespace skyprune::physics {
 
 namespace {
 
-/// Slack on top of Bullet's own contact distance (m). The gap is exact up to rounding (about
-/// 1e-14 m at these coordinates); a micrometre leaves no doubt.
-constexpr double kSlack_m = 1e-6;
 /// Calls to wait before looking for a new direction after a search that did not prove the pair
 /// apart (a pair that stays close would otherwise pay a full GJK on top of Bullet's every step).
 constexpr int kRetryAfterCalls = 8;
@@ -83,7 +80,7 @@ class SeparationTestingAlgorithm final : public btConvexConvexAlgorithm {
     // GJK adds a point when the cores are closer than the margins plus this distance; the reported
     // distance already has the margins taken off, so count them twice to be safe either way.
     const double contact_m = 2.0 * (shape_a.getMargin() + shape_b.getMargin()) +
-                             manifold->getContactBreakingThreshold() + out.m_closestPointDistanceThreshold + kSlack_m;
+                             manifold->getContactBreakingThreshold() + out.m_closestPointDistanceThreshold + kSeparationSlack_m;
     if (has_direction_ && supportGap_m(shape_a, T_Wa, shape_b, T_Wb, n_W_) > contact_m) return true;
     if (wait_calls_ > 0) {
       --wait_calls_;

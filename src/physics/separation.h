@@ -27,6 +27,10 @@ class btVector3;
 
 namespace skyprune::physics {
 
+/// Slack added to a contact distance before a support-plane gap counts as proof of "apart" (m).
+/// The gap is exact up to rounding (about 1e-14 m at these coordinates); a micrometre leaves no doubt.
+constexpr double kSeparationSlack_m = 1e-6;
+
 /// Distance between the support planes of `a` and `b` along the unit direction `n_W` (from a toward
 /// b), margins left out: a lower bound on the distance between the two cores, for any direction.
 /// Two support-point searches, against a few tens for GJK.
