@@ -38,7 +38,7 @@ target_link_directories(bullet_f64 INTERFACE ${BULLET_ROOT_DIR}/${BULLET_LIBRARY
 target_link_libraries(bullet_f64 INTERFACE BulletDynamics-float64 BulletCollision-float64 LinearMath-float64)
 
 function(skyprune_module name)
-  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*/*.cpp)
   add_library(skyprune_${name} STATIC ${srcs})
   target_include_directories(skyprune_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_compile_options(skyprune_${name} PRIVATE ${SKYPRUNE_WARNINGS})

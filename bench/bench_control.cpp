@@ -83,7 +83,7 @@ const std::vector<TickInput>& inputTable() {
 void flightStackBenchmark(benchmark::State& state, sim::ControllerType type) {
   sim::Scenario sc;
   sc.controller.type = type;
-  sc.mission.type = sim::MissionType::Tracking;
+  sc.mission.type = "tracking";
   const double control_dt_s = 1.0 / sc.controller.rate_hz;
   const std::unique_ptr<control::FlightStack> stack = sim::makeFlightStack(sc, control_dt_s, sc.initial.position_m.z());  // in the air: no land detector
 

@@ -86,14 +86,14 @@ double bareBulletLoop_s(const sim::Scenario& sc, std::int64_t ticks, bool separa
   if (sc.initial.on_ground) {  // placed as runScenario places it: on the skids
     initial.p_WB_m.z() = -assets::meshBounds(assets::loadMeshFile(sc.robot.mesh)).first.z() + physics::kHullMargin_m;
   }
-  if (sc.mission.type == sim::MissionType::Cut) initial.p_WB_m = sim::cutGeometry(sc).standoff_p_W_m;
+  if (sc.mission.type == "cut") initial.p_WB_m = sim::cutGeometry(sc).standoff_p_W_m;
   physics::World world(
       {.rate_hz = sc.physics.rate_hz, .gravity_mps2 = sc.physics.gravity_mps2, .separation_test = separation_test});
   world.addAirframe({mass_kg, inertia_kgm2, sc.robot.mesh}, initial);
   // A cut mission's world also holds the saw blade on its hinge, the tree and the branch.
   std::optional<sim::CutScene> scene;
   const auto mesh_dir = std::filesystem::temp_directory_path() / ("skyprune_bench_meshes_" + std::to_string(getpid()));
-  if (sc.mission.type == sim::MissionType::Cut) scene.emplace(sim::buildCutScene(world, sc, mesh_dir));
+  if (sc.mission.type == "cut") scene.emplace(sim::buildCutScene(world, sc, mesh_dir));
   // Level and at rest, so a body-frame force along +z_B stays vertical: the body floats.
   // With a saw, its blade hangs on the arm: carry its weight and its moment too, so the bodies
   // float still as they do under control (a falling airframe would bench the contact solver).

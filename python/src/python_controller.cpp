@@ -91,7 +91,8 @@ void Observation::fill(const control::AttitudeObservation& o, const sim::Simulat
   cut_depth_m = cut ? cut->depth_m : 0.0;
   cut_diameter_m = cut ? cut->diameter_m : 0.0;
   blade_speed_radps = cut ? cut->blade_speed_radps : 0.0;
-  cut_phase = sim && sim->state().cut_phase ? *sim->state().cut_phase : -1;
+  // The single cut's phase index (a job's phases are numbered otherwise: -1 there, as documented).
+  cut_phase = sim && sim->scenario().mission.type == "cut" && sim->state().phase_index ? *sim->state().phase_index : -1;
 }
 
 // ---------------------------------------------------------------- PythonController

@@ -194,7 +194,7 @@ py::dict PySimulation::state() const {
   d["exit_status"] = sim::toString(st.exit_status);
   d["exit_reason"] = optionalText(st.exit_reason);
   d["phase"] = optionalText(valueText(st.sample.phase));  // None before the first control tick
-  d["phase_index"] = st.cut_phase ? py::object(py::int_(*st.cut_phase)) : py::object(py::none());
+  d["phase_index"] = st.phase_index ? py::object(py::int_(*st.phase_index)) : py::object(py::none());
 
   py::dict truth;
   truth["position_m"] = array(st.truth.p_WB_m);

@@ -20,7 +20,6 @@ std::string valueText(const T& value) {
 }
 
 inline std::string valueText(sim::ControllerType t) { return nameOf(sim::kControllerTypeNames, t); }
-inline std::string valueText(sim::MissionType t) { return nameOf(sim::kMissionTypeNames, t); }
 inline std::string valueText(cutting::SawState s) { return nameOf(cutting::kSawStateNames, s); }
 inline std::string valueText(cutting::Separation s) { return nameOf(cutting::kSeparationNames, s); }
 

@@ -267,7 +267,7 @@ void printRunReport(const sim::Scenario& scenario, const std::filesystem::path& 
                 c["passed"].get<bool>() ? "pass" : "FAIL", c["value"].dump().c_str(), c["limit"].dump().c_str());
   }
   std::printf("outputs: %s/{telemetry.csv, summary.json, scenario.yaml%s}\n", out.string().c_str(),
-              scenario.mission.type == sim::MissionType::Cut ? ", meshes/" : "");
+              scenario.mission.type == "cut" ? ", meshes/" : "");
   if (options.video) {
     std::printf("video: %s (%d frames, %dx%d, rendered on %s)\n", options.video->file.string().c_str(),
                 result.video_frames, options.video->width, options.video->height, result.render_device.c_str());

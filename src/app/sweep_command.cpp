@@ -2,6 +2,8 @@
 
 #include "app/process_pool.h"
 #include "sim/config_io.h"
+#include "sim/missions/mission.h"
+#include "sim/simulation.h"
 #include "sim/run_folder_lock.h"
 
 #include <nlohmann/json.hpp>
@@ -193,7 +195,7 @@ double runBytesEstimate(const sim::Scenario& base) {
   const double rate_hz = base.output.telemetry_rate_hz > 0.0 ? std::min(base.output.telemetry_rate_hz, base.controller.rate_hz)
                                                              : base.controller.rate_hz;
   const double rows = std::floor(base.duration_s * rate_hz) + 2.0;  // the header and the first row
-  const bool meshes = base.mission.type == sim::MissionType::Cut || base.mission.type == sim::MissionType::PruningJob;
+  const bool meshes = sim::missionKind(base.mission.type).carries_saw;
   const double mesh_bytes =
       meshes ? kMeshBytes * static_cast<double>(std::max<std::size_t>(1, base.tree.branches.size())) : 0.0;
   return rows * kBytesPerRow + kFixedBytes + mesh_bytes;
@@ -299,16 +301,6 @@ std::string header(const std::vector<Run>& runs, const std::vector<std::string>&
   return h + ",wall_time_s\n";
 }
 
-void writeAtomic(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw std::runtime_error(tmp.string() + ": write failed");
-  }
-  fs::rename(tmp, path);
-}
-
 std::string runArgsText(const Run& r) {
   std::string t;
   for (const auto& [k, v] : r.values) {
@@ -396,7 +388,7 @@ std::optional<ProcessTask> prepareRun(const Sweep& s, const Run& r, const fs::pa
   t.prepare = [dir, text = std::move(args_text)] {
     fs::create_directories(dir);
     fs::remove(dir / "summary.json");
-    writeAtomic(dir / "set.txt", text);
+    sim::writeFileAtomic(dir / "set.txt", text);
   };
   for (const auto& [k, v] : r.values) {
     t.args.push_back("--set");
@@ -520,17 +512,17 @@ int sweepCommand(const SweepOptions& o) {
   fs::create_directories(out / "runs");
   nlohmann::ordered_json meta = {{"sweep", s.file.string()}, {"sweep_id", s.id}, {"runs_total", runs.size()},
                                  {"shard", std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count)}};
-  writeAtomic(out / "sweep.json", meta.dump(2) + "\n");
+  sim::writeFileAtomic(out / "sweep.json", meta.dump(2) + "\n");
 
   const std::vector<double> wall = runMissing(o, s, mine, out, run_bytes);
 
   // results.csv in index order, whatever order the runs finished in
   const std::vector<std::string> columns =
-      resultColumns(sim::loadScenario(s.base).mission.type == sim::MissionType::PruningJob);
+      resultColumns(sim::loadScenario(s.base).mission.type == "pruning_job");
   std::string csv = header(runs, columns);
   int errors = 0;
   for (std::size_t i = 0; i < mine.size(); ++i) csv += resultsRow(mine[i], runDir(out, mine[i]), wall[i], columns, errors);
-  writeAtomic(out / "results.csv", csv);
+  sim::writeFileAtomic(out / "results.csv", csv);
   std::printf("results: %s (%zu runs, %d without a summary of their own)\n", (out / "results.csv").c_str(), mine.size(),
               errors);
   drawEnvelope(o, s, out);
@@ -591,9 +583,9 @@ int mergeCommand(const std::vector<std::string>& dirs, const std::string& out_di
   for (const auto& [i, line] : rows) csv += line + "\n";
   const fs::path out = out_dir.empty() ? fs::path("out/sweep/merged") : fs::path(out_dir);
   fs::create_directories(out);
-  writeAtomic(out / "results.csv", csv);
+  sim::writeFileAtomic(out / "results.csv", csv);
   nlohmann::ordered_json meta = {{"sweep_id", id}, {"runs_total", total}, {"merged_from", dirs}};
-  writeAtomic(out / "sweep.json", meta.dump(2) + "\n");
+  sim::writeFileAtomic(out / "sweep.json", meta.dump(2) + "\n");
   std::printf("merged %zu of %zu runs into %s\n", rows.size(), total, (out / "results.csv").c_str());
   return missing.empty() ? 0 : 1;
 }

@@ -113,6 +113,8 @@ class FieldChecker {
   void field(const char*, const T&) const {}  // bool, strings, seeds: no range
   template <class E, std::size_t N>
   void choice(const char*, const E&, const EnumNames<E, N>&) const {}
+  template <class C>
+  void choice(const char*, const std::string&, const C&) const {}
   template <class E, std::size_t N>
   void choice(const char*, const std::optional<E>&, const EnumNames<E, N>&) const {}
   template <class T>

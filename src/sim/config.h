@@ -351,12 +351,8 @@ struct CuttingConfig {
   }
 };
 
-enum class MissionType { Tracking, Hover, Path, Cut, PruningJob };
-inline constexpr EnumNames<MissionType, 5> kMissionTypeNames{{{"tracking", MissionType::Tracking},
-                                                              {"hover", MissionType::Hover},
-                                                              {"path", MissionType::Path},
-                                                              {"cut", MissionType::Cut},
-                                                              {"pruning_job", MissionType::PruningJob}}};
+/// The registered mission types' names (sim/missions/registry.cpp): the choices of mission.type.
+std::vector<std::string> missionTypeNames();
 
 /// The order a pruning job takes its targets in: as listed, or always the nearest by route next.
 enum class TargetOrder { Given, Nearest };
@@ -364,7 +360,7 @@ inline constexpr EnumNames<TargetOrder, 2> kTargetOrderNames{
     {{"given", TargetOrder::Given}, {"nearest", TargetOrder::Nearest}}};
 
 struct MissionConfig {
-  MissionType type = MissionType::Tracking;  ///< tracking | hover | path | cut | pruning_job
+  std::string type = "tracking";  ///< a registered mission type: tracking | hover | path | cut | pruning_job
   // pruning jobs: the targets in this order, transit between them clear of the tree and the line
   TargetOrder order = TargetOrder::Given;     ///< given | nearest
   double transit_speed_mps = 0.5;            ///< along the transit route
@@ -391,7 +387,7 @@ struct MissionConfig {
   /// Error of the branch position the mission flies to (perception), W: the truth is branch.base_m.
   Eigen::Vector3d branch_position_error_m{0.0, 0.0, 0.0};
   template <class V> void fields(V& v) {
-    v.choice("type", type, kMissionTypeNames);
+    v.choice("type", type, missionTypeNames());
     v.choice("order", order, kTargetOrderNames);
     v.field("transit_speed_mps", transit_speed_mps, Range::closed(0.05, 3.0));
     v.field("transit_yaw_rate_radps", transit_yaw_rate_radps, Range::closed(0.01, 3.0));

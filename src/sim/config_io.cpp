@@ -413,6 +413,22 @@ void FieldReader::field(const char* key, int& value, int lo, int hi) {
   value = v;
 }
 
+void FieldReader::choice(const char* key, std::string& value, const std::vector<std::string>& choices) {
+  known_.insert(key);
+  const YAML::Node n = lookup(key);
+  if (!n) return;
+  std::string expected = "one of";
+  for (const std::string& c : choices) expected += " " + c;
+  if (!n.IsScalar()) fail(key, n, expected);
+  for (const std::string& c : choices) {
+    if (n.Scalar() == c) {
+      value = c;
+      return;
+    }
+  }
+  fail(key, n, expected);
+}
+
 void FieldReader::choice(const char* key, std::string& value, std::initializer_list<const char*> choices) {
   known_.insert(key);
   const YAML::Node n = lookup(key);
@@ -580,6 +596,9 @@ void FieldWriter::path(const char* key, const std::string& value, const std::str
   field(key, ec ? value : p.lexically_normal().string());
 }
 void FieldWriter::choice(const char* key, const std::string& value, std::initializer_list<const char*>) {
+  out_ << YAML::Key << key << YAML::Value << value;
+}
+void FieldWriter::choice(const char* key, const std::string& value, const std::vector<std::string>&) {
   out_ << YAML::Key << key << YAML::Value << value;
 }
 
@@ -770,7 +789,7 @@ auto speciesTableFor(const Scenario& s, const Reject& bad) {
 
 /// What a cut mission needs.
 void validateCut(const Scenario& s, const Reject& bad) {
-  if (s.mission.type == MissionType::Cut) {
+  if (s.mission.type == "cut") {
     if (s.cutting.species_file.empty()) {
       bad("cutting.species_file", "required for a cut mission (e.g. ../assets/wood_species.yaml)");
     }
@@ -796,7 +815,7 @@ void validateCut(const Scenario& s, const Reject& bad) {
 /// What a pruning job needs: a tree with branches, the cutting model for each, a line of two or more
 /// points; and a tree or a line given with any other mission is an error, not a silent no-op.
 void validateJob(const Scenario& s, const Reject& bad) {
-  if (s.mission.type != MissionType::PruningJob) {
+  if (s.mission.type != "pruning_job") {
     if (!s.tree.branches.empty()) bad("tree.branches", "only read with mission.type pruning_job");
     if (!s.power_line.points_m.empty()) bad("power_line.points_m", "only read with mission.type pruning_job");
     return;

@@ -55,6 +55,7 @@ class FieldReader {
   void field(const char* key, std::uint64_t& value);
   void field(const char* key, int& value, int lo, int hi);
   void choice(const char* key, std::string& value, std::initializer_list<const char*> choices);
+  void choice(const char* key, std::string& value, const std::vector<std::string>& choices);
   /// A number given in the key's unit and kept in SI: value = (number in the file) * scale; range
   /// in the file's unit (e.g. constant_K_Jpmm3 in J/mm^3, kept in J/m^3 with scale 1e9).
   void scaled(const char* key, double& value, double scale, Range range) {
@@ -244,6 +245,7 @@ class FieldWriter {
   void field(const char* key, const std::uint64_t& value);
   void field(const char* key, const int& value, int, int);
   void choice(const char* key, const std::string& value, std::initializer_list<const char*>);
+  void choice(const char* key, const std::string& value, const std::vector<std::string>&);
   template <class E, std::size_t N>
   void choice(const char* key, const E& value, const EnumNames<E, N>& names) {
     out_ << YAML::Key << key << YAML::Value << nameOf(names, value);

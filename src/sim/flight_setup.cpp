@@ -2,6 +2,7 @@
 
 #include "control/builtin_controllers.h"
 #include "sim/controller_plugin.h"
+#include "sim/missions/mission.h"
 #include "sim/robot_geometry.h"
 
 #include <cmath>
@@ -56,9 +57,11 @@ std::unique_ptr<control::FlightStack> makeFlightStack(const Scenario& s, double 
   return std::make_unique<control::FlightStack>(flightStackConfig(s, control_dt_s, rest_z_m), std::move(law));
 }
 
-MissionPoint missionPoint(const MissionConfig& m, double t_s) {
+bool carriesSaw(const Scenario& s) { return missionKind(s.mission.type).carries_saw; }
+
+MissionPoint missionPoint(const MissionConfig& m, double t_s, bool path) {
   MissionPoint out{m.hover_point_m, Eigen::Vector3d::Zero(), false};
-  if (m.type != MissionType::Path || t_s < m.path_start_s) return out;
+  if (!path || t_s < m.path_start_s) return out;
   const Eigen::Vector3d d = m.path_end_m - m.hover_point_m;
   const double length_m = d.norm();
   if (length_m <= 0.0) return out;

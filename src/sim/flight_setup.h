@@ -11,9 +11,7 @@
 namespace skyprune::sim {
 
 /// Whether the scenario's robot carries its saw (cut missions and pruning jobs build the blade).
-inline bool carriesSaw(const Scenario& s) {
-  return s.mission.type == MissionType::Cut || s.mission.type == MissionType::PruningJob;
-}
+bool carriesSaw(const Scenario& s);
 /// The nominal body the controllers fly in scenario s: the airframe, with the blade when it carries one.
 inline NominalBody nominalBody(const Scenario& s) { return nominalBody(s.robot, carriesSaw(s)); }
 
@@ -34,6 +32,7 @@ struct MissionPoint {
   Eigen::Vector3d p_W_m, v_W_mps;
   bool moving = false;  ///< on the straight path, between its ends
 };
-MissionPoint missionPoint(const MissionConfig& m, double t_s);
+/// path: the straight path of a path mission (else the hover point throughout).
+MissionPoint missionPoint(const MissionConfig& m, double t_s, bool path);
 
 }  // namespace skyprune::sim

@@ -1,7 +1,6 @@
 #include "sim/observers.h"
 
 #include "control/math_util.h"
-#include "sim/cut_mission.h"
 
 #include <cmath>
 
@@ -41,16 +40,14 @@ void MetricsObserver::onSample(const Simulation& sim) {
   const Scenario& sc = sim.scenario();
   const control::FlightCommands& cmd = sim.flightStack().commands();
   all_.add(st.euler_true_rad, cmd.attitude_ref.angle_rad);
-  if (st.cut_phase && *st.cut_phase == static_cast<int>(CutMission::Phase::Cut)) {
-    cutting_.add(st.euler_true_rad, cmd.attitude_ref.angle_rad);
-  }
+  if (st.cutting) cutting_.add(st.euler_true_rad, cmd.attitude_ref.angle_rad);
   // The first tick's truth has no derivative yet: the ESO's error counts from the second.
   if (st.control_tick > 1) {
     eso_err_sq_ += (cmd.eso_disturbance_radps2 - st.dist_true_radps2).cwiseAbs2();
     ++eso_samples_;
   }
   const Eigen::Vector3d& p_ref_W_m = st.targets.p_ref_W_m;
-  if (sc.mission.type != MissionType::Tracking) {
+  if (sim.mission().holdsPosition()) {
     pos_err_sq_ += (st.truth.p_WB_m - p_ref_W_m).squaredNorm();
     ++pos_samples_;
   }
@@ -65,12 +62,8 @@ void MetricsObserver::onSample(const Simulation& sim) {
 void MetricsObserver::finish(const Simulation& sim, RunResult& r) const {
   r.attitude = all_.stats();
   r.final_position_error_m = final_position_error_m_;
-  r.job = sim.jobReport();
-  if (const cutting::CutStatus* cs = r.job ? nullptr : sim.cutStatus()) {
-    r.cut = *cs;
-    r.cutting_attitude = cutting_.stats();
-    r.free_piece_final_W_m = sim.freePiecePosition_W_m();
-  }
+  sim.mission().report(r);
+  if (r.cut) r.cutting_attitude = cutting_.stats();  // a single cut's attitude in its cut phase
   if (eso_samples_ > 0) r.eso_rms_error_radps2 = (eso_err_sq_ / static_cast<double>(eso_samples_)).cwiseSqrt();
   if (pos_samples_ > 0) r.rms_position_error_m = std::sqrt(pos_err_sq_ / static_cast<double>(pos_samples_));
   if (collective_samples_ > 0) {

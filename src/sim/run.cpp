@@ -142,8 +142,7 @@ RunResult runLocked(Simulation& sim, const RunOptions& options, std::chrono::ste
   if (!options.out_dir.empty()) {
     std::filesystem::create_directories(options.out_dir);
     writeFileAtomic(options.out_dir / "scenario.yaml", emitScenario(sc));
-    telemetry = std::make_unique<TelemetryWriter>(options.out_dir / "telemetry.csv",
-                                                  sc.mission.type == MissionType::PruningJob);
+    telemetry = std::make_unique<TelemetryWriter>(options.out_dir / "telemetry.csv", sim.mission().telemetryColumns());
     const std::int64_t every_control_ticks =
         sc.output.telemetry_rate_hz <= 0.0 ? 1 : ticksPer(sc.controller.rate_hz, sc.output.telemetry_rate_hz);
     sim.addObserver(telemetry_observer.emplace(*telemetry), sim.controlDivisor() * every_control_ticks);
@@ -179,6 +178,7 @@ RunResult runLocked(Simulation& sim, const RunOptions& options, std::chrono::ste
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   result.real_time_factor = result.wall_time_s > 0.0 ? result.sim_time_s / result.wall_time_s : 0.0;
   result.summary = buildSummary(sc, result);
+  sim.mission().addSummary(result.summary, result);
   result.checks_passed = result.summary["passed"].get<bool>();
   if (!options.out_dir.empty()) {
     writeFileAtomic(options.out_dir / "summary.json", result.summary.dump(2) + "\n");

@@ -30,7 +30,7 @@ constexpr double kDivergedRate_radps = 60.0;
 /// Tilt beyond which the airframe cannot recover (80 deg): the run ends as crashed.
 const double kCosCrashTilt = std::cos(80.0 * M_PI / 180.0);
 
-physics::BodyState initialState(const Scenario& sc) {
+physics::BodyState initialState(const Scenario& sc, const std::optional<Eigen::Vector3d>& mission_start_W_m) {
   physics::BodyState initial;
   initial.p_WB_m = sc.initial.position_m;
   initial.q_WB = quaternionFromEulerZyx({0.0, 0.0, sc.initial.yaw_rad});
@@ -38,7 +38,7 @@ physics::BodyState initialState(const Scenario& sc) {
     // Rest on the skids: the lowest point of the mesh just above the ground plane.
     initial.p_WB_m.z() = -assets::meshBounds(assets::loadMeshFile(sc.robot.mesh)).first.z() + physics::kHullMargin_m;
   }
-  if (sc.mission.type == MissionType::Cut) initial.p_WB_m = cutGeometry(sc).standoff_p_W_m;  // the mission starts at the stand-off
+  if (mission_start_W_m) initial.p_WB_m = *mission_start_W_m;  // a cut starts at its stand-off, say
   return initial;
 }
 
@@ -129,7 +129,7 @@ Scenario withScaledMeshes(const Scenario& sc, const std::filesystem::path& mesh_
 
 }  // namespace
 
-Simulation::Plant::Plant(const Scenario& sc, const std::filesystem::path& mesh_dir)
+Simulation::Plant::Plant(const Scenario& sc, const std::optional<Eigen::Vector3d>& mission_start_W_m)
     : world({sc.physics.rate_hz, sc.physics.gravity_mps2, sc.physics.solver_iterations}),
       rotors(sc.robot.rotors),
       ducts(sc.robot.ducts),
@@ -145,9 +145,7 @@ Simulation::Plant::Plant(const Scenario& sc, const std::filesystem::path& mesh_d
       contact_ring(static_cast<std::size_t>(std::llround(sc.contact_detection.lag_s * sc.physics.rate_hz)) + 1, 0) {
   // The plant: the truth may differ from the robot file the controllers know.
   world.addAirframe({sc.robot.mass_kg * sc.plant.mass_scale, sc.robot.inertia_kgm2 * sc.plant.inertia_scale, sc.robot.mesh},
-                    initialState(sc));
-  if (sc.mission.type == MissionType::Cut) scene.emplace(buildCutScene(world, sc, mesh_dir));
-  if (sc.mission.type == MissionType::PruningJob) job.emplace(buildJobScene(world, sc, mesh_dir));
+                    initialState(sc, mission_start_W_m));
   const double omega_hover_radps =
       std::sqrt(sc.robot.mass_kg * sc.plant.mass_scale * sc.physics.gravity_mps2 / (4.0 * sc.robot.rotors.k_f));
   rotors.setSpeeds(Eigen::Vector4d::Constant(sc.initial.on_ground ? sc.robot.rotors.omega_min_radps : omega_hover_radps));
@@ -160,8 +158,7 @@ Simulation::Simulation(const Scenario& sc, SimulationOptions options)
       control_dt_s_(dt_s_ * static_cast<double>(control_div_)),
       total_ticks_(std::llround(sc.duration_s * sc.physics.rate_hz)),
       mesh_dir_(std::move(options.mesh_dir)) {
-  const bool makes_meshes =
-      sc.mission.type == MissionType::Cut || sc.mission.type == MissionType::PruningJob || hasScaledMeshes(sc);
+  const bool makes_meshes = missionKind(sc.mission.type).carries_saw || hasScaledMeshes(sc);
   if (makes_meshes && mesh_dir_.empty()) mesh_dir_ = temp_mesh_dir_ = makeTempMeshDir();
   user_law_ = options.controller != nullptr;
   build(std::move(options.controller));
@@ -170,45 +167,32 @@ Simulation::Simulation(const Scenario& sc, SimulationOptions options)
 void Simulation::build(std::unique_ptr<control::AttitudeController> law) {
   try {
     plant_scenario_ = withScaledMeshes(scenario_, mesh_dir_);
-    plant_ = std::make_unique<Plant>(plant_scenario_, mesh_dir_);
-    mission_ = std::make_unique<Mission>();
-    if (plant_->scene) {
-      mission_->cut.emplace(scenario_, plant_->scene->geometry, plant_->scene->engine->params().motor.noLoadSpeed_radps());
-    }
-    if (plant_->job) {
-      const JobScene& js = *plant_->job;
-      mission_->job.emplace(scenario_, js.geometry, js.engines.front()->params().motor.noLoadSpeed_radps());
-      Mission::JobLog& log = mission_->job_log;
-      const std::size_t n = js.engines.size();
-      log.power = {scenario_.robot.rotors.k_m, scenario_.robot.power.motor_esc_efficiency,
-                   scenario_.robot.power.duct_W_per_N, scenario_.robot.power.avionics_W,
-                   scenario_.robot.saw.motor.resistance_ohm};
-      log.target_energy.resize(n);
-      log.cutting.resize(n);
-      log.piece_min_m.resize(n);
-      log.piece_hit_s.resize(n);
-    }
+    // The mission's scene is built from the plant's scenario (the meshes it reads) into the world
+    // after the airframe, which stands where the mission starts it.
+    std::unique_ptr<Mission> mission = missionKind(scenario_.mission.type).make(plant_scenario_);
+    plant_ = std::make_unique<Plant>(plant_scenario_, mission->startPosition_W_m());
+    mission_ = std::move(mission);
+    mission_->buildScene(plant_->world, mesh_dir_);
     // Where the plant put the robot: for one on the ground, resting on its skids.
     const double rest_z_m = plant_->world.airframeState().p_WB_m.z();
     flight_ = makeFlightStack(scenario_, control_dt_s_, rest_z_m, std::move(law));
   } catch (...) {
-    plant_.reset();  // the scene's meshes first, then their folder
+    mission_.reset();  // the scene before its world, and its meshes before their folder
+    plant_.reset();
     if (!temp_mesh_dir_.empty()) std::filesystem::remove_all(temp_mesh_dir_);
     throw;
   }
   state_ = SimulationState{};
   state_.truth = plant_->world.airframeState();
-  w_prev_B_radps_ = state_.truth.w_WB_B_radps;
-  w_dot_B_radps2_.setZero();
-  actuator_torque_Nm_.setZero();
-  actuator_thrust_N_ = 0.0;
-  airborne_ = !scenario_.initial.on_ground;
+  state_.w_prev_B_radps = state_.truth.w_WB_B_radps;
+  state_.airborne = !scenario_.initial.on_ground;
 }
 
 void Simulation::reset(std::optional<std::uint64_t> seed) {
   if (seed) scenario_.seed = *seed;
   std::unique_ptr<control::AttitudeController> law = flight_->releaseLaw();
   flight_.reset();
+  mission_.reset();
   plant_.reset();
   if (!temp_mesh_dir_.empty()) std::filesystem::remove_all(temp_mesh_dir_);
   observers_.clear();
@@ -218,6 +202,7 @@ void Simulation::reset(std::optional<std::uint64_t> seed) {
 }
 
 Simulation::~Simulation() {
+  mission_.reset();
   plant_.reset();
   if (!temp_mesh_dir_.empty()) {
     std::error_code ignored;
@@ -231,24 +216,9 @@ void Simulation::addObserver(Observer& observer, std::int64_t every_ticks) {
   observers_.emplace_back(&observer, std::max<std::int64_t>(1, every_ticks));
 }
 
-const cutting::CutStatus* Simulation::cutStatus() const {
-  if (plant_->job) {
-    const int live = mission_->job_log.live;
-    return live >= 0 ? &plant_->job->engines[static_cast<std::size_t>(live)]->status() : nullptr;
-  }
-  return plant_->scene ? &plant_->scene->engine->status() : nullptr;
-}
+const cutting::CutStatus* Simulation::cutStatus() const { return mission_->cutStatus(); }
 
 Eigen::Vector4d Simulation::rotorSpeeds_radps() const { return plant_->rotors.speeds_radps(); }
-
-std::optional<Eigen::Vector3d> Simulation::freePiecePosition_W_m() const {
-  std::optional<Eigen::Vector3d> p;
-  if (!plant_->scene) return p;
-  for (const physics::BranchPiece& piece : plant_->scene->tree->pieces()) {
-    if (piece.name == "free") p = piece.p_W_m;
-  }
-  return p;
-}
 
 void Simulation::advanceTo(double t_s) {
   const auto until = std::min(total_ticks_, static_cast<std::int64_t>(std::llround(t_s / dt_s_)));
@@ -315,14 +285,11 @@ void Simulation::control() {
   // the torque the actuators really produced in it (motor lag included). Everything else (external
   // torques, inertia error, gyroscopic and drag torques) is in F. In the contact frame the law's
   // torque includes lambda x_T f, and about the nominal CoM x_CoM f: the truth uses the same frame.
-  Eigen::Vector3d actuator_torque_frame_Nm = actuator_torque_Nm_;
-  actuator_torque_frame_Nm.y() += flight_->torquePointX_m() * actuator_thrust_N_;
-  state_.dist_true_radps2 = w_dot_B_radps2_ - flight_->b0().cwiseProduct(actuator_torque_frame_Nm);
+  Eigen::Vector3d actuator_torque_frame_Nm = state_.actuator_torque_B_Nm;
+  actuator_torque_frame_Nm.y() += flight_->torquePointX_m() * state_.actuator_thrust_N;
+  state_.dist_true_radps2 = state_.w_dot_B_radps2 - flight_->b0().cwiseProduct(actuator_torque_frame_Nm);
   state_.euler_true_rad = eulerZyxFromQuaternion(state_.truth.q_WB);
-  if (mission_->job && state_.job_phase == static_cast<int>(JobMission::Phase::Cut) && mission_->job_log.live >= 0) {
-    mission_->job_log.cutting[static_cast<std::size_t>(mission_->job_log.live)].add(
-        state_.euler_true_rad, flight_->commands().attitude_ref.angle_rad);
-  }
+  mission_->afterControl(state_, flight_->commands());
   recordSample();
   ++state_.control_tick;
 }
@@ -353,18 +320,12 @@ void Simulation::actuate() {
   const Eigen::Vector3d F_B = rw.force_B_N + dw.force_B_N + physics::dragForce_B(p.drag, v_air_B);
   const Eigen::Vector3d tau_B =
       rw.torque_B_Nm + dw.torque_B_Nm + physics::dragTorque_B(p.drag, truth.w_WB_B_radps) + state_.disturbance_torque_B_Nm;
-  actuator_torque_Nm_ = rw.torque_B_Nm - rw.gyroscopic_B_Nm + dw.torque_B_Nm;
-  actuator_thrust_N_ = rw.force_B_N.z();
+  state_.actuator_torque_B_Nm = rw.torque_B_Nm - rw.gyroscopic_B_Nm + dw.torque_B_Nm;
+  state_.actuator_thrust_N = rw.force_B_N.z();
   p.world.applyAirframeWrench_B(F_B, tau_B, truth.q_WB);
 }
 
-void Simulation::cutBeforeStep() {
-  if (plant_->scene) plant_->scene->engine->beforeStep(state_.t_s, dt_s_);
-  if (plant_->job && mission_->job_log.live >= 0) {
-    // Only the engine of the branch flown to drives the saw and works the wood.
-    plant_->job->engines[static_cast<std::size_t>(mission_->job_log.live)]->beforeStep(state_.t_s, dt_s_);
-  }
-}
+void Simulation::cutBeforeStep() { mission_->beforeStep(state_.t_s, dt_s_); }
 
 void Simulation::integrate() {
   plant_->world.step();
@@ -372,23 +333,20 @@ void Simulation::integrate() {
 }
 
 void Simulation::cutAfterStep() {
-  cutting::CutEngine* live = nullptr;
-  if (plant_->scene) live = plant_->scene->engine.get();
-  if (plant_->job && mission_->job_log.live >= 0) live = plant_->job->engines[static_cast<std::size_t>(mission_->job_log.live)].get();
-  if (live == nullptr) return;
-  cutting::CutEngine& engine = *live;
-  engine.afterStep(state_.t_s + dt_s_);
+  const std::optional<bool> contact = mission_->afterStep(state_.t_s + dt_s_);
+  if (!contact) return;  // no blade is live
   std::vector<char>& ring = plant_->contact_ring;
-  ring[static_cast<std::size_t>(state_.tick) % ring.size()] = engine.status().contact ? 1 : 0;
+  ring[static_cast<std::size_t>(state_.tick) % ring.size()] = *contact ? 1 : 0;
   // The oldest entry in the ring is the contact lag_s ago.
   state_.contact_sensed = ring[static_cast<std::size_t>(state_.tick + 1) % ring.size()] != 0;
 }
 
 void Simulation::check() {
   const physics::BodyState next = plant_->world.airframeState();
-  w_dot_B_radps2_ = (next.w_WB_B_radps - w_prev_B_radps_) / dt_s_;
-  w_prev_B_radps_ = next.w_WB_B_radps;
+  state_.w_dot_B_radps2 = (next.w_WB_B_radps - state_.w_prev_B_radps) / dt_s_;
+  state_.w_prev_B_radps = next.w_WB_B_radps;
   ++state_.tick;
+  state_.t_s = static_cast<double>(state_.tick) * dt_s_;
   if (!finite(next) || next.w_WB_B_radps.norm() > kDivergedRate_radps || next.p_WB_m.norm() > 1e5) {
     state_.exit_status = ExitStatus::Diverged;
     state_.exit_reason = divergedReason(next);
@@ -401,253 +359,54 @@ void Simulation::check() {
     return;
   }
   const bool touching = plant_->world.airframeTouchesGround();
-  if (!airborne_ && !touching && next.p_WB_m.z() > plant_->world.airframeBottom_m() + 0.05) airborne_ = true;
-  if (airborne_ && touching) {
+  if (!state_.airborne && !touching && next.p_WB_m.z() > plant_->world.airframeBottom_m() + 0.05) state_.airborne = true;
+  if (state_.airborne && touching) {
     state_.exit_status = ExitStatus::Crashed;
     state_.exit_reason = "hit the ground";
     return;
   }
   state_.truth = next;
-  if (plant_->job) {
-    watchJob();
-    if (done()) return;
-    // The job over and a second of hover after it: the run ends there.
-    const std::optional<double> finished_s = mission_->job->finishedTime_s();
-    if (finished_s && static_cast<double>(state_.tick) * dt_s_ >= *finished_s + 1.0) {
-      state_.exit_status = ExitStatus::Completed;
-      return;
-    }
-  }
-  if (state_.tick >= total_ticks_) state_.exit_status = ExitStatus::Completed;
-}
-
-void Simulation::watchJob() {
-  Mission::JobLog& log = mission_->job_log;
-  JobScene& js = *plant_->job;
-  const double t_s = static_cast<double>(state_.tick) * dt_s_;  // the end of the step just taken
-  // Energy over the step: the rotors, ducts and saw as they ran through it.
-  const cutting::CutStatus* cs = cutStatus();
-  const PowerDraw pd = electricalPower(log.power, plant_->rotors.speeds_radps(), plant_->ducts.left_N(),
-                                       plant_->ducts.right_N(), cs ? cs->motor_torque_Nm : 0.0,
-                                       cs ? cs->blade_speed_radps : 0.0, cs ? cs->motor_current_A : 0.0);
-  const auto phase = static_cast<std::size_t>(state_.job_phase.value_or(static_cast<int>(JobMission::Phase::Hover)));
-  log.energy.add(pd.total_W(), dt_s_, phase);
-  if (state_.job_target >= 0) log.target_energy[static_cast<std::size_t>(state_.job_target)].add(pd.total_W(), dt_s_, phase);
-  state_.energy_Wh = log.energy.total_Wh();
-  if (state_.energy_Wh >= scenario_.robot.power.battery_capacity_Wh) {
-    state_.exit_status = ExitStatus::BatteryEmpty;
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "battery empty: %.4g Wh drawn of %.4g Wh", state_.energy_Wh,
-                  scenario_.robot.power.battery_capacity_Wh);
-    state_.exit_reason = buf;
+  const Plant& p = *plant_;
+  mission_->watch({state_.t_s, dt_s_, state_.tick % control_div_ == 0, p.world, p.rotors, p.ducts}, state_);
+  state_.energy_Wh = mission_->energy_Wh();
+  if (done()) return;
+  const std::optional<double> end_s = mission_->endTime_s();
+  if (end_s && state_.t_s >= *end_s) {
+    state_.exit_status = ExitStatus::Completed;
     return;
   }
-  if (state_.tick % control_div_ != 0) return;
-  // Safety from the bodies' shapes, every control tick: the robot and each falling piece against
-  // the line, the airframe against the tree.
-  if (!js.line->empty()) {
-    const double beyond_m = log.min_line_m.value_or(std::numeric_limits<double>::infinity());
-    const double d_m = std::min(js.line->distance_m(plant_->world.airframeBody(), beyond_m),
-                                js.line->distance_m(js.saw->body(), beyond_m));
-    if (d_m < beyond_m) {
-      log.min_line_m = d_m;
-      log.min_line_s = t_s;
-    }
-    for (std::size_t i = 0; i < js.trees.size(); ++i) {
-      const btRigidBody* piece = js.trees[i]->freePiece();
-      if (piece == nullptr) continue;
-      const double piece_beyond_m = log.piece_min_m[i].value_or(std::numeric_limits<double>::infinity());
-      const double piece_m = js.line->distance_m(*piece, piece_beyond_m);
-      if (piece_m < piece_beyond_m) log.piece_min_m[i] = piece_m;
-      if (piece_m < scenario_.power_line.clearance_m && !log.piece_hit_s[i]) log.piece_hit_s[i] = t_s;
-    }
-  }
-  // A falling piece is no tree: a contact with one is logged on its own.
-  auto is_piece = [&](const btCollisionObject* o) {
-    return std::any_of(js.trees.begin(), js.trees.end(), [&](const auto& tree) { return o == tree->freePiece(); });
-  };
-  if (plant_->world.airframeTouches([&](const btCollisionObject* o) { return !is_piece(o); })) {
-    ++log.tree_contact_samples;
-    if (!log.tree_contact_s) log.tree_contact_s = t_s;
-  }
-  if (!log.piece_contact_s && plant_->world.airframeTouches(is_piece)) log.piece_contact_s = t_s;
-}
-
-std::optional<JobReport> Simulation::jobReport() const {
-  if (!mission_->job) return std::nullopt;
-  const Mission::JobLog& log = mission_->job_log;
-  const JobScene& js = *plant_->job;
-  JobReport r;
-  r.finished_s = mission_->job->finishedTime_s();
-  for (std::size_t p = 0; p < JobMission::kPhaseCount; ++p) {
-    r.energy_by_phase_Wh.emplace_back(JobMission::name(static_cast<JobMission::Phase>(p)), log.energy.bucket_Wh(p));
-  }
-  r.energy_Wh = log.energy.total_Wh();
-  r.battery_capacity_Wh = scenario_.robot.power.battery_capacity_Wh;
-  r.has_line = !js.line->empty();
-  r.line_clearance_m = scenario_.power_line.clearance_m;
-  r.min_line_distance_m = log.min_line_m;
-  r.min_line_distance_s = log.min_line_s;
-  r.tree_contact_s = log.tree_contact_s;
-  r.tree_contact_samples = log.tree_contact_samples;
-  r.piece_contact_s = log.piece_contact_s;
-  for (const Route& route : mission_->job->routes()) r.routes_W_m.push_back(route.points_W_m);
-  std::vector<bool> listed(js.trees.size(), false);
-  auto report = [&](const JobMission::Visit* v, std::size_t b) {
-    TargetReport t;
-    t.branch = static_cast<int>(b);
-    listed[b] = true;
-    if (v != nullptr) {
-      t.no_route = v->no_route;
-      t.battery_reserve = v->battery_reserve;
-      t.estimate_Wh = v->estimate_Wh;
-      t.transit_start_s = v->transit_start_s;
-      t.arrive_s = v->arrive_s;
-      t.end_s = v->end_s;
-      t.route_length_m = v->route_length_m;
-    }
-    if (t.arrive_s) {
-      t.cut = js.engines[b]->status();
-      t.cutting_attitude = log.cutting[b].stats();
-    }
-    for (std::size_t p = 0; p < JobMission::kPhaseCount; ++p) {
-      const double e = log.target_energy[b].bucket_Wh(p);
-      if (e > 0.0) t.energy_by_phase_Wh.emplace_back(JobMission::name(static_cast<JobMission::Phase>(p)), e);
-    }
-    t.energy_Wh = log.target_energy[b].total_Wh();
-    for (const physics::BranchPiece& piece : js.trees[b]->pieces()) {
-      if (piece.name == "free") t.piece_final_W_m = piece.p_W_m;
-    }
-    t.piece_min_line_distance_m = log.piece_min_m[b];
-    t.piece_hit_line_s = log.piece_hit_s[b];
-    r.targets.push_back(std::move(t));
-  };
-  for (const JobMission::Visit& v : mission_->job->visits()) report(&v, static_cast<std::size_t>(v.branch));
-  for (std::size_t b = 0; b < listed.size(); ++b) {
-    if (!listed[b]) report(nullptr, b);  // never reached: the run ended first
-  }
-  return r;
+  if (state_.tick >= total_ticks_) state_.exit_status = ExitStatus::Completed;
 }
 
 // ---------------------------------------------------------------- the mission and the sample
 
 void Simulation::planMission() {
-  const Scenario& sc = scenario_;
-  const double t_s = state_.t_s;
-  control::FlightTargets& t = state_.targets;
-  const MissionPoint path = missionPoint(sc.mission, t_s);
-  t.p_ref_W_m = path.p_W_m;
-  t.v_ref_W_mps = path.v_W_mps;
-  state_.path_moving = path.moving;
-  t.hold_pitch_level = false;
-  t.duct_feed_N = sc.mission.duct_feed_N;
-  if (mission_->job) planJob();
-  if (mission_->cut) {
-    cutting::CutEngine& engine = *plant_->scene->engine;
-    const cutting::CutStatus& cs = engine.status();
-    mission_->plan = mission_->cut->update({t_s, state_.readings.p_W_m, state_.readings.v_W_mps, cs.blade_speed_radps,
-                                            state_.contact_sensed, cs.separated(),
-                                            cs.failure != cutting::CutFailure::None},
-                                           control_dt_s_);
-    const CutMission::Output& plan = *mission_->plan;
-    t.p_ref_W_m = plan.p_ref_W_m;
-    t.v_ref_W_mps = plan.v_ref_W_mps;
-    state_.path_moving = plan.hold_pitch_level;
-    t.hold_pitch_level = plan.hold_pitch_level;
-    t.duct_feed_N = plan.duct_feed_N;
-    engine.setMotorEnabled(plan.saw_on);
-    state_.cut_phase = static_cast<int>(plan.phase);
-    if (state_.phases.empty() || state_.phases.back().first != CutMission::name(plan.phase)) {
-      state_.phases.emplace_back(CutMission::name(plan.phase), t_s);
-    }
-    if (plan.missed) engine.markMissed(t_s);
-  }
-  const bool tracking = sc.mission.type == MissionType::Tracking;
-  const AxisTarget yaw = evaluateReference(sc.reference.yaw, t_s);
-  // The ducts' feed thrust is a known force: cancel it by feed-forward rather than integrator (in a
-  // cut the feed is the point: it pushes the blade through the wood).
-  const bool cut_mission = mission_->cut.has_value() || mission_->job.has_value();
-  t.a_ref_W_mps2 = -(state_.readings.q_WB * Eigen::Vector3d(cut_mission ? 0.0 : sc.mission.duct_feed_N, 0.0, 0.0)) /
-                   sc.robot.mass_kg;
-  t.a_ref_W_mps2.z() = 0.0;
-  t.yaw_rad = yaw.angle_rad + sc.initial.yaw_rad;
-  t.yaw_rate_radps = yaw.rate_radps;
-  t.yaw_accel_radps2 = yaw.accel_radps2;
-  if (mission_->job) {
-    t.yaw_rad = mission_->job_plan_yaw_rad;
-    t.yaw_rate_radps = mission_->job_plan_yaw_rate_radps;
-    t.yaw_accel_radps2 = 0.0;
-  }
-  t.roll_pitch.reset();
-  if (tracking) {
-    const AxisTarget roll = evaluateReference(sc.reference.roll, t_s);
-    const AxisTarget pitch = evaluateReference(sc.reference.pitch, t_s);
-    t.roll_pitch = control::AttitudeTargets{{roll.angle_rad, pitch.angle_rad, 0.0},
-                                            {roll.rate_radps, pitch.rate_radps, 0.0},
-                                            {roll.accel_radps2, pitch.accel_radps2, 0.0}};
-  }
-}
-
-void Simulation::planJob() {
-  const double t_s = state_.t_s;
-  control::FlightTargets& t = state_.targets;
-  Mission::JobLog& log = mission_->job_log;
-  JobScene& js = *plant_->job;
-  const cutting::CutEngine* engine = log.live >= 0 ? js.engines[static_cast<std::size_t>(log.live)].get() : nullptr;
-  const cutting::CutStatus* cs = engine != nullptr ? &engine->status() : nullptr;
-  const JobMission::Output plan =
-      mission_->job->update({t_s, state_.readings.p_W_m, state_.readings.v_W_mps, js.saw->speed_radps(),
-                             state_.contact_sensed, cs != nullptr && cs->separated(),
-                             cs != nullptr && cs->failure != cutting::CutFailure::None, state_.energy_Wh},
-                            control_dt_s_);
-  if (plan.target >= 0 && plan.target != log.live) {
-    // On to the next branch: the last one's saw is off already (backed off); the new one's engine
-    // runs from here, and the contact sensor starts clear.
-    if (log.live >= 0) js.engines[static_cast<std::size_t>(log.live)]->setMotorEnabled(false);
-    log.live = plan.target;
+  const MissionRequest request =
+      mission_->plan({state_.t_s, control_dt_s_, state_.readings, state_.contact_sensed}, state_.targets);
+  state_.path_moving = request.path_moving;
+  if (request.restart_contact_sensor) {
     std::fill(plant_->contact_ring.begin(), plant_->contact_ring.end(), 0);
     state_.contact_sensed = false;
   }
-  t.p_ref_W_m = plan.p_ref_W_m;
-  t.v_ref_W_mps = plan.v_ref_W_mps;
-  state_.path_moving = plan.hold_pitch_level || plan.phase == JobMission::Phase::Transit ||
-                       plan.phase == JobMission::Phase::Return;
-  t.hold_pitch_level = plan.hold_pitch_level;
-  t.duct_feed_N = plan.duct_feed_N;
-  if (log.live >= 0) {
-    cutting::CutEngine& live = *js.engines[static_cast<std::size_t>(log.live)];
-    live.setMotorEnabled(plan.saw_on);
-    if (plan.missed) live.markMissed(t_s);
+  state_.phase_index = mission_->phaseIndex();
+  state_.cutting = mission_->cutting();
+  state_.target = mission_->target();
+  // The phases a mission sequences (those with an index), each with the time it began.
+  if (state_.phase_index) {
+    const char* name = mission_->phaseName({state_.airborne, state_.truth, state_.targets, state_.path_moving});
+    if (state_.phases.empty() || state_.phases.back().first != name) state_.phases.emplace_back(name, state_.t_s);
   }
-  mission_->job_plan_yaw_rad = plan.yaw_rad;
-  mission_->job_plan_yaw_rate_radps = plan.yaw_rate_radps;
-  state_.job_phase = static_cast<int>(plan.phase);
-  state_.job_target = plan.target;
-  const char* name = JobMission::name(plan.phase);
-  if (state_.phases.empty() || state_.phases.back().first != name) state_.phases.emplace_back(name, t_s);
 }
 
 void Simulation::recordSample() {
-  const Scenario& sc = scenario_;
   const physics::BodyState& truth = state_.truth;
   const control::FlightCommands& cmd = flight_->commands();
   TelemetryRow& row = state_.sample;
   row.t_s = state_.t_s;
-  if (state_.job_phase) {
-    row.phase = JobMission::name(static_cast<JobMission::Phase>(*state_.job_phase));
-    row.target = state_.job_target;
-    row.energy_Wh = state_.energy_Wh;
-  } else if (state_.cut_phase) {
-    row.phase = CutMission::name(static_cast<CutMission::Phase>(*state_.cut_phase));
-  } else if (sc.mission.type == MissionType::Tracking) {
-    row.phase = "tracking";
-  } else if (!airborne_) {
-    row.phase = "takeoff";
-  } else if (sc.initial.on_ground && truth.p_WB_m.z() < state_.targets.p_ref_W_m.z() - 0.2 && !state_.path_moving) {
-    row.phase = "takeoff";
-  } else {
-    row.phase = state_.path_moving ? "path" : "hover";
-  }
+  row.phase = mission_->phaseName({state_.airborne, truth, state_.targets, state_.path_moving});
+  row.target = state_.target;
+  row.energy_Wh = state_.energy_Wh;
+  mission_->fillSample(row);
   row.euler_rad = state_.euler_true_rad;
   row.euler_ref_rad = cmd.attitude_ref.angle_rad;
   row.w_B_radps = truth.w_WB_B_radps;

@@ -4,6 +4,8 @@
 // A tick is a short list of named stages, in this order (Simulation::step):
 //   sense -> control (every physics/control ticks) -> observers -> actuate -> cut (before the step)
 //   -> integrate -> cut (after the step) -> check
+// The mission (sim/missions/mission.h) is called at fixed points of it: its plan in control, its
+// engines around the step, its checks in check. The loop names no mission type.
 // Time is the integer physics tick k, t = k dt. The controller sees sensor readings, never the truth.
 // The only value carried backwards is last tick's achieved/unallocated torque (the ESO's input and
 // the PID's anti-windup), inside the flight stack.
@@ -18,6 +20,7 @@
 #include "physics/world.h"
 #include "render/snapshot.h"
 #include "sim/config.h"
+#include "sim/missions/mission.h"
 #include "sim/telemetry.h"
 #include "sim/video_recorder.h"
 
@@ -93,7 +96,7 @@ class Observer {
 /// Everything a run carries from tick to tick that an observer or a caller may read.
 struct SimulationState {
   std::int64_t tick = 0;              ///< the physics tick about to run (or the last one, once done)
-  double t_s = 0.0;                   ///< tick * dt
+  double t_s = 0.0;                   ///< tick * dt, always (after step() too)
   physics::BodyState truth;           ///< the airframe before this tick's step
   control::FlightReadings readings;   ///< what the sensors said at the last control tick
   control::FlightTargets targets;     ///< what the mission asked at the last control tick
@@ -101,11 +104,20 @@ struct SimulationState {
   Eigen::Vector3d dist_true_radps2 = Eigen::Vector3d::Zero();  ///< the true lumped disturbance, ESO units
   Eigen::Vector3d disturbance_torque_B_Nm = Eigen::Vector3d::Zero();
   bool path_moving = false;           ///< the reference is moving (path missions, advance and cut)
-  std::optional<int> cut_phase;       ///< CutMission::Phase of a cut mission, as int
-  std::optional<int> job_phase;       ///< JobMission::Phase of a pruning job, as int
-  int job_target = -1;                ///< pruning job: the branch flown to or cut (tree.branches index)
-  double energy_Wh = 0.0;             ///< pruning job: drawn from the battery so far
+  std::optional<int> phase_index;     ///< the mission's own phase (its enum as int), last control tick
+  bool cutting = false;               ///< in the mission's cutting phase, last control tick
+  int target = -1;                    ///< the branch flown to or cut (tree.branches index), -1 none
+  double energy_Wh = 0.0;             ///< drawn from the battery so far (missions that meter it)
   bool contact_sensed = false;        ///< the contact sensor, after its lag
+  bool airborne = true;               ///< off the ground (a robot that starts on it: once it left it)
+  /// The airframe's body rate after the last step, and its derivative over that step (the true
+  /// angular acceleration the ESO's truth is judged by).
+  Eigen::Vector3d w_prev_B_radps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d w_dot_B_radps2 = Eigen::Vector3d::Zero();
+  /// What the actuators really produced over the last step (motor lag included): their torque
+  /// (without the rotors' gyroscopic part) and the rotors' thrust along z_B.
+  Eigen::Vector3d actuator_torque_B_Nm = Eigen::Vector3d::Zero();
+  double actuator_thrust_N = 0.0;
   std::int64_t control_tick = 0;      ///< control ticks run so far
   TelemetryRow sample;                ///< the last control tick as one telemetry row
   ExitStatus exit_status = ExitStatus::Running;
@@ -147,8 +159,10 @@ class Simulation {
   /// The airframe mesh the physics and the video use: robot.mesh, or with robot.mesh_scale other
   /// than 1 a scaled copy of it in the mesh folder.
   const std::string& airframeMeshPath() const { return plant_scenario_.robot.mesh; }
-  /// The cut's status, for cut missions.
+  /// The live blade's cut (cut missions and jobs); nullptr: none.
   const cutting::CutStatus* cutStatus() const;
+  /// The scenario's mission (sim/missions/mission.h).
+  const Mission& mission() const { return *mission_; }
   const control::FlightStack& flightStack() const { return *flight_; }
   double dt_s() const { return dt_s_; }
   std::int64_t totalTicks() const { return total_ticks_; }
@@ -166,14 +180,9 @@ class Simulation {
                             const std::array<Eigen::Vector3d, 4>& propeller_hub_B_m) const;
   /// The rotor speeds the motors have now (rad/s).
   Eigen::Vector4d rotorSpeeds_radps() const;
-  /// The cut's branch pieces, for the summary (the free piece's final position).
-  std::optional<Eigen::Vector3d> freePiecePosition_W_m() const;
-  /// A pruning job's report as it stands (nullopt for other missions).
-  std::optional<JobReport> jobReport() const;
 
  private:
-  struct Plant;  // Bullet world, scene, actuators and sensors
-  struct Mission;
+  struct Plant;  // Bullet world, actuators and sensors
 
   void sense();
   void control();
@@ -183,11 +192,9 @@ class Simulation {
   void integrate();
   void cutAfterStep();
   void check();
-  void watchJob();  ///< pruning jobs, in check: energy and battery, line distances, tree contact
 
   void build(std::unique_ptr<control::AttitudeController> law);
   void planMission();
-  void planJob();
   void recordSample();
 
   Scenario scenario_;
@@ -199,17 +206,11 @@ class Simulation {
   std::filesystem::path mesh_dir_;       ///< as asked, or the temporary folder below
   std::filesystem::path temp_mesh_dir_;
   std::unique_ptr<Plant> plant_;
-  std::unique_ptr<Mission> mission_;
+  std::unique_ptr<Mission> mission_;  ///< after plant_: its scene goes before the world
   std::unique_ptr<control::FlightStack> flight_;
   std::vector<std::pair<Observer*, std::int64_t>> observers_;
   std::function<void(const Simulation&)> on_integrated_;
   SimulationState state_;
-  physics::BodyState next_;  ///< the airframe after this tick's step
-  Eigen::Vector3d w_prev_B_radps_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d w_dot_B_radps2_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d actuator_torque_Nm_ = Eigen::Vector3d::Zero();
-  double actuator_thrust_N_ = 0.0;
-  bool airborne_ = true;
   bool user_law_ = false;  ///< the attitude law came from the caller
 };
 

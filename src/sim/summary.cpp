@@ -308,7 +308,7 @@ nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
   const std::string exit_status = toString(r.exit_status);
   s["exit_status"] = exit_status;
   s["exit_reason"] = r.exit_reason.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.exit_reason);
-  s["mission"] = nameOf(kMissionTypeNames, sc.mission.type);
+  s["mission"] = sc.mission.type;
   s["sim_time_s"] = tidy(r.sim_time_s);
   s["wall_time_s"] = tidy(r.wall_time_s);
   s["real_time_factor"] = tidy(r.real_time_factor);

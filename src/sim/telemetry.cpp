@@ -59,16 +59,19 @@ int phaseCode(const char* name) {
   return -1;
 }
 
-TelemetryWriter::TelemetryWriter(const std::filesystem::path& final_path, bool job_columns)
-    : final_path_(final_path), tmp_path_(final_path.string() + ".tmp"), job_columns_(job_columns) {
+TelemetryWriter::TelemetryWriter(const std::filesystem::path& final_path, std::vector<TelemetryColumn> mission_columns)
+    : final_path_(final_path), tmp_path_(final_path.string() + ".tmp"), mission_columns_(std::move(mission_columns)) {
+  if (mission_columns_.size() > kMaxMissionColumns) {
+    throw std::invalid_argument("a mission may add at most " + std::to_string(kMaxMissionColumns) +
+                                " telemetry columns, not " + std::to_string(mission_columns_.size()));
+  }
   file_ = std::fopen(tmp_path_.c_str(), "w");
   if (file_ == nullptr) throw std::runtime_error(tmp_path_.string() + ": cannot open for writing");
-  if (job_columns_) {
-    const std::string header(kHeader);
-    std::fputs((header.substr(0, header.size() - 1) + ",target,energy_Wh\n").c_str(), file_);
-  } else {
-    std::fputs(kHeader, file_);
-  }
+  std::string header(kHeader);
+  header.pop_back();  // the newline
+  for (const TelemetryColumn& c : mission_columns_) header += std::string(",") + c.name;
+  header += '\n';
+  std::fputs(header.c_str(), file_);
   // The header on disk at once: a run whose process dies keeps a telemetry that names its columns
   // (rows follow as the stdio buffer fills, a few kB at a time).
   std::fflush(file_);
@@ -132,9 +135,12 @@ void TelemetryWriter::write(const TelemetryRow& r) {
   n(phaseCode(r.phase));
   n(static_cast<int>(r.allocation_mode));
   n(static_cast<int>(r.saw_state));
-  if (job_columns_) {
-    n(r.target);
-    g(r.energy_Wh, 6);
+  for (std::size_t i = 0; i < mission_columns_.size(); ++i) {
+    if (mission_columns_[i].precision == 0) {
+      n(static_cast<int>(r.mission[i]));
+    } else {
+      g(r.mission[i], mission_columns_[i].precision);
+    }
   }
   b.ch('\n');
   std::fwrite(b.data(), 1, b.size(), file_);

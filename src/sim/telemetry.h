@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace skyprune::sim {
 
@@ -21,6 +22,14 @@ inline constexpr std::array<const char*, 11> kPhaseNames{"takeoff",  "hover",   
                                                          "cut",      "back_off", "return"};
 /// The `phase_code` of a phase name: its index in kPhaseNames, -1 for a name not there.
 int phaseCode(const char* name);
+
+/// A column a mission appends after the contract's (sim/missions/mission.h).
+struct TelemetryColumn {
+  const char* name;  ///< static storage
+  int precision;     ///< significant digits (%.Ng); 0: an integer
+};
+/// The most columns a mission may append.
+inline constexpr std::size_t kMaxMissionColumns = 8;
 
 struct TelemetryRow {
   double t_s = 0.0;
@@ -46,18 +55,19 @@ struct TelemetryRow {
   int contact_sensed = 0;
   double blade_tilt_rad = 0.0;
   double motor_current_A = 0.0;
-  // pruning jobs only (the writer's job columns, at the end of the row)
   int target = -1;          ///< the branch flown to or cut (tree.branches index), -1 none
-  double energy_Wh = 0.0;   ///< drawn from the battery so far
+  double energy_Wh = 0.0;   ///< drawn from the battery so far (missions that meter it)
+  /// The mission's own columns' values, in the order of its telemetryColumns().
+  std::array<double, kMaxMissionColumns> mission{};
 };
 
 /// Writes telemetry to DIR/telemetry.csv.tmp and renames it on close(): a killed run leaves no
 /// file that looks whole.
 class TelemetryWriter {
  public:
-  /// job_columns: a pruning job's `target` and `energy_Wh` columns after the others (other runs'
-  /// files keep exactly the columns of the contract).
-  explicit TelemetryWriter(const std::filesystem::path& final_path, bool job_columns = false);
+  /// mission_columns: the mission's own columns, after the contract's (a pruning job's `target` and
+  /// `energy_Wh`; other missions have none). Throws std::invalid_argument beyond kMaxMissionColumns.
+  explicit TelemetryWriter(const std::filesystem::path& final_path, std::vector<TelemetryColumn> mission_columns = {});
   ~TelemetryWriter();
   TelemetryWriter(const TelemetryWriter&) = delete;
   TelemetryWriter& operator=(const TelemetryWriter&) = delete;
@@ -67,7 +77,7 @@ class TelemetryWriter {
  private:
   std::filesystem::path final_path_, tmp_path_;
   std::FILE* file_ = nullptr;
-  bool job_columns_ = false;
+  std::vector<TelemetryColumn> mission_columns_;
 };
 
 }  // namespace skyprune::sim

@@ -122,9 +122,11 @@ TEST(TelemetryWriterTest, BytesAreThoseOfThePrintfFormats) {
 
 /// The last fields of a row: the text columns, then their codes as the reference's tables give them.
 std::vector<std::string> lastFields(const TelemetryRow& r, bool job_columns, std::size_t n) {
+  std::vector<skyprune::sim::TelemetryColumn> columns;
+  if (job_columns) columns = {{"target", 0}, {"energy_Wh", 6}};
   const auto path = std::filesystem::temp_directory_path() / ("skyprune_codes_" + std::to_string(getpid()) + ".csv");
   {
-    TelemetryWriter w(path, job_columns);
+    TelemetryWriter w(path, columns);
     w.write(r);
     w.close();
   }
@@ -153,7 +155,7 @@ TEST(TelemetryWriterTest, TextColumnsCarryTheirDocumentedCodes) {
   r.phase = "return";
   r.allocation_mode = skyprune::control::AllocationMode::Blend;
   r.saw_state = skyprune::cutting::SawState::Coasting;
-  r.target = 2;
+  r.mission[0] = 2;
   EXPECT_EQ(lastFields(r, true, 5), (std::vector<std::string>{"10", "1", "6", "2", "0"}));
   EXPECT_EQ(skyprune::sim::phaseCode("no such phase"), -1);
 }

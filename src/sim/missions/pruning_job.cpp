@@ -1,0 +1,259 @@
+// mission.type: pruning_job. The targets of tree.branches in turn (sim/job_mission.h is its
+// sequencer, sim/job_scene.h its scene): only the engine of the branch flown to drives the saw and
+// works the wood. Its checks meter the battery (energy per phase and per target), and watch the
+// line (the robot's and each falling piece's distance) and the tree (the airframe's contacts).
+#include "sim/missions/pruning_job.h"
+
+#include "sim/energy.h"
+#include "sim/job_mission.h"
+#include "sim/job_scene.h"
+#include "sim/observers.h"
+#include "sim/scene_snapshot.h"
+#include "sim/simulation.h"
+
+#include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <limits>
+
+namespace skyprune::sim {
+
+namespace {
+
+using Phase = JobMission::Phase;
+using Meter = EnergyMeter<JobMission::kPhaseCount>;
+
+class PruningJob final : public Mission {
+ public:
+  explicit PruningJob(const Scenario& s) : s_(s) {}
+
+  void buildScene(physics::World& world, const std::filesystem::path& mesh_dir) override {
+    scene_.emplace(buildJobScene(world, s_, mesh_dir));
+    sequencer_.emplace(s_, scene_->geometry, scene_->engines.front()->params().motor.noLoadSpeed_radps());
+    const std::size_t n = scene_->engines.size();
+    power_ = {s_.robot.rotors.k_m, s_.robot.power.motor_esc_efficiency, s_.robot.power.duct_W_per_N,
+              s_.robot.power.avionics_W, s_.robot.saw.motor.resistance_ohm};
+    target_energy_.resize(n);
+    cutting_.resize(n);
+    piece_min_m_.resize(n);
+    piece_hit_s_.resize(n);
+  }
+
+  MissionRequest plan(const MissionTick& tick, control::FlightTargets& t) override {
+    const cutting::CutStatus* cs = cutStatus();
+    const JobMission::Output plan =
+        sequencer_->update({tick.t_s, tick.readings.p_W_m, tick.readings.v_W_mps, scene_->saw->speed_radps(),
+                            tick.contact_sensed, cs != nullptr && cs->separated(),
+                            cs != nullptr && cs->failure != cutting::CutFailure::None, energy_.total_Wh()},
+                           tick.dt_s);
+    MissionRequest request;
+    if (plan.target >= 0 && plan.target != live_) {
+      // On to the next branch: the last one's saw is off already (backed off); the new one's engine
+      // runs from here, and the contact sensor starts clear.
+      if (live_ >= 0) liveEngine().setMotorEnabled(false);
+      live_ = plan.target;
+      request.restart_contact_sensor = true;
+    }
+    t.p_ref_W_m = plan.p_ref_W_m;
+    t.v_ref_W_mps = plan.v_ref_W_mps;
+    request.path_moving = plan.hold_pitch_level || plan.phase == Phase::Transit || plan.phase == Phase::Return;
+    t.hold_pitch_level = plan.hold_pitch_level;
+    t.duct_feed_N = plan.duct_feed_N;
+    if (live_ >= 0) {
+      cutting::CutEngine& live = liveEngine();
+      live.setMotorEnabled(plan.saw_on);
+      if (plan.missed) live.markMissed(tick.t_s);
+    }
+    phase_ = plan.phase;
+    target_ = plan.target;
+    // The feed is the point in a cut: no feed-forward cancels it. The heading is the job's.
+    t.a_ref_W_mps2 = feedForward_W_mps2(tick.readings.q_WB, 0.0, s_.robot.mass_kg);
+    t.yaw_rad = plan.yaw_rad;
+    t.yaw_rate_radps = plan.yaw_rate_radps;
+    t.yaw_accel_radps2 = 0.0;
+    t.roll_pitch.reset();
+    return request;
+  }
+
+  void afterControl(const SimulationState& st, const control::FlightCommands& cmd) override {
+    if (phase_ == Phase::Cut && live_ >= 0) {
+      cutting_[static_cast<std::size_t>(live_)].add(st.euler_true_rad, cmd.attitude_ref.angle_rad);
+    }
+  }
+
+  const char* phaseName(const PhaseContext&) const override { return JobMission::name(phase_.value_or(Phase::Hover)); }
+  std::optional<int> phaseIndex() const override {
+    return phase_ ? std::optional<int>(static_cast<int>(*phase_)) : std::nullopt;
+  }
+  bool cutting() const override { return phase_ == Phase::Cut; }
+  int target() const override { return target_; }
+  double energy_Wh() const override { return energy_.total_Wh(); }
+  std::vector<TelemetryColumn> telemetryColumns() const override { return {{"target", 0}, {"energy_Wh", 6}}; }
+  void fillSample(TelemetryRow& row) const override {
+    row.mission[0] = static_cast<double>(target_);
+    row.mission[1] = energy_.total_Wh();
+  }
+
+  void beforeStep(double t_s, double dt_s) override {
+    if (live_ >= 0) liveEngine().beforeStep(t_s, dt_s);
+  }
+  std::optional<bool> afterStep(double t_next_s) override {
+    if (live_ < 0) return std::nullopt;
+    liveEngine().afterStep(t_next_s);
+    return liveEngine().status().contact;
+  }
+
+  void watch(const MissionWatch& w, SimulationState& st) override;
+
+  std::optional<double> endTime_s() const override {
+    // The job over and a second of hover after it: the run ends there.
+    const std::optional<double> finished_s = sequencer_->finishedTime_s();
+    return finished_s ? std::optional<double>(*finished_s + 1.0) : std::nullopt;
+  }
+
+  const cutting::CutStatus* cutStatus() const override {
+    return live_ >= 0 ? &scene_->engines[static_cast<std::size_t>(live_)]->status() : nullptr;
+  }
+
+  void addToSnapshot(render::Snapshot& snap) const override {
+    // Its one saw, every tree with its pieces as they fall, the cut point of the branch flown to
+    // (the robot's own contact point between targets).
+    addSaw(snap, s_.robot.saw, *scene_->saw);
+    for (const std::unique_ptr<physics::Tree>& tree : scene_->trees) addTree(snap, *tree);
+    for (const JobTarget& t : scene_->geometry.targets) {
+      if (t.branch == target_) snap.cut_point_W_m = t.cut_point_W_m;
+    }
+  }
+
+  void report(RunResult& r) const override { r.job = jobReport(); }
+
+ private:
+  cutting::CutEngine& liveEngine() { return *scene_->engines[static_cast<std::size_t>(live_)]; }
+  JobReport jobReport() const;
+
+  const Scenario& s_;
+  std::optional<JobScene> scene_;
+  std::optional<JobMission> sequencer_;
+  std::optional<Phase> phase_;  ///< nullopt before the first control tick
+  int target_ = -1;             ///< the branch flown to or cut (tree.branches index)
+  int live_ = -1;               ///< the branch whose cutting engine runs (the last one flown to)
+  PowerModel power_;
+  Meter energy_;
+  std::vector<Meter> target_energy_;
+  std::vector<AttitudeAccumulator> cutting_;
+  std::vector<std::optional<double>> piece_min_m_, piece_hit_s_;
+  std::optional<double> min_line_m_, min_line_s_, tree_contact_s_;
+  std::optional<double> piece_contact_s_;  ///< the airframe first touched a falling piece
+  long tree_contact_samples_ = 0;
+};
+
+void PruningJob::watch(const MissionWatch& w, SimulationState& st) {
+  const JobScene& js = *scene_;
+  // Energy over the step: the rotors, ducts and saw as they ran through it.
+  const cutting::CutStatus* cs = cutStatus();
+  const PowerDraw pd = electricalPower(power_, w.rotors.speeds_radps(), w.ducts.left_N(), w.ducts.right_N(),
+                                       cs ? cs->motor_torque_Nm : 0.0, cs ? cs->blade_speed_radps : 0.0,
+                                       cs ? cs->motor_current_A : 0.0);
+  const auto phase = static_cast<std::size_t>(phase_.value_or(Phase::Hover));
+  energy_.add(pd.total_W(), w.dt_s, phase);
+  if (target_ >= 0) target_energy_[static_cast<std::size_t>(target_)].add(pd.total_W(), w.dt_s, phase);
+  const double energy_Wh = energy_.total_Wh();
+  if (energy_Wh >= s_.robot.power.battery_capacity_Wh) {
+    st.exit_status = ExitStatus::BatteryEmpty;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "battery empty: %.4g Wh drawn of %.4g Wh", energy_Wh,
+                  s_.robot.power.battery_capacity_Wh);
+    st.exit_reason = buf;
+    return;
+  }
+  if (!w.control_tick) return;
+  // Safety from the bodies' shapes, every control tick: the robot and each falling piece against
+  // the line, the airframe against the tree.
+  if (!js.line->empty()) {
+    const double beyond_m = min_line_m_.value_or(std::numeric_limits<double>::infinity());
+    const double d_m =
+        std::min(js.line->distance_m(w.world.airframeBody(), beyond_m), js.line->distance_m(js.saw->body(), beyond_m));
+    if (d_m < beyond_m) {
+      min_line_m_ = d_m;
+      min_line_s_ = w.t_s;
+    }
+    for (std::size_t i = 0; i < js.trees.size(); ++i) {
+      const btRigidBody* piece = js.trees[i]->freePiece();
+      if (piece == nullptr) continue;
+      const double piece_beyond_m = piece_min_m_[i].value_or(std::numeric_limits<double>::infinity());
+      const double piece_m = js.line->distance_m(*piece, piece_beyond_m);
+      if (piece_m < piece_beyond_m) piece_min_m_[i] = piece_m;
+      if (piece_m < s_.power_line.clearance_m && !piece_hit_s_[i]) piece_hit_s_[i] = w.t_s;
+    }
+  }
+  // A falling piece is no tree: a contact with one is logged on its own.
+  auto is_piece = [&](const btCollisionObject* o) {
+    return std::any_of(js.trees.begin(), js.trees.end(), [&](const auto& tree) { return o == tree->freePiece(); });
+  };
+  if (w.world.airframeTouches([&](const btCollisionObject* o) { return !is_piece(o); })) {
+    ++tree_contact_samples_;
+    if (!tree_contact_s_) tree_contact_s_ = w.t_s;
+  }
+  if (!piece_contact_s_ && w.world.airframeTouches(is_piece)) piece_contact_s_ = w.t_s;
+}
+
+JobReport PruningJob::jobReport() const {
+  const JobScene& js = *scene_;
+  JobReport r;
+  r.finished_s = sequencer_->finishedTime_s();
+  for (std::size_t p = 0; p < JobMission::kPhaseCount; ++p) {
+    r.energy_by_phase_Wh.emplace_back(JobMission::name(static_cast<Phase>(p)), energy_.bucket_Wh(p));
+  }
+  r.energy_Wh = energy_.total_Wh();
+  r.battery_capacity_Wh = s_.robot.power.battery_capacity_Wh;
+  r.has_line = !js.line->empty();
+  r.line_clearance_m = s_.power_line.clearance_m;
+  r.min_line_distance_m = min_line_m_;
+  r.min_line_distance_s = min_line_s_;
+  r.tree_contact_s = tree_contact_s_;
+  r.tree_contact_samples = tree_contact_samples_;
+  r.piece_contact_s = piece_contact_s_;
+  for (const Route& route : sequencer_->routes()) r.routes_W_m.push_back(route.points_W_m);
+  std::vector<bool> listed(js.trees.size(), false);
+  auto report = [&](const JobMission::Visit* v, std::size_t b) {
+    TargetReport t;
+    t.branch = static_cast<int>(b);
+    listed[b] = true;
+    if (v != nullptr) {
+      t.no_route = v->no_route;
+      t.battery_reserve = v->battery_reserve;
+      t.estimate_Wh = v->estimate_Wh;
+      t.transit_start_s = v->transit_start_s;
+      t.arrive_s = v->arrive_s;
+      t.end_s = v->end_s;
+      t.route_length_m = v->route_length_m;
+    }
+    if (t.arrive_s) {
+      t.cut = js.engines[b]->status();
+      t.cutting_attitude = cutting_[b].stats();
+    }
+    for (std::size_t p = 0; p < JobMission::kPhaseCount; ++p) {
+      const double e = target_energy_[b].bucket_Wh(p);
+      if (e > 0.0) t.energy_by_phase_Wh.emplace_back(JobMission::name(static_cast<Phase>(p)), e);
+    }
+    t.energy_Wh = target_energy_[b].total_Wh();
+    for (const physics::BranchPiece& piece : js.trees[b]->pieces()) {
+      if (piece.name == "free") t.piece_final_W_m = piece.p_W_m;
+    }
+    t.piece_min_line_distance_m = piece_min_m_[b];
+    t.piece_hit_line_s = piece_hit_s_[b];
+    r.targets.push_back(std::move(t));
+  };
+  for (const JobMission::Visit& v : sequencer_->visits()) report(&v, static_cast<std::size_t>(v.branch));
+  for (std::size_t b = 0; b < listed.size(); ++b) {
+    if (!listed[b]) report(nullptr, b);  // never reached: the run ended first
+  }
+  return r;
+}
+
+}  // namespace
+
+std::unique_ptr<Mission> makePruningJobMission(const Scenario& s) { return std::make_unique<PruningJob>(s); }
+
+}  // namespace skyprune::sim

@@ -1,0 +1,23 @@
+// The render objects of a mission's scene, with their colours (the video's snapshot): the saw, a
+// tree with its pieces as they fall, and the kerf as the cut engine measures it.
+#pragma once
+
+#include "cutting/cut_engine.h"
+#include "physics/saw_body.h"
+#include "physics/tree.h"
+#include "render/snapshot.h"
+#include "sim/config.h"
+
+namespace skyprune::sim {
+
+/// The blade and its marks at the hinge's angle (Bullet integrates the spin); returns the blade's pose.
+Eigen::Isometry3d addSaw(render::Snapshot& snap, const SawConfig& saw, const physics::SawBody& body);
+
+/// A tree's fixed part (trunk and limb) and its branch pieces where Bullet has them.
+void addTree(render::Snapshot& snap, const physics::Tree& tree);
+
+/// The kerf while the blade is in the wood (nothing otherwise).
+void addKerf(render::Snapshot& snap, const cutting::CutStatus& cs, const physics::Tree& tree,
+             const physics::SawBody& saw, double kerf_m);
+
+}  // namespace skyprune::sim
