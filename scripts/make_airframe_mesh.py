@@ -4,6 +4,7 @@
 B: origin at the CoM, x forward along the cutter arm, y left, z up, metres. Dimensions follow the
 default robot (assets/robots/pruner.yaml): rotors on an X at 0.55 m, ducts at y = +-0.30 m, the saw
 contact point at (0.70, 0, -0.12). Each part is convex, so the physics takes one hull per part.
+airframe_hex.obj is the hexacopter's (assets/robots/pruner_hex.yaml): six rotors on an x6 at 0.60 m.
 
 The saw blade is its own body (it spins on a hinge at the arm tip), so it goes to its own file,
 saw_blade.obj, in the blade frame: origin at the blade centre, z along the spin axis.
@@ -60,6 +61,27 @@ def parts():
         yaw = math.atan2(y, x)
         out.append((f"arm{i}", box(0.5 * x, 0.5 * y, 0.04, arm, 0.04, 0.03, yaw)))
         out.append((f"rotor{i}", cylinder(x, y, 0.08, 0.30, 0.015, "z")))
+    for side, y in (("left", 0.30), ("right", -0.30)):
+        out.append((f"duct_{side}", cylinder(-0.02, y, 0.0, 0.07, 0.16, "x")))
+    out.append(("cutter_arm", box(0.42, 0.0, -0.05, 0.44, 0.05, 0.04)))
+    out.append(("saw_motor", cylinder(0.625, 0.0, -0.085, 0.022, 0.05, "z")))
+    for side, y in (("left", 0.20), ("right", -0.20)):
+        out.append((f"leg_{side}", box(0.0, y, -0.17, 0.04, 0.03, 0.18)))
+        out.append((f"skid_{side}", box(0.0, y, -0.27, 0.50, 0.04, 0.03)))
+    return out
+
+
+def hex_parts():
+    """The hexacopter airframe (assets/robots/pruner_hex.yaml): rotors on an x6 at 0.60 m (rotor 1
+    front-right at -30 deg, numbered counter-clockwise), 0.48 m rotor discs, the quadrotor's hull,
+    ducts, cutter arm, saw motor and skids."""
+    arm = 0.60
+    out = [("hull", box(0.0, 0.0, 0.0, 0.42, 0.30, 0.16))]
+    for i in range(6):
+        t = math.radians(-30.0 + 60.0 * i)
+        x, y = arm * math.cos(t), arm * math.sin(t)
+        out.append((f"arm{i + 1}", box(0.5 * x, 0.5 * y, 0.04, arm, 0.04, 0.03, t)))
+        out.append((f"rotor{i + 1}", cylinder(x, y, 0.08, 0.24, 0.015, "z")))
     for side, y in (("left", 0.30), ("right", -0.30)):
         out.append((f"duct_{side}", cylinder(-0.02, y, 0.0, 0.07, 0.16, "x")))
     out.append(("cutter_arm", box(0.42, 0.0, -0.05, 0.44, 0.05, 0.04)))
@@ -144,6 +166,7 @@ def write_obj(path, header, part_list):
 def main(argv):
     out_dir = argv[1] if len(argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "assets", "meshes")
     write_obj(os.path.join(out_dir, "airframe.obj"), "skyprune airframe, body frame B (x forward, y left, z up), metres", parts())
+    write_obj(os.path.join(out_dir, "airframe_hex.obj"), "skyprune hexacopter airframe, body frame B (x forward, y left, z up), metres", hex_parts())
     write_obj(os.path.join(out_dir, "saw_blade.obj"), "skyprune saw blade, blade frame (origin at its centre, z = spin axis), metres", blade_parts())
     write_obj(os.path.join(out_dir, "propeller.obj"), "skyprune propeller (render only), rotor frame (origin at the hub, z = spin axis), metres", propeller_parts())
     write_obj(os.path.join(out_dir, "saw_blade_marks.obj"), "skyprune saw blade marks (render only), blade frame, metres", blade_mark_parts())

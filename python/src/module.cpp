@@ -225,6 +225,6 @@ PYBIND11_MODULE(_skyprune, m) {
       [](const std::string& text, const std::string& label, const std::filesystem::path& base_dir,
          const std::vector<std::string>& sets) { return sim::parseScenario(text, label, base_dir, sets); },
       "text"_a, "label"_a, "base_dir"_a, "sets"_a);
-  m.def("telemetry_columns", &skyprune::python::telemetryColumnNames,
-        "The telemetry columns, in the order of telemetry.csv.");
+  m.def("telemetry_columns", &skyprune::python::telemetryColumnNames, "rotor_count"_a = 4,
+        "The telemetry columns, in the order of telemetry.csv, for a robot with rotor_count rotors.");
 }

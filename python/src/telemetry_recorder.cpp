@@ -22,8 +22,8 @@ struct Column {
   std::variant<Real, Flag, Text> get;
 };
 
-// The columns of telemetry.csv (sim/telemetry.cpp), in its order; a test compares the names with
-// the file's header.
+// The columns of telemetry.csv (sim/telemetry.cpp), in its order, but for rotor1_radps ..
+// rotorN_radps, which follow vz_mps (one per rotor); a test compares the names with the file's header.
 const std::vector<Column>& columns() {
   static const std::vector<Column> c = {
       {"t_s", Real{[](const Row& r) { return r.t_s; }}},
@@ -43,10 +43,6 @@ const std::vector<Column>& columns() {
       {"vx_mps", Real{[](const Row& r) { return r.v_W_mps[0]; }}},
       {"vy_mps", Real{[](const Row& r) { return r.v_W_mps[1]; }}},
       {"vz_mps", Real{[](const Row& r) { return r.v_W_mps[2]; }}},
-      {"rotor1_radps", Real{[](const Row& r) { return r.rotor_radps[0]; }}},
-      {"rotor2_radps", Real{[](const Row& r) { return r.rotor_radps[1]; }}},
-      {"rotor3_radps", Real{[](const Row& r) { return r.rotor_radps[2]; }}},
-      {"rotor4_radps", Real{[](const Row& r) { return r.rotor_radps[3]; }}},
       {"duct_left_N", Real{[](const Row& r) { return r.duct_left_N; }}},
       {"duct_right_N", Real{[](const Row& r) { return r.duct_right_N; }}},
       {"torque_cmd_x_Nm", Real{[](const Row& r) { return r.torque_cmd_Nm[0]; }}},
@@ -97,7 +93,16 @@ py::dict telemetryColumns(const std::vector<Row>& rows) {
   const auto n = static_cast<py::ssize_t>(rows.size());
   const py::object np_array = py::module_::import("numpy").attr("array");
   py::dict out;
+  const Eigen::Index rotor_count = rows.empty() ? 4 : rows.front().rotor_radps.size();
   for (const Column& c : columns()) {
+    if (std::string(c.name) == "duct_left_N") {
+      for (Eigen::Index k = 0; k < rotor_count; ++k) {
+        py::array_t<double> a(n);
+        double* p = a.mutable_data();
+        for (py::ssize_t i = 0; i < n; ++i) p[i] = rows[static_cast<std::size_t>(i)].rotor_radps[k];
+        out[py::str("rotor" + std::to_string(k + 1) + "_radps")] = a;
+      }
+    }
     if (const Real* real = std::get_if<Real>(&c.get)) {
       py::array_t<double> a(n);
       double* p = a.mutable_data();
@@ -120,9 +125,14 @@ py::dict telemetryColumns(const std::vector<Row>& rows) {
   return out;
 }
 
-std::vector<std::string> telemetryColumnNames() {
+std::vector<std::string> telemetryColumnNames(int rotor_count) {
   std::vector<std::string> names;
-  for (const Column& c : columns()) names.emplace_back(c.name);
+  for (const Column& c : columns()) {
+    if (std::string(c.name) == "duct_left_N") {
+      for (int k = 1; k <= rotor_count; ++k) names.push_back("rotor" + std::to_string(k) + "_radps");
+    }
+    names.emplace_back(c.name);
+  }
   return names;
 }
 

@@ -29,7 +29,7 @@ std::int64_t telemetryEveryTicks(const sim::Simulation& sim);
 /// and saw_state), in the order of telemetry.csv. Needs the GIL.
 pybind11::dict telemetryColumns(const std::vector<sim::TelemetryRow>& rows);
 
-/// The column names, in the order of telemetry.csv.
-std::vector<std::string> telemetryColumnNames();
+/// The column names, in the order of telemetry.csv, for a robot with rotor_count rotors.
+std::vector<std::string> telemetryColumnNames(int rotor_count = 4);
 
 }  // namespace skyprune::python

@@ -206,15 +206,15 @@ MeshFindings checkAirframeMesh(const std::vector<MeshPart>& parts, const Airfram
   f.append(checkMeshSize(parts, "an airframe with " + num(L) + " m arms (rotor span " + num(2.0 * L) + " m)", L / 5.0,
                          3.0 * 2.0 * L, scale_hint));
   if (!f.ok()) return f;
-  for (int r = 0; r < 4; ++r) {
+  for (std::size_t r = 0; r < spec.rotor_hubs_m.size(); ++r) {
     const std::string name = "rotor" + std::to_string(r + 1);
     for (const MeshPart& p : parts) {
       if (p.name != name) continue;
       const auto [lo, hi] = partBounds(p);
       const Eigen::Vector3d centre = 0.5 * (lo + hi);
-      const Eigen::Vector3d off = centre - spec.rotor_hubs_m[static_cast<std::size_t>(r)];
+      const Eigen::Vector3d off = centre - spec.rotor_hubs_m[r];
       if (off.head<2>().norm() > 0.1 * L || std::abs(off.z()) > 0.25 * L) {
-        const Eigen::Vector3d& hub = spec.rotor_hubs_m[static_cast<std::size_t>(r)];
+        const Eigen::Vector3d& hub = spec.rotor_hubs_m[r];
         f.errors.push_back("part '" + name + "' is centred at (" + num(centre.x()) + ", " + num(centre.y()) + ", " +
                            num(centre.z()) + ") m, the robot file puts rotor " + std::to_string(r + 1) + " at (" +
                            num(hub.x()) + ", " + num(hub.y()) + ", " + num(hub.z()) +

@@ -66,13 +66,13 @@ MeshFindings checkBranchMesh(const std::vector<MeshPart>& parts, const BranchMes
 /// The airframe in the body frame, against the robot file.
 struct AirframeMeshSpec {
   double arm_length_m = 0.0;                     ///< rotors.arm_length_m, L
-  std::array<Eigen::Vector3d, 4> rotor_hubs_m;   ///< rotors 1-4 (docs/model.md section 1)
+  std::vector<Eigen::Vector3d> rotor_hubs_m;     ///< rotor 1 first, as the robot file has them
   Eigen::Vector3d blade_centre_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d contact_point_m = Eigen::Vector3d::Zero();
   double blade_radius_m = 0.0;
 };
 /// Geometry (closed); width at most 3 times the rotor span (2 L) and at least L / 5; parts named
-/// "rotor1".."rotor4", where present, centred within 10 % of L of their hub in x-y and within L / 4
+/// "rotor1".."rotorN" (N hubs), where present, centred within 10 % of L of their hub in x-y and within L / 4
 /// in z (a disc may sit above the hubs' plane); the saw held: some vertex within blade_radius_m of
 /// the blade centre or of the contact point.
 MeshFindings checkAirframeMesh(const std::vector<MeshPart>& parts, const AirframeMeshSpec& spec,

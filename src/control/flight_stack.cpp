@@ -2,6 +2,7 @@
 
 #include "physics/frames.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -37,6 +38,7 @@ FlightStack::FlightStack(const FlightStackConfig& c, std::unique_ptr<AttitudeCon
       maybe_landed_(c.landed_below_z_m.has_value()) {
   if (!(c.control_dt_s > 0.0)) throw std::invalid_argument("flight stack: control_dt_s must be > 0");
   if (c.position_divisor < 1) throw std::invalid_argument("flight stack: position_divisor must be >= 1");
+  out_.rotor_omega_radps = RotorVector::Zero(static_cast<Eigen::Index>(c.rotors.size()));
 }
 
 double FlightStack::torquePointX_m() const {
@@ -91,6 +93,13 @@ const FlightCommands& FlightStack::update(const FlightReadings& in, const Flight
   ain.collective_N = position_out_.collective_N;
   ain.torque_Nm = out_.torque_B_Nm;
   ain.feed_N = targets.duct_feed_N;
+  // A rotor failure the allocation knows of can leave the rotors short of yaw (a hexacopter without
+  // one rotor makes none at all in hover): the ducts make it, pushing with the least feed whose
+  // authority covers what is missing; the position loop holds against the push. Never without a
+  // known failure, so a healthy robot's ducts stay as the mission asks.
+  if (allocator_.rotorFailureKnown()) {
+    ain.feed_N = std::max(ain.feed_N, allocator_.yawAssistFeed_N(ain.collective_N, out_.torque_B_Nm.z()));
+  }
   ain.contact_weight = out_.contact_weight;
   ain.x_T_m = config_.contact_point_B_m.x();
   ain.x_com_m = config_.com_B_m.x();

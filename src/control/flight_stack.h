@@ -53,7 +53,7 @@ struct FlightStackConfig {
   double blend_s = 0.0;               ///< Blend: the ramp's length, s
   Eigen::Vector3d torque_limit_Nm = Eigen::Vector3d::Ones();  ///< per axis, about the centre
   EsoConfig eso;                      ///< the observers of [roll, pitch, yaw]
-  RotorGeometry rotors;
+  RotorGeometry rotors = defaultRotorGeometry();  ///< any count (robot.rotors, expanded)
   DuctGeometry ducts;
   PositionLoopConfig position;
   /// Land detector: the robot counts as landed until the position reading rises above this
@@ -92,7 +92,7 @@ struct FlightTargets {
 
 /// The stack's output: actuator commands, and what it decided on the way (for logs and tests).
 struct FlightCommands {
-  Eigen::Vector4d rotor_omega_radps = Eigen::Vector4d::Zero();
+  RotorVector rotor_omega_radps;  ///< one per rotor, rotor 1 first
   double duct_left_N = 0.0, duct_right_N = 0.0;
   AttitudeTargets attitude_ref;                                     ///< what the law was asked
   Eigen::Vector3d torque_B_Nm = Eigen::Vector3d::Zero();            ///< the law's torque after limits
@@ -113,6 +113,11 @@ class FlightStack {
   const FlightCommands& update(const FlightReadings& readings, const FlightTargets& targets, double t_s);
 
   const FlightCommands& commands() const { return out_; }
+  /// A failure detector's finding: rotor i now makes scale[i] of its nominal thrust and torque.
+  /// The allocation is recomputed with those columns scaled (PX4's ActuatorEffectivenessRotors on
+  /// a motor failure); the observers carry on. Throws std::invalid_argument for a bad vector.
+  void setRotorEffectiveness(const RotorVector& scale) { allocator_.setRotorEffectiveness(scale); }
+  const Allocator& allocator() const { return allocator_; }
   /// Input gains b0 = 1/J of the current allocation frame.
   Eigen::Vector3d b0() const { return inertia_kgm2_.cwiseInverse(); }
   AllocationMode allocationMode() const;

@@ -1,46 +1,67 @@
 #include "physics/actuators.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 namespace skyprune::physics {
 
-std::array<Eigen::Vector3d, 4> rotorPositions_B(double arm_length_m) {
-  const double a = arm_length_m / std::sqrt(2.0);
-  return {Eigen::Vector3d(a, -a, 0.0), Eigen::Vector3d(a, a, 0.0), Eigen::Vector3d(-a, a, 0.0),
-          Eigen::Vector3d(-a, -a, 0.0)};
+std::vector<Eigen::Vector3d> rotorPositions_B(const RotorBankParams& rotors) {
+  std::vector<Eigen::Vector3d> out;
+  for (const RotorSpec& r : rotors) out.push_back(r.position_m);
+  return out;
 }
 
-RotorBank::RotorBank(const RotorBankParams& p) : p_(p), pos_B_m_(rotorPositions_B(p.arm_length_m)) {}
-
-void RotorBank::setSpeeds(const Eigen::Vector4d& omega_radps) {
-  omega_radps_ = omega_radps.cwiseMax(p_.omega_min_radps).cwiseMin(p_.omega_max_radps);
+RotorBank::RotorBank(const RotorBankParams& p) : p_(p) {
+  const auto n = static_cast<Eigen::Index>(p_.size());
+  effectiveness_ = RotorVector::Ones(n);
+  omega_min_radps_.resize(n);
+  omega_max_radps_.resize(n);
+  cached_alpha_ = RotorVector::Zero(n);
+  omega_radps_ = RotorVector::Zero(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    omega_min_radps_(i) = p_[static_cast<std::size_t>(i)].omega_min_radps;
+    omega_max_radps_(i) = p_[static_cast<std::size_t>(i)].omega_max_radps;
+  }
 }
 
-void RotorBank::step(const Eigen::Vector4d& omega_cmd_radps, double dt_s) {
-  const Eigen::Vector4d target = omega_cmd_radps.cwiseMax(p_.omega_min_radps).cwiseMin(p_.omega_max_radps);
+void RotorBank::setSpeeds(const RotorVector& omega_radps) {
+  assert(omega_radps.size() == omega_radps_.size());
+  omega_radps_ = omega_radps.cwiseMax(omega_min_radps_).cwiseMin(omega_max_radps_);
+}
+
+void RotorBank::step(const RotorVector& omega_cmd_radps, double dt_s) {
+  assert(omega_cmd_radps.size() == omega_radps_.size());
   if (dt_s != cached_dt_s_) {
     cached_dt_s_ = dt_s;
-    cached_alpha_ = 1.0 - std::exp(-dt_s / p_.time_constant_s);
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      cached_alpha_(static_cast<Eigen::Index>(i)) = 1.0 - std::exp(-dt_s / p_[i].time_constant_s);
+    }
   }
-  omega_radps_ += cached_alpha_ * (target - omega_radps_);
+  for (Eigen::Index i = 0; i < omega_radps_.size(); ++i) {
+    const double target = std::min(std::max(omega_cmd_radps(i), omega_min_radps_(i)), omega_max_radps_(i));
+    omega_radps_(i) += cached_alpha_(i) * (target - omega_radps_(i));
+  }
 }
 
 double RotorBank::angularMomentum_z() const {
   double h = 0.0;
-  for (int i = 0; i < 4; ++i) h += kRotorSpin[static_cast<std::size_t>(i)] * p_.inertia_kgm2 * omega_radps_[i];
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    h += p_[i].spinSign() * p_[i].inertia_kgm2 * omega_radps_[static_cast<Eigen::Index>(i)];
+  }
   return h;
 }
 
 RotorWrench RotorBank::wrench(const Eigen::Vector3d& w_WB_B_radps) const {
   RotorWrench out{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-  for (std::size_t i = 0; i < 4; ++i) {
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const RotorSpec& r = p_[i];
     const double w = omega_radps_[static_cast<Eigen::Index>(i)];
     const double e = effectiveness_[static_cast<Eigen::Index>(i)];
-    const Eigen::Vector3d F_B(0.0, 0.0, e * p_.k_f * w * w);
+    const Eigen::Vector3d F_B(0.0, 0.0, e * r.k_f * w * w);
     out.force_B_N += F_B;
-    out.torque_B_Nm += pos_B_m_[i].cross(F_B);
-    out.torque_B_Nm.z() -= kRotorSpin[i] * e * p_.k_m * w * w;  // reaction opposes the spin
+    out.torque_B_Nm += r.position_m.cross(F_B);
+    out.torque_B_Nm.z() -= r.spinSign() * e * r.k_m * w * w;  // reaction opposes the spin
   }
   // Spinning rotors are gyroscopes. With h the rotors' angular momentum in B (a CCW rotor, seen from
   // above, carries +z), conservation of the total momentum J w + h gives J w' = tau - w x J w - w x h.

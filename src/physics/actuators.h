@@ -1,8 +1,9 @@
 // Rotors and ducted thrusters as force generators (docs/model.md section 2). Pure: Eigen only.
 //
-// Rotor i at p_i in B (X layout, numbering seen from above: 1 front-right CCW, 2 front-left CW,
-// 3 rear-left CCW, 4 rear-right CW). Thrust k_f w^2 along +z_B; reaction torque k_m w^2 about z_B
-// opposite to the spin: CCW rotors (1, 3) push the airframe CW (-z), CW rotors (2, 4) push +z.
+// Rotor i at its hub p_i in B (any number; the default x4 numbered from above 1 front-right CCW,
+// 2 front-left CW, 3 rear-left CCW, 4 rear-right CW), each with its own coefficients and limits.
+// Thrust k_f w^2 along +z_B; reaction torque k_m w^2 about z_B opposite to the spin: a CCW rotor
+// pushes the airframe CW (-z), a CW rotor +z.
 #pragma once
 
 #include <Eigen/Core>
@@ -10,17 +11,18 @@
 
 #include "common/rotor_spec.h"
 
-#include <array>
+#include <vector>
 
 namespace skyprune::physics {
 
-/// The rotors as the plant flies them (the robot file's `robot.rotors`, with the true numbers).
-using RotorBankParams = RotorSpec;
+/// The rotors as the plant flies them (the robot file's `robot.rotors` expanded, with the true
+/// numbers), rotor 1 first.
+using RotorBankParams = std::vector<RotorSpec>;
+/// The default robot's rotors (x4).
+inline RotorBankParams defaultRotorBank() { return RotorsConfig{}.rotors(); }
 
-/// Hub positions p_i in B (z = 0 plane), index 0 = rotor 1.
-std::array<Eigen::Vector3d, 4> rotorPositions_B(double arm_length_m);
-/// Spin sign about +z_B seen from above: +1 CCW, -1 CW.
-constexpr std::array<double, 4> kRotorSpin{+1.0, -1.0, +1.0, -1.0};
+/// Hub positions p_i in B, index 0 = rotor 1.
+std::vector<Eigen::Vector3d> rotorPositions_B(const RotorBankParams& rotors);
 
 struct RotorWrench {
   Eigen::Vector3d force_B_N;    ///< total thrust
@@ -32,24 +34,29 @@ class RotorBank {
  public:
   explicit RotorBank(const RotorBankParams& p);
   /// First-order lag towards the commanded speeds (clamped to the limits), exact discretisation.
-  void step(const Eigen::Vector4d& omega_cmd_radps, double dt_s);
-  void setSpeeds(const Eigen::Vector4d& omega_radps);
-  const Eigen::Vector4d& speeds_radps() const { return omega_radps_; }
+  /// One command per rotor.
+  void step(const RotorVector& omega_cmd_radps, double dt_s);
+  void setSpeeds(const RotorVector& omega_radps);
+  const RotorVector& speeds_radps() const { return omega_radps_; }
+  int count() const { return static_cast<int>(p_.size()); }
   /// Forces and torques on the airframe at body rate w_B (the rotor gyroscopic term
   /// -w x (J_r Omega_r e3) with Omega_r = sum spin_i w_i, sign as in docs/model.md section 2).
   RotorWrench wrench(const Eigen::Vector3d& w_WB_B_radps) const;
   /// Sum of the rotors' spin angular momentum about z_B, kg m^2/s (for the gyroscopic term).
   double angularMomentum_z() const;
   const RotorBankParams& params() const { return p_; }
-  /// A damaged rotor or a failing motor: rotor i (0-3) makes `scale` of its thrust and torque.
-  void setEffectiveness(const Eigen::Vector4d& scale) { effectiveness_ = scale; }
+  /// A damaged rotor or a failing motor: rotor i (index 0 = rotor 1) makes scale[i] of its
+  /// thrust and torque.
+  void setEffectiveness(const RotorVector& scale) { effectiveness_ = scale; }
+  const RotorVector& effectiveness() const { return effectiveness_; }
 
  private:
   RotorBankParams p_;
-  Eigen::Vector4d effectiveness_ = Eigen::Vector4d::Ones();
-  std::array<Eigen::Vector3d, 4> pos_B_m_;
-  double cached_dt_s_ = -1.0, cached_alpha_ = 0.0;  ///< exp() once per step size, not per step
-  Eigen::Vector4d omega_radps_ = Eigen::Vector4d::Zero();
+  RotorVector effectiveness_;
+  RotorVector omega_min_radps_, omega_max_radps_;
+  double cached_dt_s_ = -1.0;  ///< exp() once per step size, not per step
+  RotorVector cached_alpha_;
+  RotorVector omega_radps_;
 };
 
 /// The ducts as the plant flies them (the robot file's `robot.ducts`).

@@ -97,7 +97,7 @@ struct RobotConfig {
   std::string propeller_mesh;
   double propeller_mesh_scale = 1.0;  ///< metres per mesh unit of propeller_mesh (0.001: millimetres)
   Eigen::Vector3d contact_point_m{0.70, 0.0, -0.12};  ///< r_T, saw contact point in B
-  RotorSpec rotors;
+  RotorsConfig rotors;  ///< a layout with shared coefficients, or a list (common/rotor_spec.h)
   DuctSpec ducts;
   DragConfig drag;
   SawConfig saw;
@@ -499,13 +499,18 @@ struct WindConfig {
 
 /// A rotor that loses part of its thrust (a chipped propeller, a failing motor) from start_s on.
 struct RotorFault {
-  int rotor = 1;               ///< 1-4, numbering of docs/model.md section 1
+  int rotor = 1;               ///< 1 to the robot's rotor count (the robot file's numbering)
   double start_s = 0.0;
   double thrust_scale = 0.7;   ///< thrust and reaction torque made, as a fraction of nominal
+  /// A failure detector (PX4's, from ESC telemetry) tells the flight stack this long after start_s,
+  /// and the allocation then scales the rotor's column by thrust_scale; null: never told (the
+  /// observers alone see the loss as a disturbance).
+  std::optional<double> detection_lag_s;
   template <class V> void fields(V& v) {
-    v.field("rotor", rotor, 1, 4);
+    v.field("rotor", rotor, 1, kMaxRotors);
     v.field("start_s", start_s, Range::nonNegative());
     v.field("thrust_scale", thrust_scale, Range::closed(0.0, 1.0));
+    v.field("detection_lag_s", detection_lag_s, Range::nonNegative());
   }
 };
 

@@ -476,6 +476,54 @@ void FieldReader::field(const char* key, PluginParams& value) {
   }
 }
 
+void FieldReader::section(const char* key, RotorsConfig& rotors) {
+  known_.insert(key);
+  const YAML::Node child = lookup(key);
+  if (!child) return;
+  const std::string n_max = std::to_string(kMaxRotors);
+  if (child.IsSequence()) {
+    std::vector<RotorSpec> items;
+    std::size_t i = 0;
+    for (auto it = child.begin(); it != child.end(); ++it, ++i) {
+      const YAML::Node item = *it;
+      const std::string item_key = std::string(key) + "[" + std::to_string(i) + "]";
+      if (!item.IsMap()) fail(item_key.c_str(), item, "a rotor: a mapping with position_m and spin");
+      for (const char* required : {"position_m", "spin"}) {
+        if (!item[required]) {
+          fail(item_key.c_str(), item,
+               std::string("a rotor with ") + required + " (position_m: hub [x, y, z] in B, m; spin: ccw | cw)");
+        }
+      }
+      RotorSpec r = rotors.shared;  // what the item leaves out: the section's coefficients
+      FieldReader sub(item, dotted(item_key.c_str()), origin_);
+      r.fields(sub);
+      sub.finish();
+      items.push_back(r);
+    }
+    if (items.size() < 2 || items.size() > static_cast<std::size_t>(kMaxRotors)) {
+      fail(key, child, "a list of 2 to " + n_max + " rotors (it has " + std::to_string(items.size()) + ")");
+    }
+    rotors.layout = RotorLayout::List;
+    rotors.list = std::move(items);
+    return;
+  }
+  if (child.IsMap() && !origin_.has_lines && rotors.layout == RotorLayout::List && !child["layout"]) {
+    // --set robot.rotors.INDEX.KEY=VALUE on a robot that lists its rotors.
+    list(key, rotors.list);
+    if (rotors.list.size() > static_cast<std::size_t>(kMaxRotors)) fail(key, child, "at most " + n_max + " rotors");
+    return;
+  }
+  if (!child.IsMap()) fail(key, child, "a mapping (layout, arm_length_m, k_f, ...) or a list of rotors");
+  if (rotors.layout == RotorLayout::List && !child["layout"]) {
+    fail(key, child,
+         "a list of rotors (the robot lists its rotors one by one; a mapping here needs a layout: x4 x6 x8 +4 +6 +8)");
+  }
+  FieldReader sub(child, dotted(key), origin_);
+  rotors.fields(sub);
+  sub.finish();
+  if (rotors.layout != RotorLayout::List) rotors.list.clear();
+}
+
 namespace {
 
 /// Levenshtein distance of two key names (short: a row of costs is enough).
@@ -519,6 +567,23 @@ void FieldReader::finish() const {
 }
 
 // ---------------------------------------------------------------- writer
+
+void FieldWriter::section(const char* key, RotorsConfig& rotors) {
+  out_ << YAML::Key << key << YAML::Value;
+  if (rotors.layout != RotorLayout::List) {
+    out_ << YAML::BeginMap;
+    rotors.fields(*this);
+    out_ << YAML::EndMap;
+    return;
+  }
+  out_ << YAML::BeginSeq;
+  for (RotorSpec& r : rotors.list) {
+    out_ << YAML::BeginMap;
+    r.fields(*this);
+    out_ << YAML::EndMap;
+  }
+  out_ << YAML::EndSeq;
+}
 
 void FieldWriter::field(const char* key, const double& value, Range) {
   out_ << YAML::Key << key << YAML::Value << formatValue(value);
@@ -724,11 +789,38 @@ void validateRates(const Scenario& s, const Reject& bad) {
 
 /// The robot can fly.
 void validateRobot(const Scenario& s, const Reject& bad) {
-  if (s.robot.rotors.omega_min_radps >= s.robot.rotors.omega_max_radps) {
-    bad("robot.rotors.omega_min_radps", "expected less than omega_max_radps");
+  const std::vector<RotorSpec> rotors = s.robot.rotors.rotors();
+  const bool listed = s.robot.rotors.layout == RotorLayout::List;
+  for (std::size_t i = 0; i < rotors.size(); ++i) {
+    if (rotors[i].omega_min_radps >= rotors[i].omega_max_radps) {
+      bad(listed ? "robot.rotors[" + std::to_string(i) + "].omega_min_radps" : std::string("robot.rotors.omega_min_radps"),
+          "expected less than omega_max_radps");
+    }
   }
-  const double hover_per_rotor_N = s.robot.mass_kg * s.plant.mass_scale * s.physics.gravity_mps2 / 4.0;
-  const double f_max_N = s.robot.rotors.k_f * s.robot.rotors.omega_max_radps * s.robot.rotors.omega_max_radps;
+  try {
+    const control::RotorMixer geometry(rotors);  // makes all four of thrust, roll, pitch, yaw
+  } catch (const std::invalid_argument& e) {
+    bad("robot.rotors", std::string("expected rotors that can fly: ") + e.what());
+  }
+  // Identical rotors compare with one's F_max; a mixed set with their mean.
+  const auto n = static_cast<double>(rotors.size());
+  double f_max_N = rotors.front().thrustMax_N();
+  bool identical = true;
+  double f_max_sum_N = 0.0;
+  for (const RotorSpec& r : rotors) {
+    identical = identical && r.thrustMax_N() == f_max_N;
+    f_max_sum_N += r.thrustMax_N();
+  }
+  if (!identical) f_max_N = f_max_sum_N / n;
+  const double hover_per_rotor_N = s.robot.mass_kg * s.plant.mass_scale * s.physics.gravity_mps2 / n;
+  for (std::size_t i = 0; i < s.disturbance.rotor_faults.size(); ++i) {
+    const int r = s.disturbance.rotor_faults[i].rotor;
+    if (r > static_cast<int>(rotors.size())) {
+      bad("disturbance.rotor_faults[" + std::to_string(i) + "].rotor",
+          "expected a rotor of the robot, an integer in [1, " + std::to_string(rotors.size()) + "] (it has " +
+              std::to_string(rotors.size()) + " rotors), got " + std::to_string(r));
+    }
+  }
   if (hover_per_rotor_N >= 0.95 * f_max_N) {
     bad("robot.mass_kg", "the rotors cannot lift it: hover needs " + formatValue(hover_per_rotor_N) +
                              " N per rotor, F_max is " + formatValue(f_max_N) + " N");
@@ -891,8 +983,12 @@ void validateMeshes(const Scenario& s, const Reject& bad) {
   const RobotConfig& r = s.robot;
   if (!r.mesh.empty()) {
     assets::AirframeMeshSpec spec;
-    spec.arm_length_m = r.rotors.arm_length_m;
-    spec.rotor_hubs_m = physics::rotorPositions_B(r.rotors.arm_length_m);
+    spec.rotor_hubs_m = physics::rotorPositions_B(r.rotors.rotors());
+    spec.arm_length_m = r.rotors.arm_length_m;  // L; a list's: the farthest hub from the centre
+    if (r.rotors.layout == RotorLayout::List) {
+      spec.arm_length_m = 0.0;
+      for (const Eigen::Vector3d& hub : spec.rotor_hubs_m) spec.arm_length_m = std::max(spec.arm_length_m, hub.head<2>().norm());
+    }
     spec.blade_centre_m = r.saw.blade_centre_m;
     spec.contact_point_m = r.contact_point_m;
     spec.blade_radius_m = r.saw.blade.blade_radius_m;
@@ -903,8 +999,12 @@ void validateMeshes(const Scenario& s, const Reject& bad) {
     const auto parts = load("robot.propeller_mesh", r.propeller_mesh, r.propeller_mesh_scale);
     assets::MeshFindings f = assets::checkMeshGeometry(parts, false);  // video only: a flat disc is fine
     if (f.ok()) {
-      f.append(assets::checkMeshSize(parts, "a propeller on " + formatValue(r.rotors.arm_length_m) + " m arms",
-                                     0.1 * r.rotors.arm_length_m, 2.0 * r.rotors.arm_length_m,
+      double arm_m = r.rotors.arm_length_m;
+      if (r.rotors.layout == RotorLayout::List) {
+        arm_m = 0.0;
+        for (const RotorSpec& rotor : r.rotors.rotors()) arm_m = std::max(arm_m, rotor.position_m.head<2>().norm());
+      }
+      f.append(assets::checkMeshSize(parts, "a propeller on " + formatValue(arm_m) + " m arms", 0.1 * arm_m, 2.0 * arm_m,
                                      "set robot.propeller_mesh_scale: " + formatValue(0.001 * r.propeller_mesh_scale)));
     }
     report(f, "robot.propeller_mesh", r.propeller_mesh, bad);

@@ -102,6 +102,10 @@ class FieldReader {
   /// Each name is updated in place or appended; null clears the list.
   void field(const char* key, PluginParams& value);
 
+  /// `rotors`: a mapping (layout, arm_length_m, shared coefficients) or a list of rotors, each
+  /// with position_m and spin and what else it sets of its own (the rest from the section's).
+  void section(const char* key, RotorsConfig& rotors);
+
   template <class S>
   void section(const char* key, S& s) {
     known_.insert(key);
@@ -262,6 +266,8 @@ class FieldWriter {
   /// expanded scenario runs again from any folder, its own included.
   void path(const char* key, const std::string& value, const std::string* = nullptr);
   void field(const char* key, const PluginParams& value);
+  /// A named layout as its mapping; a list of rotors as the list, every key of every rotor.
+  void section(const char* key, RotorsConfig& rotors);
   template <class S>
   void section(const char* key, S& s) {
     out_ << YAML::Key << key << YAML::Value << YAML::BeginMap;

@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include "common/rotor_spec.h"
+
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -15,7 +17,7 @@
 namespace skyprune::sim {
 
 struct PowerModel {
-  double k_m_Nms2 = 4.0e-6;          ///< rotor reaction-torque coefficient, N m/(rad/s)^2
+  RotorVector k_m_Nms2 = RotorVector::Constant(4, 4.0e-6);  ///< each rotor's reaction-torque coefficient, N m/(rad/s)^2
   double efficiency = 0.8;           ///< motor and ESC: shaft power / electrical power
   double duct_W_per_N = 12.0;
   double avionics_W = 15.0;
@@ -29,11 +31,11 @@ struct PowerDraw {
 
 /// The electrical power drawn with rotor speeds w (rad/s), duct thrusts (N), and the saw's drive
 /// torque (N m), blade speed (rad/s) and current (A).
-inline PowerDraw electricalPower(const PowerModel& m, const Eigen::Vector4d& rotor_radps, double duct_left_N,
+inline PowerDraw electricalPower(const PowerModel& m, const RotorVector& rotor_radps, double duct_left_N,
                                  double duct_right_N, double saw_torque_Nm, double saw_speed_radps, double saw_current_A) {
   PowerDraw p;
   double shaft_W = 0.0;
-  for (int i = 0; i < 4; ++i) shaft_W += m.k_m_Nms2 * std::pow(std::abs(rotor_radps[i]), 3);
+  for (Eigen::Index i = 0; i < rotor_radps.size(); ++i) shaft_W += m.k_m_Nms2[i] * std::pow(std::abs(rotor_radps[i]), 3);
   p.rotors_W = shaft_W / m.efficiency;
   p.ducts_W = m.duct_W_per_N * (std::abs(duct_left_N) + std::abs(duct_right_N));
   const double saw_mech_W = std::max(0.0, saw_torque_Nm * saw_speed_radps);

@@ -15,7 +15,7 @@ control::FlightStackConfig flightStackConfig(const Scenario& s, double control_d
   f.position_divisor = static_cast<int>(std::max<long long>(1, std::llround(c.rate_hz / c.position.rate_hz)));
   f.gyro_cutoff_hz = c.gyro_cutoff_hz;
   f.tilt_ref_cutoff_hz = c.position.attitude_ref_cutoff_hz;
-  f.motor_time_constant_s = c.eso.actuator_lag_model ? s.robot.rotors.time_constant_s : 0.0;
+  f.motor_time_constant_s = c.eso.actuator_lag_model ? nominalMotorTimeConstant_s(s.robot.rotors) : 0.0;
   // The nominal model includes the tool the robot carries (the blade on its hinge), so hover and the
   // advance need no steady torque or thrust that the observers and integrators would have to learn.
   const NominalBody body = nominalBody(s);
@@ -27,7 +27,7 @@ control::FlightStackConfig flightStackConfig(const Scenario& s, double control_d
   f.blend_s = s.allocation_blend_s;
   f.torque_limit_Nm = hoverTorqueAuthority_Nm(s.robot, s.physics.gravity_mps2, body.mass_kg);
   f.eso = c.eso;
-  f.rotors = s.robot.rotors;
+  f.rotors = s.robot.rotors.rotors();
   f.ducts = s.robot.ducts;
   f.position.mass_kg = body.mass_kg;
   f.position.gravity_mps2 = s.physics.gravity_mps2;

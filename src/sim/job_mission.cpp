@@ -1,6 +1,7 @@
 #include "sim/job_mission.h"
 
 #include "sim/flight_setup.h"
+#include "sim/robot_geometry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -49,10 +50,10 @@ JobMission::JobMission(const Scenario& s, const JobGeometry& g, double no_load_s
     : s_(s), g_(g), no_load_speed_radps_(no_load_speed_radps), start_W_m_(s.initial.position_m),
       start_yaw_rad_(s.initial.yaw_rad), hold_W_m_(s.initial.position_m), yaw_hold_rad_(s.initial.yaw_rad) {
   for (std::size_t i = 0; i < g.targets.size(); ++i) remaining_.push_back(static_cast<int>(i));
-  // Hovering, as the flight computer knows the robot: each rotor at sqrt(m g / 4 k_f).
-  const RotorSpec& rotors = s.robot.rotors;
-  const double hover_radps = std::sqrt(nominalBody(s).mass_kg * s.physics.gravity_mps2 / (4.0 * rotors.k_f));
-  hover_W_ = 4.0 * rotors.k_m * std::pow(hover_radps, 3) / s.robot.power.motor_esc_efficiency + s.robot.power.avionics_W;
+  // Hovering, as the flight computer knows the robot: each of N rotors at sqrt(m g / N k_f).
+  hover_W_ = hoverShaftPower_W(s.robot.rotors, nominalBody(s).mass_kg, s.physics.gravity_mps2) /
+                 s.robot.power.motor_esc_efficiency +
+             s.robot.power.avionics_W;
   next(0.0, start_W_m_, -1);
 }
 

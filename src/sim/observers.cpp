@@ -9,6 +9,20 @@ namespace skyprune::sim {
 
 namespace {
 constexpr double kRadToDeg = 180.0 / M_PI;
+
+/// Total rotor thrust at these speeds: sum k_f,i w_i^2 (k_f |w|^2 with one k_f).
+double rotorThrust_N(const RotorsConfig& config, const RotorVector& omega_radps) {
+  const std::vector<RotorSpec> rotors = config.rotors();
+  bool identical = true;
+  for (const RotorSpec& r : rotors) identical = identical && r.k_f == rotors.front().k_f;
+  if (identical) return rotors.front().k_f * omega_radps.squaredNorm();
+  double sum_N = 0.0;
+  for (std::size_t i = 0; i < rotors.size(); ++i) {
+    const double w = omega_radps(static_cast<Eigen::Index>(i));
+    sum_N += rotors[i].k_f * w * w;
+  }
+  return sum_N;
+}
 }  // namespace
 
 void AttitudeAccumulator::add(const Eigen::Vector3d& euler_rad, const Eigen::Vector3d& ref_rad) {
@@ -56,7 +70,7 @@ void MetricsObserver::onSample(const Simulation& sim) {
   }
   if (st.t_s >= sc.duration_s - 1.0) {
     collective_sum_N_ += cmd.collective_N;
-    thrust_sum_N_ += sc.robot.rotors.k_f * sim.rotorSpeeds_radps().squaredNorm();
+    thrust_sum_N_ += rotorThrust_N(sc.robot.rotors, sim.rotorSpeeds_radps());
     ++collective_samples_;
   }
   final_position_error_m_ = (st.truth.p_WB_m - p_ref_W_m).norm();

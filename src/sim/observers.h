@@ -90,8 +90,9 @@ class VideoObserver final : public Observer {
   std::int64_t next_frame_ = 0;     ///< k of the next frame due
   std::function<void(const render::Snapshot&)> on_frame_;
   std::vector<std::string> airframe_parts_;
-  std::array<double, 4> rotor_angle_rad_{};  ///< about +z_B, for the propellers drawn
-  std::array<Eigen::Vector3d, 4> propeller_hub_B_m_;
+  std::vector<double> rotor_angle_rad_;             ///< about +z_B, for the propellers drawn, rotor 1 first
+  std::vector<double> rotor_spin_;                  ///< +1 CCW, -1 CW
+  std::vector<Eigen::Vector3d> propeller_hub_B_m_;
   std::vector<std::pair<double, double>> eso_history_;  ///< pitch z3 against the truth, last 240 frames
   /// The composite's strip charts, the same frames: time, attitude error, cutting force, blade speed.
   std::vector<double> history_t_s_, cutting_force_history_N_, blade_speed_history_radps_;

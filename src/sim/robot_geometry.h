@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <cmath>
+#include <vector>
 
 namespace skyprune::sim {
 
@@ -37,18 +39,43 @@ inline NominalBody nominalBody(const RobotConfig& r, bool with_saw) {
   return {m, c, J_c.diagonal()};
 }
 
+/// The torque each axis has alone at hover (N m): roll, pitch, yaw, from the rotor geometry
+/// (control::RotorMixer::torqueAuthority_Nm; on the x4 4 a min(F_max - F_bar, F_bar - F_min) for
+/// roll and pitch).
 inline Eigen::Vector3d hoverTorqueAuthority_Nm(const RobotConfig& r, double gravity_mps2, double mass_kg) {
-  const RotorSpec& g = r.rotors;
-  const double f_hover_N = mass_kg * gravity_mps2;
-  const double F_bar = f_hover_N / 4.0;
-  const double F_max = g.k_f * g.omega_max_radps * g.omega_max_radps;
-  const double F_min = g.k_f * g.omega_min_radps * g.omega_min_radps;
-  const double dF = std::min(F_max - F_bar, F_bar - F_min);
-  const double a = g.halfSpan_m();
-  return {4.0 * a * dF, 4.0 * a * dF, control::rotorYawAuthority_Nm(g, f_hover_N)};
+  return control::RotorMixer(r.rotors.rotors()).torqueAuthority_Nm(mass_kg * gravity_mps2);
 }
 inline Eigen::Vector3d hoverTorqueAuthority_Nm(const RobotConfig& r, double gravity_mps2) {
   return hoverTorqueAuthority_Nm(r, gravity_mps2, r.mass_kg);
+}
+
+/// The motor lag the controller assumes: the rotors' time constant (their mean where they differ).
+inline double nominalMotorTimeConstant_s(const RotorsConfig& rotors) {
+  const std::vector<RotorSpec> all = rotors.rotors();
+  double sum_s = 0.0;
+  bool identical = true;
+  for (const RotorSpec& r : all) {
+    sum_s += r.time_constant_s;
+    identical = identical && r.time_constant_s == all.front().time_constant_s;
+  }
+  return identical ? all.front().time_constant_s : sum_s / static_cast<double>(all.size());
+}
+
+/// The rotors' electrical power at hover with nominal mass m (W of shaft power k_m w^3 each, every
+/// rotor carrying m g / N), before the motor-and-ESC efficiency.
+inline double hoverShaftPower_W(const RotorsConfig& rotors, double mass_kg, double gravity_mps2) {
+  const std::vector<RotorSpec> all = rotors.rotors();
+  const auto n = static_cast<double>(all.size());
+  const RotorSpec& r0 = all.front();
+  bool identical = true;
+  for (const RotorSpec& r : all) identical = identical && r.k_f == r0.k_f && r.k_m == r0.k_m;
+  if (identical) {  // N k_m w^3 with one w
+    const double hover_radps = std::sqrt(mass_kg * gravity_mps2 / (n * r0.k_f));
+    return n * r0.k_m * std::pow(hover_radps, 3);
+  }
+  double sum_W = 0.0;
+  for (const RotorSpec& r : all) sum_W += r.k_m * std::pow(std::sqrt(mass_kg * gravity_mps2 / (n * r.k_f)), 3);
+  return sum_W;
 }
 
 }  // namespace skyprune::sim

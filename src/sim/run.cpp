@@ -143,7 +143,7 @@ RunResult runLocked(Simulation& sim, const RunOptions& options, std::chrono::ste
     std::filesystem::create_directories(options.out_dir);
     writeFileAtomic(options.out_dir / "scenario.yaml", emitScenario(sc));
     telemetry = std::make_unique<TelemetryWriter>(options.out_dir / "telemetry.csv",
-                                                  sc.mission.type == MissionType::PruningJob);
+                                                  sc.mission.type == MissionType::PruningJob, sc.robot.rotors.count());
     const std::int64_t every_control_ticks =
         sc.output.telemetry_rate_hz <= 0.0 ? 1 : ticksPer(sc.controller.rate_hz, sc.output.telemetry_rate_hz);
     sim.addObserver(telemetry_observer.emplace(*telemetry), sim.controlDivisor() * every_control_ticks);

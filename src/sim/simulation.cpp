@@ -127,11 +127,19 @@ Scenario withScaledMeshes(const Scenario& sc, const std::filesystem::path& mesh_
   return out;
 }
 
+/// Each rotor's reaction-torque coefficient, rotor 1 first (the power model's).
+RotorVector rotorKm(const RotorsConfig& rotors) {
+  const std::vector<RotorSpec> all = rotors.rotors();
+  RotorVector k_m(static_cast<Eigen::Index>(all.size()));
+  for (std::size_t i = 0; i < all.size(); ++i) k_m(static_cast<Eigen::Index>(i)) = all[i].k_m;
+  return k_m;
+}
+
 }  // namespace
 
 Simulation::Plant::Plant(const Scenario& sc, const std::filesystem::path& mesh_dir)
     : world({sc.physics.rate_hz, sc.physics.gravity_mps2, sc.physics.solver_iterations}),
-      rotors(sc.robot.rotors),
+      rotors(sc.robot.rotors.rotors()),
       ducts(sc.robot.ducts),
       drag{sc.robot.drag.linear_Nspm, sc.robot.drag.quadratic_Ns2pm2, sc.robot.drag.angular_Nmspr},
       wind{sc.disturbance.wind.velocity_mps, sc.disturbance.wind.gust_amplitude_mps, sc.disturbance.wind.gust_frequency_hz},
@@ -148,9 +156,16 @@ Simulation::Plant::Plant(const Scenario& sc, const std::filesystem::path& mesh_d
                     initialState(sc));
   if (sc.mission.type == MissionType::Cut) scene.emplace(buildCutScene(world, sc, mesh_dir));
   if (sc.mission.type == MissionType::PruningJob) job.emplace(buildJobScene(world, sc, mesh_dir));
-  const double omega_hover_radps =
-      std::sqrt(sc.robot.mass_kg * sc.plant.mass_scale * sc.physics.gravity_mps2 / (4.0 * sc.robot.rotors.k_f));
-  rotors.setSpeeds(Eigen::Vector4d::Constant(sc.initial.on_ground ? sc.robot.rotors.omega_min_radps : omega_hover_radps));
+  // Each rotor's share of the weight at the start (or idle on the ground).
+  const physics::RotorBankParams& rp = rotors.params();
+  const auto n_rotors = static_cast<double>(rp.size());
+  RotorVector omega_start_radps(rotors.count());
+  for (std::size_t i = 0; i < rp.size(); ++i) {
+    const double omega_hover_radps =
+        std::sqrt(sc.robot.mass_kg * sc.plant.mass_scale * sc.physics.gravity_mps2 / (n_rotors * rp[i].k_f));
+    omega_start_radps(static_cast<Eigen::Index>(i)) = sc.initial.on_ground ? rp[i].omega_min_radps : omega_hover_radps;
+  }
+  rotors.setSpeeds(omega_start_radps);
 }
 
 Simulation::Simulation(const Scenario& sc, SimulationOptions options)
@@ -180,7 +195,7 @@ void Simulation::build(std::unique_ptr<control::AttitudeController> law) {
       mission_->job.emplace(scenario_, js.geometry, js.engines.front()->params().motor.noLoadSpeed_radps());
       Mission::JobLog& log = mission_->job_log;
       const std::size_t n = js.engines.size();
-      log.power = {scenario_.robot.rotors.k_m, scenario_.robot.power.motor_esc_efficiency,
+      log.power = {rotorKm(scenario_.robot.rotors), scenario_.robot.power.motor_esc_efficiency,
                    scenario_.robot.power.duct_W_per_N, scenario_.robot.power.avionics_W,
                    scenario_.robot.saw.motor.resistance_ohm};
       log.target_energy.resize(n);
@@ -239,7 +254,7 @@ const cutting::CutStatus* Simulation::cutStatus() const {
   return plant_->scene ? &plant_->scene->engine->status() : nullptr;
 }
 
-Eigen::Vector4d Simulation::rotorSpeeds_radps() const { return plant_->rotors.speeds_radps(); }
+RotorVector Simulation::rotorSpeeds_radps() const { return plant_->rotors.speeds_radps(); }
 
 std::optional<Eigen::Vector3d> Simulation::freePiecePosition_W_m() const {
   std::optional<Eigen::Vector3d> p;
@@ -336,11 +351,15 @@ void Simulation::notifyObservers() {
 void Simulation::actuate() {
   Plant& p = *plant_;
   if (!scenario_.disturbance.rotor_faults.empty()) {
-    Eigen::Vector4d effectiveness = Eigen::Vector4d::Ones();
+    // What the rotors make, and what a failure detector has told the allocation so far.
+    RotorVector effectiveness = RotorVector::Ones(p.rotors.count());
+    RotorVector detected = RotorVector::Ones(p.rotors.count());
     for (const RotorFault& f : scenario_.disturbance.rotor_faults) {
       if (state_.t_s >= f.start_s) effectiveness[f.rotor - 1] *= f.thrust_scale;
+      if (f.detection_lag_s && state_.t_s >= f.start_s + *f.detection_lag_s) detected[f.rotor - 1] *= f.thrust_scale;
     }
     p.rotors.setEffectiveness(effectiveness);
+    if (detected != flight_->allocator().mixer().effectivenessScale()) flight_->setRotorEffectiveness(detected);
   }
   const control::FlightCommands& cmd = flight_->commands();
   p.rotors.step(cmd.rotor_omega_radps, dt_s_);

@@ -162,10 +162,10 @@ class Simulation {
 
   /// The render objects of the scene at the current state (the video observer's snapshot).
   render::Snapshot snapshot(const std::vector<std::string>& airframe_parts,
-                            const std::array<double, 4>& rotor_angle_rad,
-                            const std::array<Eigen::Vector3d, 4>& propeller_hub_B_m) const;
-  /// The rotor speeds the motors have now (rad/s).
-  Eigen::Vector4d rotorSpeeds_radps() const;
+                            const std::vector<double>& rotor_angle_rad,
+                            const std::vector<Eigen::Vector3d>& propeller_hub_B_m) const;
+  /// The rotor speeds the motors have now (rad/s), rotor 1 first.
+  RotorVector rotorSpeeds_radps() const;
   /// The cut's branch pieces, for the summary (the free piece's final position).
   std::optional<Eigen::Vector3d> freePiecePosition_W_m() const;
   /// A pruning job's report as it stands (nullopt for other missions).

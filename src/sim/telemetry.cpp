@@ -9,9 +9,10 @@
 namespace skyprune::sim {
 
 namespace {
-constexpr const char* kHeader =
+constexpr const char* kHeaderBeforeRotors =
     "t_s,phase,roll_rad,pitch_rad,yaw_rad,roll_ref_rad,pitch_ref_rad,yaw_ref_rad,p_radps,q_radps,r_radps,"
-    "x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,rotor1_radps,rotor2_radps,rotor3_radps,rotor4_radps,"
+    "x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,";
+constexpr const char* kHeaderAfterRotors =
     "duct_left_N,duct_right_N,torque_cmd_x_Nm,torque_cmd_y_Nm,torque_cmd_z_Nm,"
     "eso_dist_roll_radps2,eso_dist_pitch_radps2,eso_dist_yaw_radps2,dist_true_roll_radps2,dist_true_pitch_radps2,"
     "dist_true_yaw_radps2,"
@@ -59,16 +60,20 @@ int phaseCode(const char* name) {
   return -1;
 }
 
-TelemetryWriter::TelemetryWriter(const std::filesystem::path& final_path, bool job_columns)
-    : final_path_(final_path), tmp_path_(final_path.string() + ".tmp"), job_columns_(job_columns) {
+std::string telemetryHeader(bool job_columns, int rotor_count) {
+  std::string header(kHeaderBeforeRotors);
+  for (int i = 1; i <= rotor_count; ++i) header += "rotor" + std::to_string(i) + "_radps,";
+  header += kHeaderAfterRotors;
+  if (job_columns) header = header.substr(0, header.size() - 1) + ",target,energy_Wh\n";
+  return header;
+}
+
+TelemetryWriter::TelemetryWriter(const std::filesystem::path& final_path, bool job_columns, int rotor_count)
+    : final_path_(final_path), tmp_path_(final_path.string() + ".tmp"), job_columns_(job_columns),
+      rotor_count_(rotor_count) {
   file_ = std::fopen(tmp_path_.c_str(), "w");
   if (file_ == nullptr) throw std::runtime_error(tmp_path_.string() + ": cannot open for writing");
-  if (job_columns_) {
-    const std::string header(kHeader);
-    std::fputs((header.substr(0, header.size() - 1) + ",target,energy_Wh\n").c_str(), file_);
-  } else {
-    std::fputs(kHeader, file_);
-  }
+  std::fputs(telemetryHeader(job_columns_, rotor_count_).c_str(), file_);
   // The header on disk at once: a run whose process dies keeps a telemetry that names its columns
   // (rows follow as the stdio buffer fills, a few kB at a time).
   std::fflush(file_);
@@ -106,7 +111,8 @@ void TelemetryWriter::write(const TelemetryRow& r) {
   v3(r.w_B_radps);
   v3(r.p_W_m);
   v3(r.v_W_mps);
-  for (int i = 0; i < 4; ++i) g(r.rotor_radps[i], 6);
+  if (r.rotor_radps.size() != rotor_count_) throw std::logic_error("telemetry row: rotor count differs from the header's");
+  for (int i = 0; i < rotor_count_; ++i) g(r.rotor_radps[i], 6);
   g(r.duct_left_N, 6);
   g(r.duct_right_N, 6);
   v3(r.torque_cmd_Nm);

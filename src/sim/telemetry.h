@@ -30,7 +30,7 @@ struct TelemetryRow {
   Eigen::Vector3d w_B_radps = Eigen::Vector3d::Zero();      ///< truth, p q r
   Eigen::Vector3d p_W_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_W_mps = Eigen::Vector3d::Zero();
-  Eigen::Vector4d rotor_radps = Eigen::Vector4d::Zero();
+  RotorVector rotor_radps = RotorVector::Zero(4);  ///< one per rotor, rotor 1 first
   double duct_left_N = 0.0, duct_right_N = 0.0;
   Eigen::Vector3d torque_cmd_Nm = Eigen::Vector3d::Zero();
   Eigen::Vector3d eso_dist = Eigen::Vector3d::Zero();       ///< rad/s^2
@@ -56,8 +56,9 @@ struct TelemetryRow {
 class TelemetryWriter {
  public:
   /// job_columns: a pruning job's `target` and `energy_Wh` columns after the others (other runs'
-  /// files keep exactly the columns of the contract).
-  explicit TelemetryWriter(const std::filesystem::path& final_path, bool job_columns = false);
+  /// files keep exactly the columns of the contract). rotor_count: the columns rotor1_radps ..
+  /// rotorN_radps (every row's rotor_radps has that many).
+  explicit TelemetryWriter(const std::filesystem::path& final_path, bool job_columns = false, int rotor_count = 4);
   ~TelemetryWriter();
   TelemetryWriter(const TelemetryWriter&) = delete;
   TelemetryWriter& operator=(const TelemetryWriter&) = delete;
@@ -68,6 +69,10 @@ class TelemetryWriter {
   std::filesystem::path final_path_, tmp_path_;
   std::FILE* file_ = nullptr;
   bool job_columns_ = false;
+  int rotor_count_ = 4;
 };
+
+/// The telemetry's header line (with its newline) for this many rotors.
+std::string telemetryHeader(bool job_columns, int rotor_count);
 
 }  // namespace skyprune::sim

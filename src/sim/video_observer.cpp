@@ -14,22 +14,24 @@ VideoObserver::VideoObserver(Simulation& sim, std::unique_ptr<render::FrameSink>
     : sink_(std::move(sink)),
       ticks_per_frame_(sim.scenario().physics.rate_hz / fps),
       on_frame_(std::move(on_frame)),
-      propeller_hub_B_m_(physics::rotorPositions_B(sim.scenario().robot.rotors.arm_length_m)) {
+      propeller_hub_B_m_(physics::rotorPositions_B(sim.scenario().robot.rotors.rotors())) {
+  for (const RotorSpec& r : sim.scenario().robot.rotors.rotors()) rotor_spin_.push_back(r.spinSign());
+  rotor_angle_rad_.assign(rotor_spin_.size(), 0.0);
   for (const assets::MeshPart& part : assets::loadMeshFile(sim.airframeMeshPath())) {
     airframe_parts_.push_back(part.name);
-    // A propeller turns about the centre of the airframe's disc part of its rotor ("rotor1".."rotor4").
-    for (int i = 0; i < 4; ++i) {
+    // A propeller turns about the centre of the airframe's disc part of its rotor ("rotor1".."rotorN").
+    for (std::size_t i = 0; i < propeller_hub_B_m_.size(); ++i) {
       if (part.name != "rotor" + std::to_string(i + 1) || part.vertices_m.empty()) continue;
       const auto [lo, hi] = assets::partBounds(part);
-      propeller_hub_B_m_[static_cast<std::size_t>(i)] = 0.5 * (lo + hi);
+      propeller_hub_B_m_[i] = 0.5 * (lo + hi);
     }
   }
   // Each rotor's angle follows its simulated speed, every physics tick.
   sim.onIntegrated([this](const Simulation& s) {
-    const Eigen::Vector4d w_radps = s.rotorSpeeds_radps();
-    for (std::size_t i = 0; i < 4; ++i) {
+    const RotorVector w_radps = s.rotorSpeeds_radps();
+    for (std::size_t i = 0; i < rotor_angle_rad_.size(); ++i) {
       rotor_angle_rad_[i] = std::remainder(
-          rotor_angle_rad_[i] + physics::kRotorSpin[i] * w_radps[static_cast<Eigen::Index>(i)] * s.dt_s(), 2.0 * M_PI);
+          rotor_angle_rad_[i] + rotor_spin_[i] * w_radps[static_cast<Eigen::Index>(i)] * s.dt_s(), 2.0 * M_PI);
     }
   });
 }
@@ -136,8 +138,8 @@ void addTree(render::Snapshot& snap, const physics::Tree& tree) {
 }  // namespace
 
 render::Snapshot Simulation::snapshot(const std::vector<std::string>& airframe_parts,
-                                      const std::array<double, 4>& rotor_angle_rad,
-                                      const std::array<Eigen::Vector3d, 4>& propeller_hub_B_m) const {
+                                      const std::vector<double>& rotor_angle_rad,
+                                      const std::vector<Eigen::Vector3d>& propeller_hub_B_m) const {
   const Scenario& sc = plant_scenario_;  // the meshes as the physics has them (scaled copies)
   const physics::BodyState& truth = state_.truth;
   render::Snapshot snap;
@@ -160,7 +162,7 @@ render::Snapshot Simulation::snapshot(const std::vector<std::string>& airframe_p
   if (propellers) {
     // Each propeller at its rotor's simulated angle: at 30 frames per second a rotor turning
     // ~400 rad/s moves ~13 rad a frame, so it strobes as it would on a real camera.
-    for (std::size_t i = 0; i < 4; ++i) {
+    for (std::size_t i = 0; i < propeller_hub_B_m.size() && i < rotor_angle_rad.size(); ++i) {
       Eigen::Isometry3d T_BR = Eigen::Isometry3d::Identity();
       T_BR.translation() = propeller_hub_B_m[i];
       T_BR.linear() = Eigen::AngleAxisd(rotor_angle_rad[i], Eigen::Vector3d::UnitZ()).toRotationMatrix();

@@ -16,26 +16,38 @@ constexpr double kRelExact = 1e-12;
 // Wrench comparisons in N and N m after sqrt/square round trips: ~1e-13 relative of 45 N.
 constexpr double kWrenchTol = 1e-9;
 
-const RotorGeometry kRotors{};
+const RotorGeometry kRotors = defaultRotorGeometry();
+const RotorMixer kMixer(kRotors);
+const RotorSpec& kRotor = kRotors.front();  // the x4's four are alike
+const double kHalfSpan_m = 0.55 / std::sqrt(2.0);
 const DuctGeometry kDucts{};
 
 double hoverCollective() { return 9.0 * 9.81; }
 
 TEST(RotorEffectiveness, MatchesClosedForm) {
-  const RotorGeometry g;
+  const RotorGeometry g = defaultRotorGeometry();
   const double a = 0.55 / std::sqrt(2.0), kf = 1.35e-4, km = 4.0e-6;
   Eigen::Matrix4d expected;
   expected << kf, kf, kf, kf,
               -a * kf, a * kf, a * kf, -a * kf,
               -a * kf, -a * kf, a * kf, a * kf,
               -km, km, -km, km;
-  EXPECT_NEAR(g.halfSpan_m(), 0.388908729652601, 1e-12);
+  EXPECT_NEAR(g[0].position_m.x(), 0.388908729652601, 1e-12);
   const Eigen::Matrix4d M = rotorEffectiveness(g);
   EXPECT_LE((M - expected).cwiseAbs().maxCoeff(), kRelExact * expected.cwiseAbs().maxCoeff());
-  const Eigen::Matrix4d I = rotorEffectivenessInverse(g) * M;
+  const Eigen::Matrix4d P = RotorMixer(g).pseudoInverse();
+  const Eigen::Matrix4d I = P * M;
   EXPECT_LE((I - Eigen::Matrix4d::Identity()).cwiseAbs().maxCoeff(), kRelExact);
-  const Eigen::Matrix4d I2 = M * rotorEffectivenessInverse(g);
+  const Eigen::Matrix4d I2 = M * P;
   EXPECT_LE((I2 - Eigen::Matrix4d::Identity()).cwiseAbs().maxCoeff(), kRelExact);
+  // docs/model.md §3: the closed-form inverse, w_i^2 = 1/4 [f/k_f + s_phi U_phi/(a k_f) + ...].
+  Eigen::Matrix4d closed;
+  const Eigen::Vector4d s_phi(-1, 1, 1, -1), s_theta(-1, -1, 1, 1), s_psi(-1, 1, -1, 1);
+  closed.col(0) = Eigen::Vector4d::Constant(0.25 / kf);
+  closed.col(1) = (0.25 / (a * kf)) * s_phi;
+  closed.col(2) = (0.25 / (a * kf)) * s_theta;
+  closed.col(3) = (0.25 / km) * s_psi;
+  EXPECT_LE((P - closed).cwiseAbs().maxCoeff(), kRelExact * closed.cwiseAbs().maxCoeff());
   // Physical check of the signs: rotor 1 (front-right, CCW) alone rolls left-side-up negative,
   // pitches nose down (negative about +y) and yaws negative.
   EXPECT_LT(M(1, 0), 0.0);
@@ -45,7 +57,7 @@ TEST(RotorEffectiveness, MatchesClosedForm) {
 
 TEST(Mixer, UnsaturatedIsExact) {
   const Eigen::Vector4d U(hoverCollective(), 2.0, -3.0, 0.5);
-  const MixerResult r = mixRotors(kRotors, U);
+  const MixerResult r = mixRotors(kMixer, U);
   EXPECT_FALSE(r.saturated);
   EXPECT_LE((r.achieved - U).cwiseAbs().maxCoeff(), kWrenchTol);
   EXPECT_LE(r.unallocated.cwiseAbs().maxCoeff(), kWrenchTol);
@@ -53,7 +65,7 @@ TEST(Mixer, UnsaturatedIsExact) {
 
 TEST(Mixer, YawIsSacrificedFirst) {
   const Eigen::Vector4d U(hoverCollective(), 3.0, -2.0, 5.0);  // 5 N m of rotor yaw is far too much
-  const MixerResult r = mixRotors(kRotors, U);
+  const MixerResult r = mixRotors(kMixer, U);
   EXPECT_TRUE(r.saturated);
   EXPECT_NEAR(r.achieved(0), U(0), kWrenchTol);
   EXPECT_NEAR(r.achieved(1), U(1), kWrenchTol);
@@ -61,14 +73,14 @@ TEST(Mixer, YawIsSacrificedFirst) {
   EXPECT_GT(r.achieved(3), 0.0);  // as much yaw as fits, same sign
   EXPECT_LT(r.achieved(3), U(3));
   // It took all the yaw there was: some rotor sits at a limit.
-  const double F_max = kRotors.thrustMax_N(), F_min = kRotors.thrustMin_N();
-  const Eigen::Vector4d F = kRotors.k_f * r.omega_radps.cwiseAbs2();
+  const double F_max = kRotor.thrustMax_N(), F_min = kRotor.thrustMin_N();
+  const Eigen::Vector4d F = kRotor.k_f * r.omega_radps.cwiseAbs2();
   EXPECT_TRUE(std::abs(F.maxCoeff() - F_max) < 1e-9 || std::abs(F.minCoeff() - F_min) < 1e-9);
 }
 
 TEST(Mixer, RollPitchKeptAtExpenseOfCollective) {
   const Eigen::Vector4d U(170.0, 6.0, 4.0, 0.0);  // near full collective plus a large roll
-  const MixerResult r = mixRotors(kRotors, U);
+  const MixerResult r = mixRotors(kMixer, U);
   EXPECT_TRUE(r.saturated);
   EXPECT_NEAR(r.achieved(1), U(1), kWrenchTol);
   EXPECT_NEAR(r.achieved(2), U(2), kWrenchTol);
@@ -77,7 +89,7 @@ TEST(Mixer, RollPitchKeptAtExpenseOfCollective) {
 
 TEST(Mixer, OversizedRollPitchScaledTogether) {
   const Eigen::Vector4d U(hoverCollective(), 60.0, 30.0, 0.0);
-  const MixerResult r = mixRotors(kRotors, U);
+  const MixerResult r = mixRotors(kMixer, U);
   EXPECT_TRUE(r.saturated);
   // Direction kept: roll/pitch ratio as asked.
   EXPECT_NEAR(r.achieved(1) / r.achieved(2), 2.0, 1e-9);
@@ -87,13 +99,13 @@ TEST(Mixer, OversizedRollPitchScaledTogether) {
 TEST(Mixer, PropertySweepAchievedPlusUnallocatedIsRequest) {
   std::mt19937 rng(314);
   std::uniform_real_distribution<double> f(-20.0, 220.0), tau(-30.0, 30.0), yaw(-8.0, 8.0);
-  const Eigen::Vector4d lo = Eigen::Vector4d::Constant(kRotors.omega_min_radps);
-  const Eigen::Vector4d hi = Eigen::Vector4d::Constant(kRotors.omega_max_radps);
+  const Eigen::Vector4d lo = Eigen::Vector4d::Constant(kRotor.omega_min_radps);
+  const Eigen::Vector4d hi = Eigen::Vector4d::Constant(kRotor.omega_max_radps);
   const Eigen::Matrix4d M = rotorEffectiveness(kRotors);
   for (int i = 0; i < 2000; ++i) {
     const Eigen::Vector4d U(f(rng), tau(rng), tau(rng), yaw(rng));
     SCOPED_TRACE(testing::Message() << "U = " << U.transpose());
-    const MixerResult r = mixRotors(kRotors, U);
+    const MixerResult r = mixRotors(kMixer, U);
     EXPECT_LE((r.achieved + r.unallocated - U).cwiseAbs().maxCoeff(), kWrenchTol);
     EXPECT_LE((r.achieved - M * r.omega_radps.cwiseAbs2()).cwiseAbs().maxCoeff(), kWrenchTol);
     EXPECT_TRUE((r.omega_radps.array() >= lo.array()).all() && (r.omega_radps.array() <= hi.array()).all());
@@ -140,20 +152,20 @@ TEST(YawSplit, GammaFromAuthorities) {
   EXPECT_EQ(yawSplitGamma(2.0, 0.0), 1.0);
   EXPECT_EQ(yawSplitGamma(0.0, 0.0), 1.0);
   EXPECT_NEAR(yawSplitGamma(3.0, 1.0), 0.75, kRelExact);
-  const double rotor = rotorYawAuthority_Nm(kRotors, hoverCollective());
+  const double rotor = rotorYawAuthority_Nm(kMixer, hoverCollective());
   // 4 (km/kf) min(Fmax - Fbar, Fbar - Fmin) at hover.
   const double F_bar = hoverCollective() / 4.0;
   const double expected = 4.0 * (4.0e-6 / 1.35e-4) *
                           std::min(1.35e-4 * 577.0 * 577.0 - F_bar, F_bar - 1.35e-4 * 80.0 * 80.0);  // idle 80 rad/s
   EXPECT_NEAR(rotor, expected, kWrenchTol);
-  EXPECT_EQ(rotorYawAuthority_Nm(kRotors, 1000.0), 0.0);
+  EXPECT_EQ(rotorYawAuthority_Nm(kMixer, 1000.0), 0.0);
 }
 
 TEST(ContactSwitch, PitchRowAboutContact) {
   const double x_T = 0.70;
   const Eigen::Matrix4d M = rotorEffectiveness(kRotors);
   const Eigen::Matrix4d MT = contactEffectiveness(kRotors, x_T);
-  const double a = kRotors.halfSpan_m(), l = x_T - a, kf = kRotors.k_f;
+  const double a = kHalfSpan_m, l = x_T - a, kf = kRotor.k_f;
   const Eigen::RowVector4d row(l * kf, l * kf, (l + 2 * a) * kf, (l + 2 * a) * kf);
   EXPECT_LE((MT.row(2) - row).cwiseAbs().maxCoeff(), kRelExact);
   EXPECT_NEAR(MT.determinant(), M.determinant(), kRelExact * std::abs(M.determinant()));
@@ -201,7 +213,7 @@ TEST(Allocator, UnsaturatedAchievesRequestInEachFrame) {
     EXPECT_NEAR(out.achieved_collective_N, in.collective_N, kWrenchTol);
     EXPECT_NEAR(out.duct_left_N + out.duct_right_N, 6.0, kWrenchTol);
     // Yaw shared by gamma.
-    const double gamma = yawSplitGamma(rotorYawAuthority_Nm(kRotors, in.collective_N),
+    const double gamma = yawSplitGamma(rotorYawAuthority_Nm(kMixer, in.collective_N),
                                        ductYawAuthority_Nm(kDucts, 6.0));
     EXPECT_NEAR(out.gamma, gamma, kRelExact);
     EXPECT_NEAR(0.30 * (out.duct_right_N - out.duct_left_N), (1.0 - gamma) * 0.8, kWrenchTol);
@@ -229,8 +241,8 @@ TEST(Allocator, ZeroTorqueAboutAnOffsetCentreOfMassBalancesTheRotorsAboutIt) {
   const Allocator alloc(kRotors, kDucts);
   const double x_c = 0.0169, x_T = 0.70, f = 9.25 * 9.81;
   const AllocatorOutput out = alloc.update({f, Eigen::Vector3d::Zero(), 0.0, 0.0, x_T, x_c});
-  const Eigen::Vector4d F = kRotors.k_f * out.rotor_omega_radps.cwiseAbs2();
-  const double a = kRotors.halfSpan_m();
+  const Eigen::Vector4d F = kRotor.k_f * out.rotor_omega_radps.cwiseAbs2();
+  const double a = kHalfSpan_m;
   // Rotors 1, 2 at x = +a, 3, 4 at x = -a (docs/model.md section 1); pitch about the CoM is
   // -sum F_i (x_i - x_c) (positive pitch: nose down).
   const double pitch_about_com_Nm = -((F(0) + F(1)) * (a - x_c) + (F(2) + F(3)) * (-a - x_c));
@@ -253,9 +265,9 @@ TEST(Allocator, BlendedSwitchIsContinuous) {
     // Bound on the rotor thrusts F = k_f w^2: the pitch term moves each by
     // delta = dlambda x_T f / (4 a); the collective shift that makes room for it by at most delta
     // more, and the yaw clip (which follows both) by at most 2 delta: 4 delta in all.
-    const double delta = kDLambda * x_T * f / (4.0 * kRotors.halfSpan_m());
+    const double delta = kDLambda * x_T * f / (4.0 * kHalfSpan_m);
     const double max_step = 4.0 * delta * (1.0 + 1e-9);  // the bound is attained: allow round-off
-    auto thrusts = [](const AllocatorOutput& o) { return Eigen::Vector4d(kRotors.k_f * o.rotor_omega_radps.cwiseAbs2()); };
+    auto thrusts = [](const AllocatorOutput& o) { return Eigen::Vector4d(kRotor.k_f * o.rotor_omega_radps.cwiseAbs2()); };
     AllocatorOutput prev = alloc.update({f, Eigen::Vector3d(0.3, pitch_T, 0.1), 6.0, 0.0, x_T});
     double worst = 0.0;
     for (int k = 1; k <= 1000; ++k) {
@@ -282,7 +294,7 @@ TEST(Allocator, SaturationReportedInInputFrame) {
 }
 
 TEST(AllocationConfig, ValidateNamesKeyAndValue) {
-  RotorGeometry g;
+  RotorSpec g;
   g.omega_max_radps = 10.0;
   try {
     g.validate();
@@ -292,7 +304,7 @@ TEST(AllocationConfig, ValidateNamesKeyAndValue) {
   }
   DuctGeometry d;
   d.half_spacing_m = -0.3;
-  EXPECT_THROW(Allocator(RotorGeometry{}, d), std::invalid_argument);
+  EXPECT_THROW(Allocator(kRotors, d), std::invalid_argument);
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ FlightStackConfig config() {
   c.position_divisor = 5;
   c.torque_limit_Nm = {33.0, 33.0, 2.5};
   c.position.mass_kg = c.mass_kg;
-  c.rotors.omega_min_radps = 80.0;
+  for (skyprune::RotorSpec& r : c.rotors) r.omega_min_radps = 80.0;
   return c;
 }
 

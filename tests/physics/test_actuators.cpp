@@ -37,9 +37,9 @@ static std::string str(const Eigen::VectorXd& v) {
 // Hover: 9 kg at k_f = 1.35e-4 needs w = sqrt(m g / 4 k_f) ~ 404 rad/s on every rotor, and then
 // the torques vanish (the X is symmetric, the reaction torques cancel pairwise).
 TEST(RotorBankTest, HoverSpeedsLiftTheWeightWithoutTorque) {
-  const RotorBankParams p;
+  const RotorBankParams p = skyprune::physics::defaultRotorBank();
   RotorBank bank(p);
-  const double w_hover = std::sqrt(9.0 * 9.81 / (4.0 * p.k_f));
+  const double w_hover = std::sqrt(9.0 * 9.81 / (4.0 * p[0].k_f));
   bank.setSpeeds(Eigen::Vector4d::Constant(w_hover));
   const RotorWrench w = bank.wrench(Eigen::Vector3d::Zero());
   EXPECT_NEAR(w.force_B_N.z(), 9.0 * 9.81, kRelExact * 9.0 * 9.81);
@@ -49,13 +49,13 @@ TEST(RotorBankTest, HoverSpeedsLiftTheWeightWithoutTorque) {
 // w' = (w_cmd - w)/tau: after one time constant of a step the speed has covered 1 - 1/e = 63.2 %
 // of the way, whatever the step size (the discretisation is exact, so steps compose).
 TEST(RotorBankTest, FirstOrderLagReaches63PercentAfterOneTimeConstant) {
-  const RotorBankParams p;  // tau = 0.04 s
+  const RotorBankParams p = skyprune::physics::defaultRotorBank();  // tau = 0.04 s
   const double w0 = 150.0, w_cmd = 450.0;
   for (const double dt : {1e-3, 4e-3, 1e-2, 0.04}) {
     SCOPED_TRACE("dt " + std::to_string(dt));
     RotorBank bank(p);
     bank.setSpeeds(Eigen::Vector4d::Constant(w0));
-    const int steps = static_cast<int>(std::lround(p.time_constant_s / dt));
+    const int steps = static_cast<int>(std::lround(p[0].time_constant_s / dt));
     for (int n = 0; n < steps; ++n) bank.step(Eigen::Vector4d::Constant(w_cmd), dt);
     const double expected = w_cmd + (w0 - w_cmd) * std::exp(-1.0);
     for (int i = 0; i < 4; ++i) EXPECT_NEAR(bank.speeds_radps()[i], expected, kLagTol_radps);
@@ -65,44 +65,44 @@ TEST(RotorBankTest, FirstOrderLagReaches63PercentAfterOneTimeConstant) {
 }
 
 TEST(RotorBankTest, SpeedLimitsClamp) {
-  const RotorBankParams p;
+  const RotorBankParams p = skyprune::physics::defaultRotorBank();
   RotorBank bank(p);
   bank.setSpeeds(Eigen::Vector4d(0.0, 1000.0, -50.0, 300.0));
-  EXPECT_EQ(bank.speeds_radps(), Eigen::Vector4d(p.omega_min_radps, p.omega_max_radps, p.omega_min_radps, 300.0));
+  EXPECT_EQ(bank.speeds_radps(), Eigen::Vector4d(p[0].omega_min_radps, p[0].omega_max_radps, p[0].omega_min_radps, 300.0));
   // Commands beyond the limits: the speeds approach the limits and never pass them.
   bank.setSpeeds(Eigen::Vector4d::Constant(300.0));
   const Eigen::Vector4d cmd(2000.0, -100.0, 1e9, 0.0);
   for (int n = 0; n < 2000; ++n) {
     bank.step(cmd, 1e-3);
-    ASSERT_LE(bank.speeds_radps().maxCoeff(), p.omega_max_radps);
-    ASSERT_GE(bank.speeds_radps().minCoeff(), p.omega_min_radps);
+    ASSERT_LE(bank.speeds_radps().maxCoeff(), p[0].omega_max_radps);
+    ASSERT_GE(bank.speeds_radps().minCoeff(), p[0].omega_min_radps);
   }
   // 2 s = 50 time constants: at the limits to round-off.
-  EXPECT_NEAR(bank.speeds_radps()[0], p.omega_max_radps, 1e-9);
-  EXPECT_NEAR(bank.speeds_radps()[1], p.omega_min_radps, 1e-9);
-  EXPECT_NEAR(bank.speeds_radps()[2], p.omega_max_radps, 1e-9);
-  EXPECT_NEAR(bank.speeds_radps()[3], p.omega_min_radps, 1e-9);
+  EXPECT_NEAR(bank.speeds_radps()[0], p[0].omega_max_radps, 1e-9);
+  EXPECT_NEAR(bank.speeds_radps()[1], p[0].omega_min_radps, 1e-9);
+  EXPECT_NEAR(bank.speeds_radps()[2], p[0].omega_max_radps, 1e-9);
+  EXPECT_NEAR(bank.speeds_radps()[3], p[0].omega_min_radps, 1e-9);
 }
 
 // The rotor gyroscopic torque is -w x (h e3), h = J_r (w1 - w2 + w3 - w4) (CCW rotors 1, 3 carry +z
 // momentum), and nothing else depends on the body rate.
 TEST(RotorBankTest, GyroscopicTermIsMinusRateCrossRotorMomentum) {
-  const RotorBankParams p;
+  const RotorBankParams p = skyprune::physics::defaultRotorBank();
   RotorBank bank(p);
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> speed(p.omega_min_radps, p.omega_max_radps);
+  std::uniform_real_distribution<double> speed(p[0].omega_min_radps, p[0].omega_max_radps);
   std::uniform_real_distribution<double> rate(-2.0, 2.0);
   for (int trial = 0; trial < 200; ++trial) {
     const Eigen::Vector4d omega(speed(rng), speed(rng), speed(rng), speed(rng));
     const Eigen::Vector3d w_B(rate(rng), rate(rng), rate(rng));
     SCOPED_TRACE("omega " + str(omega) + " w_B " + str(w_B));
     bank.setSpeeds(omega);
-    const double h = p.inertia_kgm2 * (omega[0] - omega[1] + omega[2] - omega[3]);
-    EXPECT_NEAR(bank.angularMomentum_z(), h, kRelExact * p.inertia_kgm2 * omega.sum());
+    const double h = p[0].inertia_kgm2 * (omega[0] - omega[1] + omega[2] - omega[3]);
+    EXPECT_NEAR(bank.angularMomentum_z(), h, kRelExact * p[0].inertia_kgm2 * omega.sum());
     const Eigen::Vector3d expected = -w_B.cross(Eigen::Vector3d(0.0, 0.0, h));
     const RotorWrench still = bank.wrench(Eigen::Vector3d::Zero());
     const RotorWrench moving = bank.wrench(w_B);
-    const double tol = kRelExact * (1.0 + w_B.norm() * p.inertia_kgm2 * omega.sum() + still.torque_B_Nm.norm());
+    const double tol = kRelExact * (1.0 + w_B.norm() * p[0].inertia_kgm2 * omega.sum() + still.torque_B_Nm.norm());
     EXPECT_LT((moving.gyroscopic_B_Nm - expected).norm(), tol);
     EXPECT_LT((moving.torque_B_Nm - still.torque_B_Nm - expected).norm(), tol);
     EXPECT_EQ(moving.force_B_N, still.force_B_N);
@@ -115,7 +115,7 @@ TEST(RotorBankTest, GyroscopicTermIsMinusRateCrossRotorMomentum) {
 // free system, so the total angular momentum J w + h e3 (in B) keeps its magnitude and the airframe's
 // kinetic energy is constant (the term does no work). Integrate J w' = -w x J w + gyro(w).
 TEST(RotorBankTest, GyroscopicSignConservesTotalAngularMomentum) {
-  const RotorBankParams p;
+  const RotorBankParams p = skyprune::physics::defaultRotorBank();
   RotorBank bank(p);
   bank.setSpeeds(Eigen::Vector4d(550.0, 120.0, 540.0, 130.0));  // large net momentum, h = +1.26 kg m^2/s
   const double h = bank.angularMomentum_z();
@@ -189,18 +189,18 @@ TEST(PhysicsDuctPairTest, ThrustLagsAndClampsToUnidirectionalRange) {
 TEST(RotorBankTest, ADamagedRotorMakesItsFractionOfThrustAndTorque) {
   // Rotor 1 at 70 %: the total thrust loses 0.3 of one rotor's, the arm moment of that thrust goes
   // with it, and so does 0.3 of its reaction torque.
-  skyprune::physics::RotorBankParams p;
+  const skyprune::physics::RotorBankParams p = skyprune::physics::defaultRotorBank();
   skyprune::physics::RotorBank bank(p);
   bank.setSpeeds(Eigen::Vector4d::Constant(400.0));
   const auto healthy = bank.wrench(Eigen::Vector3d::Zero());
   bank.setEffectiveness(Eigen::Vector4d(0.7, 1.0, 1.0, 1.0));
   const auto damaged = bank.wrench(Eigen::Vector3d::Zero());
-  const double F1 = p.k_f * 400.0 * 400.0;
+  const double F1 = p[0].k_f * 400.0 * 400.0;
   EXPECT_NEAR(healthy.force_B_N.z() - damaged.force_B_N.z(), 0.3 * F1, 1e-9);
-  const auto hub = skyprune::physics::rotorPositions_B(p.arm_length_m)[0];
+  const auto hub = skyprune::physics::rotorPositions_B(p)[0];
   const Eigen::Vector3d lost = hub.cross(Eigen::Vector3d(0, 0, 0.3 * F1));
   EXPECT_NEAR((healthy.torque_B_Nm - damaged.torque_B_Nm).x(), lost.x(), 1e-9);
   EXPECT_NEAR((healthy.torque_B_Nm - damaged.torque_B_Nm).y(), lost.y(), 1e-9);
   // Its reaction torque (CCW rotor pushes -z) shrinks by the same fraction.
-  EXPECT_NEAR((healthy.torque_B_Nm - damaged.torque_B_Nm).z(), -0.3 * p.k_m * 400.0 * 400.0, 1e-9);
+  EXPECT_NEAR((healthy.torque_B_Nm - damaged.torque_B_Nm).z(), -0.3 * p[0].k_m * 400.0 * 400.0, 1e-9);
 }

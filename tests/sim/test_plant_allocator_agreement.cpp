@@ -28,40 +28,48 @@ static std::string str(const Eigen::VectorXd& v) {
   return os.str();
 }
 
-static skyprune::control::RotorGeometry geometryOf(const RotorBankParams& p) {
-  skyprune::control::RotorGeometry g;
-  g.arm_length_m = p.arm_length_m;
-  g.k_f = p.k_f;
-  g.k_m = p.k_m;
-  g.omega_min_radps = p.omega_min_radps;
-  g.omega_max_radps = p.omega_max_radps;
-  return g;
-}
-
 // The plant (physics) and the allocator (control) must agree on U = M w^2, row for row: collective
-// thrust along z_B, then roll, pitch, yaw torques. Seeded sweep over the speed range.
+// thrust along z_B, then roll, pitch, yaw torques, for every layout and a listed rotor set with
+// rotors of their own coefficients. Seeded sweep over the speed range.
 TEST(PlantAllocatorTest, RotorWrenchEqualsEffectivenessTimesOmegaSquared) {
-  const RotorBankParams p;
-  RotorBank bank(p);
-  const Eigen::Matrix4d M = skyprune::control::rotorEffectiveness(geometryOf(p));
+  std::vector<std::pair<std::string, RotorBankParams>> sets;
+  for (const auto& [name, layout] : skyprune::kRotorLayoutNames) {
+    skyprune::RotorsConfig c;
+    c.layout = layout;
+    sets.emplace_back(name, c.rotors());
+  }
+  RotorBankParams listed = skyprune::physics::defaultRotorBank();
+  listed[1].k_f = 1.1e-4;
+  listed[2].k_m = 5.0e-6;
+  listed[3].position_m = Eigen::Vector3d(-0.35, -0.42, 0.05);
+  sets.emplace_back("list", listed);
   std::mt19937_64 rng(20240611);
-  std::uniform_real_distribution<double> speed(p.omega_min_radps, p.omega_max_radps);
-  for (int trial = 0; trial < 500; ++trial) {
-    const Eigen::Vector4d omega(speed(rng), speed(rng), speed(rng), speed(rng));
-    SCOPED_TRACE("omega " + str(omega));
-    bank.setSpeeds(omega);
-    ASSERT_EQ(bank.speeds_radps(), omega);
-    const RotorWrench w = bank.wrench(Eigen::Vector3d::Zero());
-    const Eigen::Vector4d w2 = omega.cwiseProduct(omega);
-    const Eigen::Vector4d U = M * w2;
-    const Eigen::Vector4d scale = M.cwiseAbs() * w2;  // no cancellation in the bound
-    EXPECT_NEAR(w.force_B_N.z(), U[0], kRelExact * scale[0]);
-    EXPECT_NEAR(w.torque_B_Nm.x(), U[1], kRelExact * scale[1]);
-    EXPECT_NEAR(w.torque_B_Nm.y(), U[2], kRelExact * scale[2]);
-    EXPECT_NEAR(w.torque_B_Nm.z(), U[3], kRelExact * scale[3]);
-    EXPECT_EQ(w.force_B_N.x(), 0.0);
-    EXPECT_EQ(w.force_B_N.y(), 0.0);
-    EXPECT_EQ(w.gyroscopic_B_Nm, Eigen::Vector3d::Zero());
+  for (const auto& [name, p] : sets) {
+    SCOPED_TRACE("layout " + name);
+    RotorBank bank(p);
+    const auto M = skyprune::control::rotorEffectiveness(p);
+    ASSERT_EQ(M.cols(), static_cast<Eigen::Index>(p.size()));
+    for (int trial = 0; trial < 200; ++trial) {
+      skyprune::RotorVector omega(static_cast<Eigen::Index>(p.size()));
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        omega(static_cast<Eigen::Index>(i)) =
+            std::uniform_real_distribution<double>(p[i].omega_min_radps, p[i].omega_max_radps)(rng);
+      }
+      SCOPED_TRACE("omega " + str(omega));
+      bank.setSpeeds(omega);
+      ASSERT_EQ(bank.speeds_radps(), omega);
+      const RotorWrench w = bank.wrench(Eigen::Vector3d::Zero());
+      const skyprune::RotorVector w2 = omega.cwiseProduct(omega);
+      const Eigen::Vector4d U = M * w2;
+      const Eigen::Vector4d scale = M.cwiseAbs() * w2;  // no cancellation in the bound
+      EXPECT_NEAR(w.force_B_N.z(), U[0], kRelExact * scale[0]);
+      EXPECT_NEAR(w.torque_B_Nm.x(), U[1], kRelExact * scale[1]);
+      EXPECT_NEAR(w.torque_B_Nm.y(), U[2], kRelExact * scale[2]);
+      EXPECT_NEAR(w.torque_B_Nm.z(), U[3], kRelExact * scale[3]);
+      EXPECT_EQ(w.force_B_N.x(), 0.0);
+      EXPECT_EQ(w.force_B_N.y(), 0.0);
+      EXPECT_EQ(w.gyroscopic_B_Nm, Eigen::Vector3d::Zero());
+    }
   }
 }
 

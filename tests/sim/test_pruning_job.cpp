@@ -133,7 +133,7 @@ TEST(EnergyTest, RotorShaftPowerIsKmOmegaCubedThroughTheEfficiency) {
   m.duct_W_per_N = 0.0;
   const double w = 400.0;
   const PowerDraw p = electricalPower(m, Eigen::Vector4d::Constant(w), 0.0, 0.0, 0.0, 0.0, 0.0);
-  EXPECT_NEAR(p.rotors_W, 4.0 * m.k_m_Nms2 * w * w * w / m.efficiency, 1e-9);
+  EXPECT_NEAR(p.rotors_W, 4.0 * m.k_m_Nms2[0] * w * w * w / m.efficiency, 1e-9);
   const PowerDraw saw = electricalPower(m, Eigen::Vector4d::Zero(), 0.0, 0.0, 0.2, 900.0, 10.0);
   EXPECT_NEAR(saw.saw_W, (0.2 * 900.0 + 100.0 * m.saw_resistance_ohm) / m.efficiency, 1e-9);
 }

@@ -42,7 +42,7 @@ TEST(ScenarioConfigTest, DefaultsComeFromTheRobotFileAndModel) {
   EXPECT_EQ(s.name, "t");
   EXPECT_DOUBLE_EQ(s.robot.mass_kg, 9.0);
   EXPECT_DOUBLE_EQ(s.robot.inertia_kgm2.y(), 0.80);
-  EXPECT_DOUBLE_EQ(s.robot.rotors.k_f, 1.35e-4);
+  EXPECT_DOUBLE_EQ(s.robot.rotors.shared.k_f, 1.35e-4);
   EXPECT_DOUBLE_EQ(s.physics.rate_hz, 1000.0);
   EXPECT_EQ(s.controller.type, ControllerType::Nftsm);
   EXPECT_TRUE(std::filesystem::exists(s.robot.mesh)) << s.robot.mesh;
@@ -118,8 +118,8 @@ TEST(ScenarioConfigTest, RobotOverridesInTheScenarioOverlayTheFile) {
                                        "\n  mass_kg: 8.5\n  rotors: {time_constant_s: 0.03}\n",
                                    "inline.yaml", kRoot, {});
   EXPECT_DOUBLE_EQ(s.robot.mass_kg, 8.5);
-  EXPECT_DOUBLE_EQ(s.robot.rotors.time_constant_s, 0.03);
-  EXPECT_DOUBLE_EQ(s.robot.rotors.k_f, 1.35e-4);  // untouched keys keep the file's values
+  EXPECT_DOUBLE_EQ(s.robot.rotors.shared.time_constant_s, 0.03);
+  EXPECT_DOUBLE_EQ(s.robot.rotors.shared.k_f, 1.35e-4);  // untouched keys keep the file's values
 }
 
 TEST(ScenarioConfigTest, SetOverridesUseTheSameValidation) {
