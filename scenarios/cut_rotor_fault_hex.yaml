@@ -1,0 +1,41 @@
+# The hexacopter (assets/robots/pruner_hex.yaml) loses rotor 1 (front right) entirely two thirds
+# of the way through the cut (contact at 3.22 s, through at 4.38 s); a failure detector tells the
+# allocation 0.1 s later, which then flies on the five others (the failed rotor's column scaled to
+# zero). The cut's checks are the quadrotor's cut_rotor_fault's. Earlier in the cut the loss binds
+# the blade (docs/results.md, "The hexacopter").
+name: cut_rotor_fault_hex
+description: "Hexacopter: rotor 1 (front right) fails two thirds of the way through the cut; the allocation flies on five."
+duration_s: 12.0
+seed: 1
+robot: ../assets/robots/pruner_hex.yaml
+controller:
+  type: nftsm
+contact_detection:
+  lag_s: 0.05
+allocation_switching: step
+disturbance:
+  rotor_faults:
+    - {rotor: 1, start_s: 4.0, thrust_scale: 0.0, detection_lag_s: 0.1}
+branch:
+  diameter_m: 0.045
+  species: eucalyptus
+  lean_deg: 10.0
+  cut_height_m: 0.5
+  base_m: [1.5, 0.0, 2.0]
+cutting:
+  species_file: ../assets/wood_species.yaml
+mission:
+  type: cut
+  approach_speed_mps: 0.03
+  standoff_m: 0.05
+checks:
+  exit_status: completed
+  cut_success: true
+  cut_failure: none
+  max_cutting_abs_roll_deg: 2.0
+  max_cutting_abs_pitch_deg: 2.0
+  # It keeps flying on five: attitude held over the whole run, yaw included (the ducts make the yaw
+  # the five rotors cannot).
+  max_abs_roll_deg: 3.0
+  max_abs_pitch_deg: 8.0
+  max_abs_yaw_error_deg: 5.0
