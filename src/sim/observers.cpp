@@ -11,8 +11,7 @@ namespace {
 constexpr double kRadToDeg = 180.0 / M_PI;
 
 /// Total rotor thrust at these speeds: sum k_f,i w_i^2 (k_f |w|^2 with one k_f).
-double rotorThrust_N(const RotorsConfig& config, const RotorVector& omega_radps) {
-  const std::vector<RotorSpec> rotors = config.rotors();
+double rotorThrust_N(const std::vector<RotorSpec>& rotors, const RotorVector& omega_radps) {
   bool identical = true;
   for (const RotorSpec& r : rotors) identical = identical && r.k_f == rotors.front().k_f;
   if (identical) return rotors.front().k_f * omega_radps.squaredNorm();
@@ -70,7 +69,8 @@ void MetricsObserver::onSample(const Simulation& sim) {
   }
   if (st.t_s >= sc.duration_s - 1.0) {
     collective_sum_N_ += cmd.collective_N;
-    thrust_sum_N_ += rotorThrust_N(sc.robot.rotors, sim.rotorSpeeds_radps());
+    // The robot file's rotors, as the flight stack holds them (no copy per sample).
+    thrust_sum_N_ += rotorThrust_N(sim.flightStack().config().rotors, sim.rotorSpeeds_radps());
     ++collective_samples_;
   }
   final_position_error_m_ = (st.truth.p_WB_m - p_ref_W_m).norm();
