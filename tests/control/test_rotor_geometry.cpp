@@ -185,6 +185,44 @@ TEST(RotorGeometryTest, HexWithAFailedRotorHoldsRollPitchAndCollective) {
   EXPECT_GT(std::hypot(made(1), made(2)), 0.5 * (f / 6.0) * 0.6 * 0.9);
 }
 
+// The ducts make the yaw a failure leaves the rotors without: Allocator::yawAssistFeed_N is the
+// least feed whose authority d f covers the missing yaw, and with it the allocation achieves the
+// yaw asked; a healthy robot's rotors make it themselves (no feed).
+TEST(RotorGeometryTest, DuctsMakeTheYawAFailedRotorLeavesMissing) {
+  RotorGeometry g = layout(RotorLayout::X6, 0.6);
+  for (RotorSpec& r : g) {
+    r.k_f = 5.53e-5;
+    r.k_m = 1.31e-6;
+    r.omega_min_radps = 100.0;
+    r.omega_max_radps = 721.0;
+  }
+  const DuctGeometry ducts;  // d 0.30 m, 15 N each
+  const double f = 9.25 * 9.81;
+  Allocator healthy(g, ducts);
+  EXPECT_FALSE(healthy.rotorFailureKnown());
+  EXPECT_EQ(healthy.yawAssistFeed_N(f, 0.5), 0.0);  // within the rotors' 1.94 N m
+  Allocator failed(g, ducts);
+  RotorVector scale = RotorVector::Ones(6);
+  scale(3) = 0.0;
+  failed.setRotorEffectiveness(scale);
+  EXPECT_TRUE(failed.rotorFailureKnown());
+  EXPECT_EQ(failed.mixer().yawAuthority_Nm(f), 0.0);  // no zero-yaw hover left to the five
+  for (const double yaw_Nm : {0.3, -0.3, 1.2}) {
+    SCOPED_TRACE(testing::Message() << "yaw " << yaw_Nm);
+    const double feed = failed.yawAssistFeed_N(f, yaw_Nm);
+    EXPECT_NEAR(feed, std::abs(yaw_Nm) / ducts.half_spacing_m, 1e-12);
+    const AllocatorOutput out = failed.update({f, Eigen::Vector3d(0.5, -0.5, yaw_Nm), feed, 0.0, 0.7});
+    EXPECT_NEAR(out.achieved_collective_N, f, kWrenchTol);
+    EXPECT_NEAR(out.achieved_torque_Nm.x(), 0.5, kWrenchTol);
+    EXPECT_NEAR(out.achieved_torque_Nm.y(), -0.5, kWrenchTol);
+    // The rotors' own least yaw (under 0.2 N m here) is what is left: the ducts carry the rest.
+    EXPECT_LT(std::abs(out.achieved_torque_Nm.z() - yaw_Nm), 0.2);
+    EXPECT_EQ(out.gamma, 0.0);
+  }
+  // The ducts' reach: at most their maximum feed.
+  EXPECT_EQ(failed.yawAssistFeed_N(f, 100.0), ducts.max_thrust_N);
+}
+
 TEST(RotorGeometryTest, GeometriesThatCannotFlyAreRefused) {
   RotorGeometry same_spin = layout(RotorLayout::X4, 0.55);
   for (RotorSpec& r : same_spin) r.spin = RotorSpin::Ccw;

@@ -108,6 +108,18 @@ def test_run_writes_what_the_command_line_writes(name, skyprune_binary, tmp_path
         sim.run()
 
 
+def test_a_hexacopter_has_six_rotor_columns_and_speeds(tmp_path):
+    sim = skyprune.Simulation(load("paper_step_hex.yaml", duration_s=0.5))
+    assert len(sim.state["rotor_speeds_radps"]) == 6
+    sim.run(out_dir=tmp_path)
+    with open(tmp_path / "telemetry.csv", newline="") as f:
+        header = next(csv.reader(f))
+    assert list(sim.telemetry) == header == skyprune.telemetry_columns(6)
+    assert header[17:23] == [f"rotor{i}_radps" for i in range(1, 7)]
+    # Hovering at 9 kg on six rotors of k_f 5.53e-5: each near sqrt(m g / 6 k_f) = 516 rad/s.
+    assert abs(sim.telemetry["rotor1_radps"][0] - (9.0 * 9.81 / (6 * 5.53e-5)) ** 0.5) < 5.0
+
+
 def test_the_telemetry_arrays_are_the_csv(tmp_path):
     sim = skyprune.Simulation(load("paper_disturbance.yaml", duration_s=2.0))
     sim.run(out_dir=tmp_path)
