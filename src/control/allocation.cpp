@@ -222,7 +222,9 @@ MixerResult RotorMixer::mix(const Eigen::Vector4d& U) const {
     c_hi = std::min(c_hi, (F_max_(i) - t_rp(i)) / d(i));
     d_min = std::min(d_min, d(i));
   }
-  assert(c_lo <= c_hi + slack / d_min);
+  // Step 1 left room for the collective unless some pair of rotors has none even without roll and
+  // pitch (k_rp = 0, a geometry whose collective direction itself saturates): then the lower end.
+  assert(k_rp == 0.0 || c_lo <= c_hi + slack / d_min);
   const double c = std::clamp(c_wanted, c_lo, std::max(c_lo, c_hi));
   saturated = saturated || std::abs(c - c_wanted) > slack;
 
