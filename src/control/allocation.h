@@ -4,10 +4,10 @@
 // Frames and units: body frame B is FLU with its origin at the CoM. Any number of rotors at their
 // hubs in B (the default x4 numbered from above 1 front-right (CCW), 2 front-left (CW), 3 rear-left
 // (CCW), 4 rear-right (CW)); rotor thrust F_i = k_f w_i^2 along +z_B (N), reaction torque
-// k_m w_i^2 against the spin (N m). The two ducts
-// sit at y = +-d and push along +x_B, 0 <= f <= f_max. Virtual controls
-// U = [f (N), U_phi (N m, about x_B), U_theta (N m, about y_B), U_psi_r (N m, about z_B)].
-// The effectiveness matrix follows PX4 ActuatorEffectivenessRotors: geometry in, matrix out.
+// k_m w_i^2 against the spin (N m). The two ducts sit at y = +-d and push along +x_B,
+// 0 <= f <= f_max. Virtual controls U = [f (N), U_phi (N m, about x_B), U_theta (N m, about y_B),
+// U_psi_r (N m, about z_B)]. The effectiveness matrix follows PX4 ActuatorEffectivenessRotors:
+// geometry in, matrix out.
 #pragma once
 
 #include "common/rotor_spec.h"
@@ -16,7 +16,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <vector>
 
 namespace skyprune::control {
