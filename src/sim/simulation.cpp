@@ -131,7 +131,7 @@ Scenario withScaledMeshes(const Scenario& sc, const std::filesystem::path& mesh_
 
 Simulation::Plant::Plant(const Scenario& sc, const std::optional<Eigen::Vector3d>& mission_start_W_m)
     : world({sc.physics.rate_hz, sc.physics.gravity_mps2, sc.physics.solver_iterations}),
-      rotors(sc.robot.rotors),
+      rotors(sc.robot.rotors.rotors()),
       ducts(sc.robot.ducts),
       drag{sc.robot.drag.linear_Nspm, sc.robot.drag.quadratic_Ns2pm2, sc.robot.drag.angular_Nmspr},
       wind{sc.disturbance.wind.velocity_mps, sc.disturbance.wind.gust_amplitude_mps, sc.disturbance.wind.gust_frequency_hz},
@@ -146,9 +146,16 @@ Simulation::Plant::Plant(const Scenario& sc, const std::optional<Eigen::Vector3d
   // The plant: the truth may differ from the robot file the controllers know.
   world.addAirframe({sc.robot.mass_kg * sc.plant.mass_scale, sc.robot.inertia_kgm2 * sc.plant.inertia_scale, sc.robot.mesh},
                     initialState(sc, mission_start_W_m));
-  const double omega_hover_radps =
-      std::sqrt(sc.robot.mass_kg * sc.plant.mass_scale * sc.physics.gravity_mps2 / (4.0 * sc.robot.rotors.k_f));
-  rotors.setSpeeds(Eigen::Vector4d::Constant(sc.initial.on_ground ? sc.robot.rotors.omega_min_radps : omega_hover_radps));
+  // Each rotor's share of the weight at the start (or idle on the ground).
+  const physics::RotorBankParams& rp = rotors.params();
+  const auto n_rotors = static_cast<double>(rp.size());
+  RotorVector omega_start_radps(rotors.count());
+  for (std::size_t i = 0; i < rp.size(); ++i) {
+    const double omega_hover_radps =
+        std::sqrt(sc.robot.mass_kg * sc.plant.mass_scale * sc.physics.gravity_mps2 / (n_rotors * rp[i].k_f));
+    omega_start_radps(static_cast<Eigen::Index>(i)) = sc.initial.on_ground ? rp[i].omega_min_radps : omega_hover_radps;
+  }
+  rotors.setSpeeds(omega_start_radps);
 }
 
 Simulation::Simulation(const Scenario& sc, SimulationOptions options)
@@ -218,7 +225,7 @@ void Simulation::addObserver(Observer& observer, std::int64_t every_ticks) {
 
 const cutting::CutStatus* Simulation::cutStatus() const { return mission_->cutStatus(); }
 
-Eigen::Vector4d Simulation::rotorSpeeds_radps() const { return plant_->rotors.speeds_radps(); }
+RotorVector Simulation::rotorSpeeds_radps() const { return plant_->rotors.speeds_radps(); }
 
 void Simulation::advanceTo(double t_s) {
   const auto until = std::min(total_ticks_, static_cast<std::int64_t>(std::llround(t_s / dt_s_)));
@@ -303,11 +310,15 @@ void Simulation::notifyObservers() {
 void Simulation::actuate() {
   Plant& p = *plant_;
   if (!scenario_.disturbance.rotor_faults.empty()) {
-    Eigen::Vector4d effectiveness = Eigen::Vector4d::Ones();
+    // What the rotors make, and what a failure detector has told the allocation so far.
+    RotorVector effectiveness = RotorVector::Ones(p.rotors.count());
+    RotorVector detected = RotorVector::Ones(p.rotors.count());
     for (const RotorFault& f : scenario_.disturbance.rotor_faults) {
       if (state_.t_s >= f.start_s) effectiveness[f.rotor - 1] *= f.thrust_scale;
+      if (f.detection_lag_s && state_.t_s >= f.start_s + *f.detection_lag_s) detected[f.rotor - 1] *= f.thrust_scale;
     }
     p.rotors.setEffectiveness(effectiveness);
+    if (detected != flight_->allocator().mixer().effectivenessScale()) flight_->setRotorEffectiveness(detected);
   }
   const control::FlightCommands& cmd = flight_->commands();
   p.rotors.step(cmd.rotor_omega_radps, dt_s_);

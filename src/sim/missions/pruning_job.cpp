@@ -22,6 +22,14 @@ namespace skyprune::sim {
 namespace {
 
 using Phase = JobMission::Phase;
+
+/// Each rotor's reaction-torque coefficient, rotor 1 first (the power model's).
+RotorVector rotorKm(const RotorsConfig& rotors) {
+  const std::vector<RotorSpec> all = rotors.rotors();
+  RotorVector k_m(static_cast<Eigen::Index>(all.size()));
+  for (std::size_t i = 0; i < all.size(); ++i) k_m(static_cast<Eigen::Index>(i)) = all[i].k_m;
+  return k_m;
+}
 using Meter = EnergyMeter<JobMission::kPhaseCount>;
 
 class PruningJob final : public Mission {
@@ -32,7 +40,7 @@ class PruningJob final : public Mission {
     scene_.emplace(buildJobScene(world, s_, mesh_dir));
     sequencer_.emplace(s_, scene_->geometry, scene_->engines.front()->params().motor.noLoadSpeed_radps());
     const std::size_t n = scene_->engines.size();
-    power_ = {s_.robot.rotors.k_m, s_.robot.power.motor_esc_efficiency, s_.robot.power.duct_W_per_N,
+    power_ = {rotorKm(s_.robot.rotors), s_.robot.power.motor_esc_efficiency, s_.robot.power.duct_W_per_N,
               s_.robot.power.avionics_W, s_.robot.saw.motor.resistance_ohm};
     target_energy_.resize(n);
     cutting_.resize(n);
