@@ -246,6 +246,10 @@ struct RunResult {
   std::optional<AttitudeStats> cutting_attitude;  ///< over the cut phase
   std::vector<std::pair<std::string, double>> phases;  ///< mission phases and their start times
   std::optional<Eigen::Vector3d> free_piece_final_W_m;  ///< where the cut-off branch piece ended up
+  /// A single cut: when the falling piece first touched the robot, and what it touched ("blade" or
+  /// "airframe"; checked at the control rate).
+  std::optional<double> piece_strike_s;
+  std::string piece_strike_part;
   std::optional<JobReport> job;                 ///< pruning jobs only
   nlohmann::ordered_json summary;
   bool checks_passed = true;

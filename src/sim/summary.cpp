@@ -80,6 +80,9 @@ nlohmann::ordered_json cutJson(const Scenario& sc, const RunResult& r, const Cut
                                                        tidy(r.free_piece_final_W_m->z())})
                              : nlohmann::ordered_json(nullptr);
   cut["approach_speed_mps"] = sc.mission.approach_speed_mps;
+  // The cut-off piece striking the robot on its way down (null: it fell clear).
+  cut["piece_strike_time_s"] = attempted ? opt(r.piece_strike_s) : nullptr;
+  cut["piece_strike_part"] = attempted && r.piece_strike_s ? nlohmann::ordered_json(r.piece_strike_part) : nullptr;
   return cut;
 }
 

@@ -79,6 +79,25 @@ TEST(CutScenarioTest, PaperCutSucceedsWithinTheFeedTimeAndHoldsAttitude) {
   EXPECT_GT(c.peak_main_force_N, 3.0);
 }
 
+TEST(CutScenarioTest, TheFallingPieceIsReportedWhereItStrikesTheRobot) {
+  // The paper cut: the piece leaves the kerf at the separation (the blade then touches both faces,
+  // which is no strike) and comes down on the robot within a fall of a few centimetres (0.1 s falls
+  // 5 cm): the saw sits right under it.
+  const Flown f = fly("paper_cut_45mm.yaml");
+  const cutting::CutStatus& c = cut(f);
+  ASSERT_TRUE(c.separated() && c.separation_s);
+  ASSERT_TRUE(f.result.piece_strike_s) << "the piece fell clear";
+  EXPECT_GT(*f.result.piece_strike_s, *c.separation_s);
+  EXPECT_LT(*f.result.piece_strike_s, *c.separation_s + 1.0);
+  EXPECT_TRUE(f.result.piece_strike_part == "blade" || f.result.piece_strike_part == "airframe")
+      << f.result.piece_strike_part;
+  EXPECT_EQ(f.result.summary["cut"]["piece_strike_part"].get<std::string>(), f.result.piece_strike_part);
+  // A cut that never separates has no piece to fall.
+  const Flown stalled = fly("cut_7cm_stall.yaml");
+  EXPECT_FALSE(stalled.result.piece_strike_s);
+  EXPECT_TRUE(stalled.result.summary["cut"]["piece_strike_time_s"].is_null());
+}
+
 TEST(CutScenarioTest, EveryDiameterFromOneToFourAndAHalfCentimetresCutsAtThreeCentimetresPerSecond) {
   for (const char* d : {"0.01", "0.02", "0.03", "0.045"}) {
     SCOPED_TRACE(d);

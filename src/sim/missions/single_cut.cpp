@@ -8,6 +8,8 @@
 #include "sim/scene_snapshot.h"
 #include "sim/simulation.h"
 
+#include <btBulletDynamicsCommon.h>
+
 namespace skyprune::sim {
 
 namespace {
@@ -55,6 +57,27 @@ class SingleCut final : public Mission {
     return scene_->engine->status().contact;
   }
 
+  void watch(const MissionWatch& w, SimulationState&) override {
+    // The falling piece against the robot, at the control rate, until it first strikes it: at the
+    // separation the blade is still in the kerf, touching both faces, so a strike counts only once
+    // the piece has been clear of the robot.
+    if (strike_s_ || !w.control_tick) return;
+    const btRigidBody* piece = scene_->tree->freePiece();
+    if (piece == nullptr) return;
+    const char* part = nullptr;
+    if (scene_->saw->touches(*piece)) {
+      part = "blade";
+    } else if (w.world.airframeTouches([piece](const btCollisionObject* o) { return o == piece; })) {
+      part = "airframe";
+    }
+    if (part == nullptr) {
+      piece_clear_ = true;
+    } else if (piece_clear_) {
+      strike_s_ = w.t_s;
+      strike_part_ = part;
+    }
+  }
+
   const cutting::CutStatus* cutStatus() const override { return &scene_->engine->status(); }
 
   void addToSnapshot(render::Snapshot& snap) const override {
@@ -66,6 +89,8 @@ class SingleCut final : public Mission {
 
   void report(RunResult& r) const override {
     r.cut = scene_->engine->status();
+    r.piece_strike_s = strike_s_;
+    r.piece_strike_part = strike_part_;
     for (const physics::BranchPiece& piece : scene_->tree->pieces()) {
       if (piece.name == "free") r.free_piece_final_W_m = piece.p_W_m;
     }
@@ -76,6 +101,9 @@ class SingleCut final : public Mission {
   std::optional<CutScene> scene_;
   std::optional<CutMission> sequencer_;
   CutMission::Phase phase_ = CutMission::Phase::Settle;
+  bool piece_clear_ = false;        ///< the falling piece has been clear of the robot since the separation
+  std::optional<double> strike_s_;  ///< then first touched it again
+  std::string strike_part_;
 };
 
 }  // namespace
