@@ -4,6 +4,7 @@
 //   v.field("k1", k1, Range::positive());                  // a number (or Vector3d, each element)
 //   v.choice("type", type, kEsoTypeNames);                  // an enum, by its names
 //   v.section("eso", eso);                                  // a nested struct
+//   v.tableName("species", species, &species_where);        // a name in a table read later
 //
 // The same list drives the scenario reader (with file, line and key in its errors), the writer of
 // the expanded scenario, and validate() through checkFields() below, so a key's range is written in
@@ -117,6 +118,8 @@ class FieldChecker {
   void choice(const char*, const std::optional<E>&, const EnumNames<E, N>&) const {}
   template <class T>
   void path(const char*, const T&, std::string* = nullptr) const {}
+  template <class T>
+  void tableName(const char*, const T&, std::string* = nullptr) const {}
   template <class S>
   void section(const char* key, const S& s) const {
     FieldChecker sub(dotted(key));

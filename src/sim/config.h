@@ -264,6 +264,7 @@ struct ContactDetectionConfig {
 struct BranchConfig {
   double diameter_m = 0.045;
   std::string species = "eucalyptus";        ///< a name in the species table
+  std::string species_where;                 ///< where species was set ("file:line", a --set; "" for the default)
   std::optional<double> length_m;            ///< default: allometry, 1.02 D[cm]^0.78 m
   std::optional<double> mass_kg;             ///< default: allometry, 0.043 D[cm]^2.79 kg
   std::optional<double> tip_diameter_m;      ///< default: D / 3
@@ -274,7 +275,7 @@ struct BranchConfig {
   double mesh_scale = 1.0;                   ///< metres per mesh unit of `mesh` (0.001: millimetres)
   template <class V> void fields(V& v) {
     v.field("diameter_m", diameter_m, {0.0, 0.3, true});
-    v.field("species", species);
+    v.tableName("species", species, &species_where);
     v.field("length_m", length_m, Range::positive());
     v.field("mass_kg", mass_kg, Range::positive());
     v.field("tip_diameter_m", tip_diameter_m, Range::positive());
@@ -292,6 +293,7 @@ struct BranchConfig {
 struct TreeBranchConfig {
   double diameter_m = 0.03;
   std::string species = "eucalyptus";    ///< a name in the species table
+  std::string species_where;             ///< where species was set ("file:line", a --set; "" for the default)
   double height_m = 2.0;                 ///< the branch's base above the ground
   double azimuth_deg = 0.0;              ///< direction from the trunk axis to the branch's base
   double lean_deg = 10.0;                ///< from vertical; positive leans towards the trunk
@@ -303,7 +305,7 @@ struct TreeBranchConfig {
   double mesh_scale = 1.0;               ///< metres per mesh unit of `mesh` (0.001: millimetres)
   template <class V> void fields(V& v) {
     v.field("diameter_m", diameter_m, {0.0, 0.3, true});
-    v.field("species", species);
+    v.tableName("species", species, &species_where);
     v.field("height_m", height_m, {0.3, 30.0, false});
     v.field("azimuth_deg", azimuth_deg, Range::closed(-360.0, 360.0));
     v.field("lean_deg", lean_deg, Range::closed(-45.0, 45.0));

@@ -451,6 +451,11 @@ void FieldReader::path(const char* key, std::string& value, std::string* where_s
   value = p.string();
 }
 
+void FieldReader::tableName(const char* key, std::string& value, std::string* where_set) {
+  field(key, value);
+  if (const YAML::Node n = lookup(key); n && where_set != nullptr) *where_set = where(n);
+}
+
 void FieldReader::field(const char* key, PluginParams& value) {
   known_.insert(key);
   const YAML::Node n = lookup(key);
@@ -758,6 +763,25 @@ void validateController(const Scenario& s, const Reject& bad) {
   }
 }
 
+/// Where a key was set, for a check after reading: the file and line (or the --set, after the
+/// scenario it applies to) that where_set recorded, the scenario alone for a default.
+std::string whereSet(const std::string& label, const std::string& where_set) {
+  if (where_set.empty()) return label;
+  if (where_set.compare(0, label.size(), label) != 0) return label + ": " + where_set;
+  return where_set;
+}
+
+/// A species name not in the table: bad input at the line that gave it, with every name it could be.
+template <class Table>
+void checkSpecies(const Table& table, const std::string& name, const std::string& where_set, const std::string& key,
+                  const Scenario& s, const Reject& bad) {
+  if (table.count(name)) return;
+  std::string names;
+  for (const auto& [known, sp] : table) names += " " + known;
+  throw ConfigError(whereSet(bad.label, where_set) + ": key '" + key + "': expected one of" + names + " (from " +
+                    clipText(s.cutting.species_file, 200) + "), got '" + clipText(name) + "'");
+}
+
 /// The species table the scenario names; a file that is not one is named by its key too.
 auto speciesTableFor(const Scenario& s, const Reject& bad) {
   try {
@@ -774,13 +798,7 @@ void validateCut(const Scenario& s, const Reject& bad) {
     if (s.cutting.species_file.empty()) {
       bad("cutting.species_file", "required for a cut mission (e.g. ../assets/wood_species.yaml)");
     }
-    const auto table = speciesTableFor(s, bad);
-    if (!table.count(s.branch.species)) {
-      std::string names;
-      for (const auto& [name, sp] : table) names += " " + name;
-      bad("branch.species", "expected one of" + names + " (from " + s.cutting.species_file + "), got '" +
-                                s.branch.species + "'");
-    }
+    checkSpecies(speciesTableFor(s, bad), s.branch.species, s.branch.species_where, "branch.species", s, bad);
     if (s.robot.saw.blade_mesh.empty()) bad("robot.saw.blade_mesh", "required for a cut mission");
     try {
       s.robot.saw.blade.validate();
@@ -815,11 +833,7 @@ void validateJob(const Scenario& s, const Reject& bad) {
   for (std::size_t i = 0; i < s.tree.branches.size(); ++i) {
     const TreeBranchConfig& b = s.tree.branches[i];
     const std::string key = "tree.branches." + std::to_string(i);
-    if (!table.count(b.species)) {
-      std::string names;
-      for (const auto& [name, sp] : table) names += " " + name;
-      bad(key + ".species", "expected one of" + names + " (from " + s.cutting.species_file + "), got '" + b.species + "'");
-    }
+    checkSpecies(table, b.species, b.species_where, key + ".species", s, bad);
     const double length_m = b.length_m.value_or(cutting::allometricLength_m(b.diameter_m));
     if (b.cut_height_m >= length_m) {
       bad(key + ".cut_height_m", "expected less than the branch's length (" + formatValue(length_m) + " m), got " +

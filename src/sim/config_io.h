@@ -98,6 +98,10 @@ class FieldReader {
   /// A file path: resolved against the source's folder and checked to exist ("" or null: none).
   /// where_set, when given, receives where the key was set ("file:line", or the --set).
   void path(const char* key, std::string& value, std::string* where_set = nullptr);
+  /// A name to be looked up later in a table the scenario names (a species in cutting.species_file),
+  /// read as a string; where_set, when given, receives where it was set ("file:line", or the --set),
+  /// so that the lookup's error names the line.
+  void tableName(const char* key, std::string& value, std::string* where_set = nullptr);
   /// A mapping of names to numbers, in the order given (any names: no unknown-key rule inside).
   /// Each name is updated in place or appended; null clears the list.
   void field(const char* key, PluginParams& value);
@@ -261,6 +265,7 @@ class FieldWriter {
   /// Written absolute (against the working folder the scenario was loaded from), so that the
   /// expanded scenario runs again from any folder, its own included.
   void path(const char* key, const std::string& value, const std::string* = nullptr);
+  void tableName(const char* key, const std::string& value, const std::string* = nullptr) { field(key, value); }
   void field(const char* key, const PluginParams& value);
   template <class S>
   void section(const char* key, S& s) {

@@ -235,3 +235,39 @@ TEST(ScenarioConfigTest, AnUnknownKeyInABigSectionNamesTheNearestKeysNotAll) {
   const std::string small = errorOf(kRobotLine + "name: t\npower_line:\n  clearence_m: 1\n");
   EXPECT_NE(small.find("(expected one of clearance_m points_m)"), std::string::npos) << small;
 }
+
+TEST(ScenarioConfigTest, AnUnknownSpeciesIsNamedAtItsLineWithTheSpeciesKnown) {
+  // Like every other field error: the file and line that gave the name, the key, what it could be.
+  const std::string cut = kRobotLine +
+                          "name: t\nmission:\n  type: cut\ncutting:\n  species_file: ../assets/wood_species.yaml\n"
+                          "branch:\n  diameter_m: 0.04\n  species: oak\n";
+  std::string e = errorOf(cut);
+  EXPECT_NE(e.find("inline.yaml:9: key 'branch.species': expected one of camphor eucalyptus pine poplar willow (from "),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("wood_species.yaml), got 'oak'"), std::string::npos) << e;
+  // Given by --set, the --set is named after the scenario it applies to.
+  e = errorOf(kRobotLine + "name: t\nmission:\n  type: cut\ncutting:\n  species_file: ../assets/wood_species.yaml\n",
+              {"branch.species=teak"});
+  EXPECT_NE(e.find("inline.yaml: --set branch.species=teak: key 'branch.species': expected one of camphor "),
+            std::string::npos)
+      << e;
+  // A pruning job's branch: the line of its item's species, the key by index.
+  const std::string job = kRobotLine +
+                          "name: t\nmission: {type: pruning_job}\ncutting: {species_file: ../assets/wood_species.yaml}\n"
+                          "tree:\n  branches:\n    - {diameter_m: 0.03}\n    - diameter_m: 0.04\n      azimuth_deg: 180\n"
+                          "      species: birch\n";
+  e = errorOf(job);
+  EXPECT_NE(e.find("inline.yaml:10: key 'tree.branches.1.species': expected one of camphor eucalyptus "),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("got 'birch'"), std::string::npos) << e;
+  e = errorOf(job, {"tree.branches.0.species=larch"});
+  EXPECT_NE(e.find("inline.yaml: --set tree.branches.0.species=larch: key 'tree.branches.0.species'"), std::string::npos)
+      << e;
+  // A known species loads, and the expanded scenario (where it was set is no key) reads back the same.
+  const Scenario s = parse("name: t\nmission:\n  type: cut\ncutting:\n  species_file: ../assets/wood_species.yaml\n"
+                           "branch:\n  species: pine\n");
+  EXPECT_EQ(s.branch.species, "pine");
+  EXPECT_EQ(emitScenario(parseScenario(emitScenario(s), "x.yaml", kRoot / "scenarios")), emitScenario(s));
+}
