@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <utility>
 
@@ -137,15 +138,38 @@ MeshFindings checkMeshSize(const std::vector<MeshPart>& parts, const std::string
   return f;
 }
 
-std::optional<double> sectionDiameter_m(const std::vector<MeshPart>& parts, double z_m) {
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300);
-  Eigen::Vector2d hi = Eigen::Vector2d::Constant(-1e300);
-  bool any = false;
-  auto take = [&](const Eigen::Vector3d& p) {
-    lo = lo.cwiseMin(p.head<2>());
-    hi = hi.cwiseMax(p.head<2>());
-    any = true;
-  };
+namespace {
+
+/// Cross product of (a - o) and (b - o): > 0 when o, a, b turn anticlockwise.
+double turn(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+/// The convex hull of the points, anticlockwise, without collinear points (Andrew's monotone chain).
+std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p;
+  std::vector<Eigen::Vector2d> hull(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {  // lower chain
+    while (k >= 2 && turn(hull[k - 2], hull[k - 1], p[i]) <= 0.0) --k;
+    hull[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, lower = k + 1; i-- > 0;) {  // upper chain
+    while (k >= lower && turn(hull[k - 2], hull[k - 1], p[i]) <= 0.0) --k;
+    hull[k++] = p[i];
+  }
+  hull.resize(k - 1);  // the last point is the first
+  return hull;
+}
+
+}  // namespace
+
+std::optional<SectionWidths> sectionWidths_m(const std::vector<MeshPart>& parts, double z_m) {
+  std::vector<Eigen::Vector2d> points;
   for (const MeshPart& part : parts) {
     for (std::size_t t = 0; t + 2 < part.indices.size(); t += 3) {
       for (int k = 0; k < 3; ++k) {
@@ -154,13 +178,30 @@ std::optional<double> sectionDiameter_m(const std::vector<MeshPart>& parts, doub
         if (!a.allFinite() || !b.allFinite()) continue;
         const double da = a.z() - z_m;
         const double db = b.z() - z_m;
-        if (da == 0.0) take(a);
-        if ((da < 0.0 && db > 0.0) || (da > 0.0 && db < 0.0)) take(a + (b - a) * (da / (da - db)));
+        if (da == 0.0) points.push_back(a.head<2>());
+        if ((da < 0.0 && db > 0.0) || (da > 0.0 && db < 0.0)) points.push_back((a + (b - a) * (da / (da - db))).head<2>());
       }
     }
   }
-  if (!any) return std::nullopt;
-  return 0.5 * ((hi.x() - lo.x()) + (hi.y() - lo.y()));
+  if (points.empty()) return std::nullopt;
+  const std::vector<Eigen::Vector2d> hull = convexHull(std::move(points));
+  SectionWidths w;
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    for (std::size_t j = i + 1; j < hull.size(); ++j) w.widest_m = std::max(w.widest_m, (hull[i] - hull[j]).norm());
+  }
+  if (hull.size() < 3) return w;  // a point or a segment: no width across it
+  // The narrowest enclosing strip has one side along an edge of the hull (Toussaint 1983): over
+  // the edges, the farthest corner from the edge's line; the least of those.
+  w.narrowest_m = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2d& a = hull[i];
+    const Eigen::Vector2d& b = hull[(i + 1) % hull.size()];
+    const double length = (b - a).norm();
+    double farthest = 0.0;
+    for (const Eigen::Vector2d& c : hull) farthest = std::max(farthest, turn(a, b, c) / length);
+    w.narrowest_m = std::min(w.narrowest_m, farthest);
+  }
+  return w;
 }
 
 double modelDiameterAtCut_m(const BranchMeshSpec& spec) {
@@ -182,18 +223,20 @@ MeshFindings checkBranchMesh(const std::vector<MeshPart>& parts, const BranchMes
                        num(2.0 * spec.length_m) + " m for a branch " + num(spec.length_m) + " m long");
     return f;
   }
-  const std::optional<double> d = sectionDiameter_m(parts, spec.cut_height_m);
+  const std::optional<SectionWidths> d = sectionWidths_m(parts, spec.cut_height_m);
   if (!d) {
     f.errors.push_back("the mesh does not reach the cut height: it spans z = " + num(lo.z()) + " to " + num(hi.z()) +
                        " m, the cut is at " + num(spec.cut_height_m) + " m (base at the origin, axis +z)");
     return f;
   }
   const double model_m = modelDiameterAtCut_m(spec);
-  if (std::abs(*d - model_m) > 0.1 * model_m) {
-    f.errors.push_back("its diameter at the cut height (z = " + num(spec.cut_height_m) + " m) is " + num(*d) +
-                       " m, the cut model's there is " + num(model_m) + " m (" + spec.diameter_key + " " +
-                       num(spec.diameter_m) + " m at the base, tapering to " + num(spec.tip_diameter_m) +
-                       " m at the tip): expected within 10 %");
+  if (std::abs(d->narrowest_m - model_m) > 0.1 * model_m || std::abs(d->widest_m - model_m) > 0.1 * model_m) {
+    f.errors.push_back("its section at the cut height (z = " + num(spec.cut_height_m) + " m) is " +
+                       num(d->narrowest_m) + " m across at its narrowest and " + num(d->widest_m) +
+                       " m at its widest, the cut model's diameter there is " + num(model_m) + " m (" +
+                       spec.diameter_key + " " + num(spec.diameter_m) + " m at the base, tapering to " +
+                       num(spec.tip_diameter_m) + " m at the tip): expected both within 10 % (the cut models a "
+                       "round branch; a flat or oval mesh is not one)");
   }
   return f;
 }

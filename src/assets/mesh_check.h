@@ -42,10 +42,17 @@ MeshFindings checkMeshGeometry(const std::vector<MeshPart>& parts, bool closed);
 MeshFindings checkMeshSize(const std::vector<MeshPart>& parts, const std::string& what, double min_m, double max_m,
                            const std::string& scale_hint);
 
-/// The diameter of the mesh's cross-section by the plane z = z_m: the mean of the section's widths
-/// along x and y (the points where triangle edges cross the plane). Empty where the plane misses
-/// the mesh.
-std::optional<double> sectionDiameter_m(const std::vector<MeshPart>& parts, double z_m);
+/// How wide the mesh's cross-section by the plane z = z_m is, over every direction in that plane:
+/// of the convex hull of the points where triangle edges cross the plane, the narrowest width (the
+/// least distance between two parallel lines that enclose it) and the widest (the largest distance
+/// between two of its points). A round section of diameter D has both D; a regular n-gon with its
+/// corners on that circle has D and D cos(pi / n) (n even).
+struct SectionWidths {
+  double narrowest_m = 0.0;
+  double widest_m = 0.0;
+};
+/// Empty where the plane misses the mesh.
+std::optional<SectionWidths> sectionWidths_m(const std::vector<MeshPart>& parts, double z_m);
 
 /// A branch mesh in the branch frame (base at the origin, axis +z).
 struct BranchMeshSpec {
@@ -58,8 +65,12 @@ struct BranchMeshSpec {
 /// The cut model's diameter at the cut height: diameter_m tapered linearly towards tip_diameter_m.
 double modelDiameterAtCut_m(const BranchMeshSpec& spec);
 /// Geometry (closed), size (at most 3 times the length, or 0.5 m, whichever is larger, across;
-/// at most 2 times the length high) and the mesh's diameter at the cut height (sectionDiameter_m)
-/// within 10 % of the cut model's there (modelDiameterAtCut_m).
+/// at most 2 times the length high) and the mesh's section at the cut height (sectionWidths_m)
+/// round like the cut model's there (modelDiameterAtCut_m): its narrowest and its widest width
+/// both within 10 % of the model's diameter. Both, and over every direction, not the x and y
+/// extents: a flat plate 80 mm by 1 mm averages 40.5 mm, and turned by 45 deg a 64 mm by 1 mm one
+/// is 46 mm along x and along y, yet neither is a 45 mm branch. The 10 % passes a polygonal
+/// branch of 8 sides or more (cos(pi / 8) = 0.92) and an oval of aspect up to 1.1 / 0.9.
 MeshFindings checkBranchMesh(const std::vector<MeshPart>& parts, const BranchMeshSpec& spec,
                              const std::string& scale_hint);
 

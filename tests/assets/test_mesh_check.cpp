@@ -3,14 +3,17 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "assets/mesh.h"
 #include "assets/mesh_check.h"
+#include "assets/procedural_mesh.h"
 
 using namespace skyprune::assets;
 
@@ -25,6 +28,17 @@ MeshPart box(double w, double h, const std::string& name = "box") {
   }
   p.indices = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4,
                2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
+  return p;
+}
+
+/// A closed w_x by w_y box from z = 0 to `h`, centred on the axis and turned by heading_deg about +z.
+MeshPart plate(double w_x, double w_y, double h, double heading_deg) {
+  MeshPart p = box(1.0, h, "plate");
+  const Eigen::Matrix2d R = Eigen::Rotation2Dd(heading_deg * M_PI / 180.0).toRotationMatrix();
+  for (Eigen::Vector3d& v : p.vertices_m) {
+    const Eigen::Vector2d xy = R * Eigen::Vector2d(v.x() * w_x, v.y() * w_y);
+    v = Eigen::Vector3d(xy.x(), xy.y(), v.z());
+  }
   return p;
 }
 
@@ -107,11 +121,71 @@ TEST(MeshCheckTest, AnOpenMeshWarns) {
 }
 
 TEST(MeshCheckTest, TheSectionOfACylinderIsItsDiameter) {
-  const auto d = sectionDiameter_m({cylinder(0.045, 1.0, 64)}, 0.5);
+  // 64 sides, corners on the circle: widest D, narrowest D cos(pi / 64) (0.12 % less).
+  const auto d = sectionWidths_m({cylinder(0.045, 1.0, 64)}, 0.5);
   ASSERT_TRUE(d.has_value());
-  EXPECT_NEAR(*d, 0.045, 0.045 * 0.01);
-  EXPECT_FALSE(sectionDiameter_m({cylinder(0.045, 1.0)}, 1.5).has_value());
+  EXPECT_NEAR(d->widest_m, 0.045, 1e-12);
+  EXPECT_NEAR(d->narrowest_m, 0.045 * std::cos(M_PI / 64), 1e-12);
+  EXPECT_FALSE(sectionWidths_m({cylinder(0.045, 1.0)}, 1.5).has_value());
   EXPECT_TRUE(checkBranchMesh({cylinder(0.045, 1.0)}, branch45(), "").ok());
+}
+
+TEST(MeshCheckTest, TheSectionWidthsOfABoxAreItsSideAndItsDiagonalInAnyHeading) {
+  // A w_x by w_y box: narrowest min(w_x, w_y), widest the diagonal, however it is turned about +z.
+  for (double heading_deg : {0.0, 17.0, 45.0, 90.0, 133.0}) {
+    SCOPED_TRACE("heading " + std::to_string(heading_deg) + " deg");
+    const auto w = sectionWidths_m({plate(0.08, 0.03, 1.0, heading_deg)}, 0.5);
+    ASSERT_TRUE(w.has_value());
+    EXPECT_NEAR(w->narrowest_m, 0.03, 1e-12);
+    EXPECT_NEAR(w->widest_m, std::hypot(0.08, 0.03), 1e-12);
+  }
+}
+
+TEST(MeshCheckTest, AFlatPlateIsNoBranchInAnyHeading) {
+  // 80 mm by 1 mm averages 40.5 mm across x and y, within 10 % of a 45 mm branch: the mean of the two
+  // widths passed it. Turned by 45 deg, a 64 mm by 1 mm plate is 46 mm along x and along y each.
+  for (const auto& [wx, heading_deg] : {std::pair{0.08, 0.0}, {0.08, 90.0}, {0.064, 45.0}, {0.064, 30.0}}) {
+    SCOPED_TRACE(std::to_string(wx) + " m by 1 mm at " + std::to_string(heading_deg) + " deg");
+    const MeshFindings f = checkBranchMesh({plate(wx, 0.001, 3.3, heading_deg)}, branch45(), "");
+    ASSERT_FALSE(f.ok());
+    const std::string& m = f.errors.front();
+    EXPECT_NE(m.find("is 0.001 m across at its narrowest"), std::string::npos) << m;
+    EXPECT_NE(m.find("expected both within 10 %"), std::string::npos) << m;
+    EXPECT_NE(m.find("branch.diameter_m 0.045 m"), std::string::npos) << m;
+  }
+  // Oval by more than the 10 % either way: 50 by 40 mm for 45 mm (both 11 % off) fails, 48 by 42 passes.
+  EXPECT_FALSE(checkBranchMesh({plate(0.05, 0.04, 3.3, 0.0)}, branch45(), "").ok());
+  MeshPart oval = cylinder(0.045, 3.3, 48);
+  for (Eigen::Vector3d& v : oval.vertices_m) v = Eigen::Vector3d(v.x() * 48.0 / 45.0, v.y() * 42.0 / 45.0, v.z());
+  EXPECT_TRUE(checkBranchMesh({oval}, branch45(), "").ok());
+  // A hexagonal prism is 13 % narrower across its flats than across its corners: too coarse.
+  EXPECT_FALSE(checkBranchMesh({cylinder(0.045, 3.3, 6)}, branch45(), "").ok());
+  EXPECT_TRUE(checkBranchMesh({cylinder(0.045, 3.3, 8)}, branch45(), "").ok());
+}
+
+TEST(MeshCheckTest, TheBranchMeshesTheSceneWritesPassTheirOwnCheck) {
+  // The tapered branches the scene generates (physics/tree.cpp: 20 sides; frustumMesh's default 16),
+  // written as OBJ and read back through assimp as a user's file would be, for the whole diameter
+  // range, cut low and high.
+  const std::string dir = ::testing::TempDir() + "skyprune_test_branch_meshes";
+  std::filesystem::create_directories(dir);
+  for (int sides : {16, 20}) {
+    for (double d : {0.005, 0.03, 0.045, 0.12, 0.3}) {
+      for (double cut_fraction : {0.05, 0.5, 0.9}) {
+        const double length_m = 1.02 * std::pow(100.0 * d, 0.78), tip_m = d / 3.0;
+        const BranchMeshSpec spec{d, tip_m, cut_fraction * length_m, length_m};
+        const std::string path = dir + "/branch.obj";
+        writeObj(path, {frustumMesh("branch", Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, length_m), d / 2, tip_m / 2, sides)},
+                 "test");
+        clearMeshCache();
+        const MeshFindings f = checkBranchMesh(importMeshFile(path), spec, "");
+        EXPECT_TRUE(f.ok()) << sides << " sides, D " << d << " m, cut at " << spec.cut_height_m << " m: "
+                            << (f.errors.empty() ? "" : f.errors.front());
+        EXPECT_TRUE(f.warnings.empty()) << f.warnings.front();
+      }
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(MeshCheckTest, AOneMetreCubeIsNotA45MillimetreBranch) {
