@@ -6,10 +6,16 @@
 #include <assimp/scene.h>
 #include <assimp/version.h>
 
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +25,7 @@
 #include <fstream>
 #include <iterator>
 #include <mutex>
+#include <new>
 #include <string_view>
 
 namespace skyprune::assets {
@@ -300,22 +307,34 @@ void clearMeshCache() {
   cache().entries.clear();
 }
 
-std::vector<MeshPart> importMeshFile(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw AssetError(path + ": mesh file not found");
-  ++g_imports;
+namespace {
+
+/// assimp's import of the file in this process: what importMeshFile does in its child.
+std::vector<MeshPart> importHere(const std::string& path) {
   Assimp::Importer importer;
   // Every file the import opens (the mesh and what it names) goes through this, which takes
   // regular files only; the importer owns and deletes it.
   auto* io = new RegularFileIOSystem();
   importer.SetIOHandler(io);
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  const aiScene* scene = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate |
+                                                     aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   std::string refused;
   for (const std::string& r : io->refused()) refused += (refused.empty() ? " (refused: " : "; ") + r;
   if (!refused.empty()) refused += ")";
   if (scene == nullptr || scene->mRootNode == nullptr || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0) {
     std::string why = importer.GetErrorString();
-    if (why.empty()) why = "assimp gave no reason";
+    if (why.empty()) {
+      // Some importers fail without a word: say what is known instead.
+      const std::string ext = std::filesystem::path(path).extension().string();
+      if (scene != nullptr && scene->mRootNode != nullptr) {
+        why = "assimp read only part of a scene from it (no meshes, or animations only)";
+      } else if (ext.empty() || !importer.IsExtensionSupported(ext)) {
+        why = "assimp has no importer for " + (ext.empty() ? std::string("a file without an extension") : "'" + ext + "'");
+      } else {
+        why = "assimp's importer for '" + ext + "' made no scene of it and gave no reason (a damaged file, or not a '" +
+              ext + "' file)";
+      }
+    }
     throw AssetError(path + ": cannot read mesh: " + why + refused);
   }
   if (!refused.empty()) {
@@ -330,6 +349,111 @@ std::vector<MeshPart> importMeshFile(const std::string& path) {
   std::vector<MeshPart> parts;
   collect(scene, scene->mRootNode, aiMatrix4x4(), parts);
   if (parts.empty()) throw AssetError(path + ": the file holds no triangle mesh");
+  return parts;
+}
+
+/// How long a child's import may take (SKYPRUNE_MESH_IMPORT_TIMEOUT_S, in seconds, overrides it).
+std::chrono::milliseconds importBudget() {
+  if (const char* env = std::getenv("SKYPRUNE_MESH_IMPORT_TIMEOUT_S")) {
+    char* end = nullptr;
+    const double s = std::strtod(env, &end);
+    if (end != env && *end == '\0' && s > 0.0 && s < 1e6) return std::chrono::milliseconds(static_cast<long>(s * 1000.0));
+  }
+  return std::chrono::milliseconds(kImportBudget_s * 1000L);
+}
+
+bool writeAll(int fd, const std::string& bytes) {
+  std::size_t at = 0;
+  while (at < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + at, bytes.size() - at);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    at += static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+}  // namespace
+
+std::vector<MeshPart> importMeshFile(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw AssetError(path + ": mesh file not found");
+  ++g_imports;
+  // assimp reads the file in a child process: on a damaged file some of its importers abort (an
+  // ai_assert), free twice or never finish (tests/assets/test_mesh_fuzz.cpp found each). Here that
+  // is the file's AssetError, with what happened, and not the end of skyprune. The child sends
+  // the parts back as a mesh-cache entry ('P' and encodeParts' bytes) or the error ('E' and its
+  // message), and is killed past its time budget.
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) throw AssetError(path + ": cannot read mesh: no pipe (" + std::strerror(errno) + ")");
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    const int err = errno;
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw AssetError(path + ": cannot read mesh: no child process (" + std::strerror(err) + ")");
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    std::string out;
+    try {
+      out = "P" + encodeParts(importHere(path));
+    } catch (const AssetError& e) {
+      out = std::string("E") + e.what();
+    } catch (const std::bad_alloc&) {
+      out = "E" + path + ": cannot read mesh: it asks for more memory than there is (a damaged count?)";
+    } catch (const std::exception& e) {
+      out = "E" + path + ": cannot read mesh: " + e.what();
+    } catch (...) {
+      out = "E" + path + ": cannot read mesh: assimp threw something that is not an exception";
+    }
+    ::_exit(writeAll(fds[1], out) ? 0 : 3);  // no atexit handlers, no destructors of the parent's objects
+  }
+  ::close(fds[1]);
+  const auto budget = importBudget();
+  const auto deadline = std::chrono::steady_clock::now() + budget;
+  std::string reply;
+  bool timed_out = false;
+  char buf[65536];
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      timed_out = true;
+      break;
+    }
+    pollfd p{fds[0], POLLIN, 0};
+    const int ready = ::poll(&p, 1, static_cast<int>(std::min<long>(left.count(), 1000)));
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready <= 0) continue;
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // the child closed its end: done
+    reply.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fds[0]);
+  if (timed_out) ::kill(pid, SIGKILL);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  const std::string cannot = path + ": cannot read mesh: ";
+  if (timed_out) {
+    char seconds[32];
+    std::snprintf(seconds, sizeof seconds, "%g", static_cast<double>(budget.count()) / 1000.0);
+    throw AssetError(cannot + "assimp did not finish reading it in " + seconds +
+                     " s (stopped; SKYPRUNE_MESH_IMPORT_TIMEOUT_S gives it longer)");
+  }
+  if (WIFSIGNALED(status)) {
+    throw AssetError(cannot + "assimp's import died of signal " + std::to_string(WTERMSIG(status)) + " (" +
+                     strsignal(WTERMSIG(status)) + ") on it: a damaged file, or one this assimp cannot take");
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || reply.empty()) {
+    throw AssetError(cannot + "the import's process ended without an answer (exit " +
+                     std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+  }
+  if (reply[0] == 'E') throw AssetError(reply.substr(1));
+  std::vector<MeshPart> parts;
+  if (reply[0] != 'P' || !decodeParts(reply.substr(1), parts)) {
+    throw AssetError(cannot + "the import's process sent back what is not a mesh");
+  }
   return parts;
 }
 

@@ -45,8 +45,14 @@ struct MeshLoadCounts {
   long memory_hits = 0;  ///< copied from this process's cache
 };
 MeshLoadCounts meshLoadCounts();
-/// loadMeshFile without the cache: always imports the file (and caches nothing).
+/// loadMeshFile without the cache: always imports the file (and caches nothing). assimp reads it
+/// in a child process, so that an importer that aborts, crashes or does not finish on a damaged
+/// file is an AssetError saying so (killed after kImportBudget_s, or SKYPRUNE_MESH_IMPORT_TIMEOUT_S
+/// seconds), never the end or the hang of the caller.
 std::vector<MeshPart> importMeshFile(const std::string& path);
+/// The import's time budget: far beyond what any plausible mesh takes to read (the largest of
+/// assimp's own test models reads in well under a second).
+inline constexpr long kImportBudget_s = 60;
 /// Records that the file at `path`, as it is on disk now, reads as `parts` (what a writer of that
 /// file knows without reading it back, e.g. writeObj): the next loadMeshFile(path) returns them.
 void rememberMeshFile(const std::string& path, std::vector<MeshPart> parts);
