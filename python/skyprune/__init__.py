@@ -60,6 +60,8 @@ def data_dir():
 
 def scenario_path(name):
     """The path of a shipped scenario, e.g. scenario_path("paper_step.yaml") (".yaml" may be left off)."""
+    if not isinstance(name, str):
+        raise TypeError(f"scenario_path: expected a scenario's name (str), got {type(name).__name__}")
     if not name.endswith(".yaml"):
         name += ".yaml"
     path = os.path.join(data_dir(), "scenarios", name)

@@ -75,6 +75,26 @@ PHASES = ("settle", "spin_up", "advance", "cut", "back_off", "hover")
 _FAILED_EXITS = ("crashed", "diverged", "controller_error")
 
 
+def _number(what, value):
+    """value as a float, or TypeError (not a number) / ValueError (too large for a float)."""
+    try:
+        return float(value)
+    except OverflowError as e:
+        raise ValueError(f"{what}: expected a number, got one too large for a float") from e
+    except (TypeError, ValueError) as e:
+        raise TypeError(f"{what}: expected a number, got {type(value).__name__} {value!r:.80}") from e
+
+
+def _array(what, value):
+    """value as a float64 array, or TypeError / ValueError (too large, or not numbers)."""
+    try:
+        return np.asarray(value, dtype=np.float64)
+    except OverflowError as e:
+        raise ValueError(f"{what}: expected numbers, got one too large for a float") from e
+    except (TypeError, ValueError) as e:
+        raise TypeError(f"{what}: expected numbers, got {type(value).__name__} {value!r:.80}") from e
+
+
 class _Box:
     """A box in R^n (Gymnasium's spaces.Box without Gymnasium): low, high, shape, dtype, sample(), contains()."""
 
@@ -121,7 +141,7 @@ class _Box:
         if not isinstance(x, np.ndarray):
             try:
                 x = np.asarray(x, dtype=self.dtype)
-            except (TypeError, ValueError):
+            except (TypeError, ValueError, OverflowError):  # not numbers, or too large for the dtype
                 return False
         return bool(
             np.can_cast(x.dtype, self.dtype)
@@ -181,16 +201,17 @@ class CutEnv(_EnvBase):
         if state["cut"] is None:
             self._sim = None
             raise ValueError(f"CutEnv: scenario '{self._scenario.name}' is not a cut mission (mission.type: cut)")
+        step_s = _number("CutEnv: step_s", step_s)
         ticks = step_s / self._sim.control_dt_s
-        if not step_s > 0.0 or round(ticks) < 1 or abs(ticks - round(ticks)) > 1e-9:
+        if not math.isfinite(ticks) or not step_s > 0.0 or round(ticks) < 1 or abs(ticks - round(ticks)) > 1e-9:
             raise ValueError(f"CutEnv: step_s must be a positive multiple of the control period {self._sim.control_dt_s} s")
         self.step_s = float(step_s)
         self._ticks_per_step = int(round(step_s / self._sim.dt_s))
         self._no_load_speed_radps = state["cut"]["no_load_speed_radps"]
-        self.attitude_weight = float(attitude_weight)
-        self.failure_penalty = float(failure_penalty)
+        self.attitude_weight = _number("CutEnv: attitude_weight", attitude_weight)
+        self.failure_penalty = _number("CutEnv: failure_penalty", failure_penalty)
 
-        limit = np.asarray(max_torque_Nm, dtype=np.float32)
+        limit = _array("CutEnv: max_torque_Nm", max_torque_Nm).astype(np.float32)
         self.action_space = Box(low=-limit, high=limit, shape=(3,), dtype=np.float32)
         inf = np.inf
         # (The blade-speed ratio may read a hair below 0 while the blade is at rest.)
@@ -232,7 +253,7 @@ class CutEnv(_EnvBase):
         self._require_open()
         if self._needs_reset:
             raise RuntimeError("CutEnv.step: call reset() first (the episode has not started or has ended)")
-        a = np.asarray(action, dtype=np.float64)
+        a = _array("CutEnv.step: the action", action)
         if a.shape != (3,):
             raise ValueError(f"CutEnv.step: the action is a residual torque of shape (3,), got shape {a.shape}")
         if not np.all(np.isfinite(a)):

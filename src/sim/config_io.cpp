@@ -988,10 +988,12 @@ void validateScenario(const Scenario& s, const std::string& label) {
 
 Scenario parseScenario(const std::string& yaml_text, const std::string& label, const std::filesystem::path& base_dir,
                        const std::vector<std::string>& sets) {
-  const YAML::Node root = parseYamlText(yaml_text, label);
-  Origin origin{label, base_dir, true};
+  // The label as messages show it: a NUL or a control character in it would cut or garble them.
+  const std::string shown = clipText(label, 200);
+  const YAML::Node root = parseYamlText(yaml_text, shown);
+  Origin origin{shown, base_dir, true};
   Scenario s = readScenario(root, origin, sets);
-  validateScenario(s, label);
+  validateScenario(s, shown);
   return s;
 }
 
