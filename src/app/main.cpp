@@ -39,6 +39,22 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A message about the command line with every word (a run of non-blanks, such as a value echoed)
+/// cut to 80 characters as sim::clipText cuts it, so that a 5000-digit value does not come back
+/// whole; the rest of the message is kept as it is.
+std::string clipWords(const std::string& message) {
+  std::string out;
+  std::size_t i = 0;
+  while (i < message.size()) {
+    const std::size_t end = std::min(message.find_first_of(" \t\n", i), message.size());
+    const std::string word = message.substr(i, end - i);
+    out += word.size() > 80 ? sim::clipText(word, 80) : word;
+    if (end < message.size()) out += message[end];
+    i = end + 1;
+  }
+  return out;
+}
+
 /// A one-line progress bar on stderr, redrawn in place; only on a terminal.
 class ProgressBar {
  public:
@@ -376,7 +392,11 @@ int dispatch(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return e.get_exit_code() == 0 ? app.exit(e) : (app.exit(e), 2);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::ostringstream err;
+    app.exit(e, std::cout, err);
+    std::cerr << clipWords(err.str());
+    return 2;
   }
   try {
     if (run->parsed()) return runCommand(run_args, videoOptions(run_args));
@@ -384,7 +404,7 @@ int dispatch(int argc, char** argv) {
     if (merge->parsed()) return app::mergeCommand(merge_args.dirs, merge_args.out);
     if (check->parsed()) return runCheck(check_options);
   } catch (const UsageError& e) {
-    std::cerr << "skyprune: " << e.what() << "\n";
+    std::cerr << "skyprune: " << clipWords(e.what()) << "\n";
     return 2;
   }
   return 2;

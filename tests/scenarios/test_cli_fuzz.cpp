@@ -43,8 +43,9 @@ fs::path freshDir(const std::string& name) {
 }
 
 /// runSkyprune under a time limit: a hang is exit 124 (timeout's), a signal 128 + its number.
-BinaryResult runTimed(const std::string& args) {
-  const std::string cmd = "timeout -k 5 60 '" + std::string(SKYPRUNE_BINARY) + "' " + args + " 2>&1 </dev/null";
+BinaryResult runTimed(const std::string& args, const fs::path& cwd = {}) {
+  const std::string cmd = (cwd.empty() ? std::string() : "cd " + shq(cwd.string()) + " && ") + "timeout -k 5 60 '" +
+                          std::string(SKYPRUNE_BINARY) + "' " + args + " 2>&1 </dev/null";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf{};
@@ -179,5 +180,86 @@ TEST(CliFuzzTest, OptionValuesWithTrailingJunkOrSentinelValuesAreRefused) {
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--shard 1/2x"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir / "sw"));
+  fs::remove_all(dir);
+}
+
+namespace {
+/// A seeded command line of one subcommand: its options and positionals in any order, each with a
+/// value drawn from hostile ones (empty, negative, zero, huge, NaN, junk after a number, a folder, a
+/// FIFO, a path too long), or missing its value, repeated, or an option of another subcommand.
+std::vector<std::string> hostileCommandLine(std::mt19937_64& rng, const std::vector<std::string>& paths,
+                                            const std::string& scenario, const std::string& sweep,
+                                            const fs::path& out) {
+  auto pick = [&](std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng); };
+  // Paths only inside the scratch folder (the command runs there): an output option must never
+  // reach a system file.
+  const std::vector<std::string> values = {"", "-1", "0", "1", "nan", "inf", "1e999", "3x", "1/0", "2/1", "0/4",
+                                           "640x", "x480", "99999999999999999999", "-0", " 2", "\xff",
+                                           std::string(5000, '9'), std::string(300, 'n'), paths[pick(paths.size())]};
+  const std::vector<std::pair<std::string, std::vector<std::string>>> commands = {
+      {"run", {"--out", "--set", "--video", "--camera", "--size", "--fps", "--crf", "--preset", "--quality",
+               "--frames", "--no-progress"}},
+      {"check", {"-j", "--jobs", "--junit", "--out", "--set", "--video-on-fail", "--timeout"}},
+      {"sweep", {"-j", "--jobs", "--shard", "--out", "--resume", "--yes", "--timeout"}},
+      {"merge", {"--out"}}};
+  const auto& [command, options] = commands[pick(commands.size())];
+  std::vector<std::string> argv = {command};
+  const std::string positional = command == "sweep" ? sweep : command == "merge" ? out.string() : scenario;
+  if (pick(8) != 0) argv.push_back(pick(6) == 0 ? values[pick(values.size())] : positional);
+  const std::size_t n = 1 + pick(4);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string& option = pick(10) == 0 ? commands[pick(commands.size())].second[0] : options[pick(options.size())];
+    argv.push_back(option);
+    if (pick(6) != 0) argv.push_back(values[pick(values.size())]);
+  }
+  if (command != "merge") {  // short runs, into the scratch folder
+    argv.insert(argv.end(), {"--out", (out / "o").string()});
+    if (command != "sweep") argv.insert(argv.end(), {"--set", "duration_s=0.01"});
+  }
+  return argv;
+}
+}  // namespace
+
+TEST(CliFuzzTest, HostileOptionsOfEverySubcommandExitCleanly) {
+  // The options of run, check, sweep and merge as one family: 150 seeded command lines (more:
+  // SKYPRUNE_FUZZ_COUNT). None dies of a signal, hangs or prints a C++ exception; every exit 2
+  // says what is wrong in a line of its own.
+  const char* env = std::getenv("SKYPRUNE_FUZZ_COUNT");
+  const int count = env != nullptr ? std::max(1, std::atoi(env) / 4) : 150;
+  const fs::path dir = freshDir("options_family");
+  const skyprune::fuzz::HostilePaths hostile(dir / "hostile");
+  std::vector<std::string> scratch_paths;  // the folder, the FIFO, the link loop, the dangling link
+  for (const std::string& p : hostile.paths) {
+    if (p.rfind(dir.string(), 0) == 0) scratch_paths.push_back(p);
+  }
+  const std::string scenario = (kRoot / "scenarios/paper_step.yaml").string();
+  const fs::path sweep = dir / "s.yaml";
+  std::ofstream(sweep) << "base: " << scenario << "\ngrid:\n  duration_s: [0.01]\n";
+  std::mt19937_64 rng(20271220);
+  int exits[3] = {0, 0, 0};
+  for (int trial = 0; trial < count; ++trial) {
+    std::string name = "t";
+    name += std::to_string(trial);
+    const fs::path out = dir / name;
+    std::string args;
+    for (const std::string& a : hostileCommandLine(rng, scratch_paths, scenario, sweep.string(), out)) {
+      args += ' ';
+      args += shq(a);
+    }
+    // In the scratch folder: a relative path given to an output option lands there.
+    const BinaryResult r = runTimed(args, dir);
+    const std::string where = "trial " + std::to_string(trial) + ":" + args.substr(0, 400) + "\nexit " +
+                              std::to_string(r.code) + "\n" + r.out.substr(0, 1200);
+    ASSERT_TRUE(r.code >= 0 && r.code <= 2) << where;
+    ++exits[r.code];
+    EXPECT_EQ(r.out.find("terminate called"), std::string::npos) << where;
+    if (r.code == 2) {
+      EXPECT_FALSE(r.out.empty()) << where;
+      EXPECT_LT(r.out.size(), 3000u) << where;
+    }
+    std::error_code ignored;
+    fs::remove_all(out, ignored);
+  }
+  EXPECT_GT(exits[2], count / 4);
   fs::remove_all(dir);
 }
