@@ -17,6 +17,9 @@ namespace skyprune::physics {
 namespace {
 /// The conductor's radius as a capsule (m): GJK is robust on volumes, not on bare segments.
 constexpr double kConductorRadius_m = 0.01;
+/// A span is queried when its bound is below the best distance so far plus this (m): a thousand
+/// times GJK's tolerance on these shapes, so no span that could be the nearest is passed over.
+constexpr double kBoundSlack_m = 1e-3;
 
 Eigen::Vector3d toEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -84,10 +87,29 @@ double LineDistance::distance_m(const btCollisionObject& body, double beyond_m) 
   for (const Span& s : spans_) lower = std::min(lower, pointSegment(centre, s.a, s.b) - half_diagonal);
   if (lower > beyond_m) return lower;
 
+  // Per convex piece, the GJK only for the spans its own box could be nearer to than the best so
+  // far: the span of the least bound first, then every span whose bound is below the best (by more
+  // than kBoundSlack_m, far beyond GJK's error, so the minimum is the one over every span). A line
+  // of many short spans then costs a point-segment distance per span and a few GJK queries, not a
+  // GJK per span.
   auto convexDistance = [&](const btConvexShape& convex, const btTransform& T) {
-    for (const Span& s : spans_) {
-      const double d = gjk(convex, T, *s.shape, spanPose(s.a, s.b)) + kConductorRadius_m;
-      best = std::min(best, d);
+    btVector3 clo, chi;
+    convex.getAabb(T, clo, chi);
+    const Eigen::Vector3d c = toEigen(0.5 * (clo + chi));
+    const double r = 0.5 * (chi - clo).length();
+    bounds_.resize(spans_.size());
+    std::size_t first = 0;
+    for (std::size_t i = 0; i < spans_.size(); ++i) {
+      bounds_[i] = pointSegment(c, spans_[i].a, spans_[i].b) - r;
+      if (bounds_[i] < bounds_[first]) first = i;
+    }
+    auto query = [&](std::size_t i) {
+      const Span& s = spans_[i];
+      best = std::min(best, gjk(convex, T, *s.shape, spanPose(s.a, s.b)) + kConductorRadius_m);
+    };
+    if (bounds_[first] < best + kBoundSlack_m) query(first);
+    for (std::size_t i = 0; i < spans_.size(); ++i) {
+      if (i != first && bounds_[i] < best + kBoundSlack_m) query(i);
     }
   };
   if (shape->isCompound()) {

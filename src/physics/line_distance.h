@@ -34,6 +34,7 @@ class LineDistance {
     std::unique_ptr<btCapsuleShapeX> shape;
   };
   std::vector<Span> spans_;
+  mutable std::vector<double> bounds_;  ///< distance_m's scratch: each span's lower bound (m)
 };
 
 }  // namespace skyprune::physics

@@ -68,7 +68,7 @@ Tree::Tree(World& world, const TreeParams& p) : world_(world), p_(p) {
   assets::writeObj(tree_path, tree_parts, "skyprune tree: trunk and limb, world frame, metres");
   static_tree_.shape = makeConvexHullCompound(assets::loadMeshFile(tree_path));
   static_body_ = makeBody(static_tree_, assets::MeshPart{}, Eigen::Isometry3d::Identity(), 0.0, Eigen::Vector3d::Zero(),
-                          collision::kStatic, collision::kAll ^ collision::kStatic);
+                          collision::kStatic, collision::kAll ^ collision::kStatic, true);
 
   // ---- the branch: generated (tapered cylinder) or the scenario's mesh, in the branch frame
   if (!p.branch_mesh_path.empty()) {
@@ -92,7 +92,7 @@ Tree::Tree(World& world, const TreeParams& p) : world_(world), p_(p) {
   Eigen::Isometry3d com_W = branch_frame_W_ * Eigen::Translation3d(branch_com_local_);
   branch_ = makeBody(branch_storage_, transformed(branch_mesh_local_, Eigen::Isometry3d(Eigen::Translation3d(-branch_com_local_))),
                      com_W, p.branch_mass_kg, rodInertia(p.branch_mass_kg, p.branch_length_m, p.branch_diameter_m / 2.0),
-                     collision::kBranch, collision::kAll ^ collision::kBlade);
+                     collision::kBranch, collision::kAll ^ collision::kBlade, true);
 
   // Held to the limb at its base.
   btTransform in_branch;
@@ -115,7 +115,7 @@ Tree::~Tree() {
 
 std::unique_ptr<btRigidBody> Tree::makeBody(Body& storage, const assets::MeshPart& mesh_local,
                                             const Eigen::Isometry3d& pose_W, double mass_kg,
-                                            const Eigen::Vector3d& inertia, int group, int mask) {
+                                            const Eigen::Vector3d& inertia, int group, int mask, bool held) {
   if (!mesh_local.vertices_m.empty()) storage.shape = makeConvexHullCompound({mesh_local});
   storage.motion = std::make_unique<btDefaultMotionState>(toBt(pose_W));
   btRigidBody::btRigidBodyConstructionInfo info(mass_kg, storage.motion.get(), storage.shape.compound.get(), toBt(inertia));
@@ -123,6 +123,7 @@ std::unique_ptr<btRigidBody> Tree::makeBody(Body& storage, const assets::MeshPar
   info.m_restitution = 0.1;
   auto body = std::make_unique<btRigidBody>(info);
   if (mass_kg > 0.0) body->setActivationState(DISABLE_DEACTIVATION);
+  if (p_.tree_index >= 0) setTreePart(*body, p_.tree_index, held);
   world_.dynamics().addRigidBody(body.get(), group, mask);
   return body;
 }
@@ -179,7 +180,7 @@ void Tree::separate(const Eigen::Vector3d& point_W_m, const Eigen::Vector3d& nor
 
   // The stump stays: static, where the branch was.
   stump_ = makeBody(stump_storage_, assets::loadMeshFile(stump_mesh_path_).front(), T_W_branch, 0.0,
-                    Eigen::Vector3d::Zero(), collision::kStatic, collision::kAll ^ collision::kStatic);
+                    Eigen::Vector3d::Zero(), collision::kStatic, collision::kAll ^ collision::kStatic, true);
   // The free piece: the mass beyond the cut, its CoM from the density model, a rod's inertia.
   const double along_m = std::max(0.0, p_local.z());
   const auto [mass_kg, com_along_m] = partBeyond(along_m);
@@ -189,7 +190,7 @@ void Tree::separate(const Eigen::Vector3d& point_W_m, const Eigen::Vector3d& nor
   free_ = makeBody(free_storage_, transformed(free_mesh, Eigen::Isometry3d(Eigen::Translation3d(-com_local))),
                    T_W_branch * Eigen::Translation3d(com_local), std::max(mass_kg, 1e-3),
                    rodInertia(std::max(mass_kg, 1e-3), p_.branch_length_m - along_m, diameterAt_m(along_m) / 2.0),
-                   collision::kBranch, collision::kAll ^ collision::kBlade);
+                   collision::kBranch, collision::kAll ^ collision::kBlade, false);
   const btVector3 r = toBt(T_W_branch * com_local) - toBt(T_W_com.translation());
   free_->setLinearVelocity(v + w.cross(r));
   free_->setAngularVelocity(w);

@@ -40,6 +40,9 @@ struct TreeParams {
   double friction = 0.6;
   std::string mesh_dir;                     ///< where the generated meshes are written
   std::string branch_mesh_path;             ///< optional: a branch mesh (base at origin, axis +z)
+  /// Its number among the trees of one world (physics::setTreePart): the bodies held to different
+  /// trees do not collide. -1 (the default): part of no numbered tree, filtered by nothing.
+  int tree_index = -1;
 };
 
 /// A rigid piece of branch in the scene (for telemetry and rendering).
@@ -91,7 +94,7 @@ class Tree {
   };
   std::unique_ptr<btRigidBody> makeBody(Body& storage, const assets::MeshPart& mesh_local,
                                         const Eigen::Isometry3d& pose_W, double mass_kg,
-                                        const Eigen::Vector3d& inertia, int group, int mask);
+                                        const Eigen::Vector3d& inertia, int group, int mask, bool held);
 
   World& world_;
   TreeParams p_;

@@ -1,8 +1,12 @@
 #include "physics/world.h"
 
 #include <btBulletDynamicsCommon.h>
+#include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
 
+#include <algorithm>
 #include <cassert>
+#include <cstdint>
+#include <unordered_map>
 
 namespace skyprune::physics {
 
@@ -10,13 +14,106 @@ namespace {
 constexpr double kGroundHalfSize_m = 1000.0;
 btVector3 toBt(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 Eigen::Vector3d toEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+
+/// Where setTreePart keeps its answer: the body's second and third user indices (Bullet's default
+/// -1 for both: part of no tree).
+constexpr int kFree = 0, kHeld = 1;
+
+/// Calls f(convex child, its pose in W) for every convex shape of a compound, or the shape itself.
+template <class F>
+void forEachConvex(const btCollisionShape* shape, const btTransform& T_W, F&& f) {
+  if (shape->isCompound()) {
+    const auto* compound = static_cast<const btCompoundShape*>(shape);
+    for (int i = 0; i < compound->getNumChildShapes(); ++i) {
+      forEachConvex(compound->getChildShape(i), T_W * compound->getChildTransform(i), f);
+    }
+  } else if (shape->isConvex()) {
+    f(static_cast<const btConvexShape*>(shape), T_W);
+  }
+}
+
+/// Whether Bullet's narrowphase would find contact points between the two bodies now: some pair of
+/// their convex pieces closer than the two margins and Bullet's contact breaking threshold.
+bool wouldTouch(const btCollisionObject& a, const btCollisionObject& b) {
+  bool touch = false;
+  forEachConvex(a.getCollisionShape(), a.getWorldTransform(), [&](const btConvexShape* ca, const btTransform& Ta) {
+    forEachConvex(b.getCollisionShape(), b.getWorldTransform(), [&](const btConvexShape* cb, const btTransform& Tb) {
+      if (touch) return;
+      btVector3 lo_a, hi_a, lo_b, hi_b;
+      ca->getAabb(Ta, lo_a, hi_a);
+      cb->getAabb(Tb, lo_b, hi_b);
+      const btVector3 reach(gContactBreakingThreshold, gContactBreakingThreshold, gContactBreakingThreshold);
+      if (!TestAabbAgainstAabb2(lo_a - reach, hi_a + reach, lo_b, hi_b)) return;
+      btGjkEpaSolver2::sResults r;
+      if (btGjkEpaSolver2::Distance(ca, Ta, cb, Tb, Tb.getOrigin() - Ta.getOrigin(), r)) {
+        touch = r.distance < ca->getMargin() + cb->getMargin() + gContactBreakingThreshold;
+      } else {
+        touch = true;  // overlapping cores (or a degenerate simplex: taken as touching)
+      }
+    });
+  });
+  return touch;
+}
+
+/// Both bodies held, to two different trees (setTreePart).
+bool heldToTwoTrees(const btCollisionObject* oa, const btCollisionObject* ob) {
+  return oa->getUserIndex3() == kHeld && ob->getUserIndex3() == kHeld && oa->getUserIndex2() >= 0 &&
+         ob->getUserIndex2() >= 0 && oa->getUserIndex2() != ob->getUserIndex2();
+}
+
+/// Bullet's own group and mask test; and two bodies held to different trees that touch are no pair.
+/// Such bodies are welded to the one tree the scene's trees stand for, so a contact between them
+/// (branches a scenario places overlapping, a branch through another's limb) is no force that
+/// exists, and n overlapping branches would make n^2 contact pairs to solve every step. Held
+/// bodies hardly move, so the test is made once, when Bullet first pairs them. Held bodies of
+/// different trees whose boxes overlap without touching stay a pair (with no narrowphase:
+/// nearCallback): dropping it would change nothing physical but how Bullet groups bodies into
+/// islands and so the order in which its solver visits their contacts, hence the bits of every run
+/// that has one (three of the shipped jobs do).
+struct TreeFilter : btOverlapFilterCallback {
+  bool needBroadphaseCollision(btBroadphaseProxy* a, btBroadphaseProxy* b) const override {
+    if ((a->m_collisionFilterGroup & b->m_collisionFilterMask) == 0 ||
+        (b->m_collisionFilterGroup & a->m_collisionFilterMask) == 0) {
+      return false;
+    }
+    const auto* oa = static_cast<const btCollisionObject*>(a->m_clientObject);
+    const auto* ob = static_cast<const btCollisionObject*>(b->m_clientObject);
+    if (oa == nullptr || ob == nullptr) return true;
+    if (!heldToTwoTrees(oa, ob)) return true;
+    // The broadphase asks again whenever it meets the pair (every step for boxes that overlap):
+    // the answer of the first time, by the proxies' ids.
+    const auto [lo, hi] = std::minmax(a->m_uniqueId, b->m_uniqueId);
+    const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(lo)) << 32) |
+                              static_cast<std::uint32_t>(hi);
+    const auto [it, first] = decided_.try_emplace(key, false);
+    if (first) it->second = !wouldTouch(*oa, *ob);
+    return it->second;
+  }
+  mutable std::unordered_map<std::uint64_t, bool> decided_;  ///< pair of proxy ids -> kept
+};
+/// Bullet's near callback, but no narrowphase for a pair of bodies held to two trees: they did not
+/// touch when paired and are held where they are (TreeFilter).
+void nearCallback(btBroadphasePair& pair, btCollisionDispatcher& dispatcher, const btDispatcherInfo& info) {
+  const auto* oa = static_cast<const btCollisionObject*>(pair.m_pProxy0->m_clientObject);
+  const auto* ob = static_cast<const btCollisionObject*>(pair.m_pProxy1->m_clientObject);
+  if (oa != nullptr && ob != nullptr && heldToTwoTrees(oa, ob)) return;
+  btCollisionDispatcher::defaultNearCallback(pair, dispatcher, info);
+}
 }  // namespace
+
+void setTreePart(btCollisionObject& body, int tree, bool held) {
+  body.setUserIndex2(tree);
+  body.setUserIndex3(held ? kHeld : kFree);
+}
 
 World::World(const WorldParams& p) : dt_s_(1.0 / p.rate_hz) {
   collision_config_ = std::make_unique<btDefaultCollisionConfiguration>();
   dispatcher_ = std::make_unique<btCollisionDispatcher>(collision_config_.get());
   if (p.separation_test) separation_ = std::make_unique<SeparationTest>(*dispatcher_, *collision_config_);
+  dispatcher_->setNearCallback(nearCallback);
+  tree_filter_ = std::make_unique<TreeFilter>();
   broadphase_ = std::make_unique<btDbvtBroadphase>();
+  broadphase_->getOverlappingPairCache()->setOverlapFilterCallback(tree_filter_.get());
   solver_ = std::make_unique<btSequentialImpulseConstraintSolver>();
   world_ = std::make_unique<btDiscreteDynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(),
                                                      collision_config_.get());

@@ -20,6 +20,7 @@
 class btDefaultCollisionConfiguration;
 class btCollisionDispatcher;
 class btBroadphaseInterface;
+struct btOverlapFilterCallback;
 class btSequentialImpulseConstraintSolver;
 class btDiscreteDynamicsWorld;
 class btCollisionShape;
@@ -46,6 +47,12 @@ struct AirframeBodyParams {
 
 /// Collision groups (Bullet filter bits). The blade does not touch the branch as a solid: the
 /// cutting model decides what the wood does to it, and SawBody::touches reports their contact.
+/// Beyond the bits, two bodies held to different trees (setTreePart) never collide: each is welded
+/// to the one tree the scene's trees stand for, so a contact between them (branches a scenario
+/// places overlapping, a branch through another's limb) is no force that exists; and n overlapping
+/// branches would make n^2 contact pairs every step. Those that touch when Bullet pairs them are no
+/// pair; those whose boxes overlap without touching stay a pair without a narrowphase (world.cpp
+/// says why). A free piece collides with everything.
 namespace collision {
 constexpr int kDefault = 1;         // Bullet's DefaultFilter: the airframe
 constexpr int kStatic = 2;          // Bullet's StaticFilter: ground, trunk, limb, branch stump
@@ -53,6 +60,11 @@ constexpr int kBlade = 1 << 6;
 constexpr int kBranch = 1 << 7;
 constexpr int kAll = -1;
 }  // namespace collision
+
+/// Which tree of a scene a body is part of (trees numbered from 0), and whether it is held to that
+/// tree (its trunk and limb, a branch on its limb, a stump) or free (a cut-off piece). Set before the
+/// body enters the world (Bullet pairs it with what it overlaps then).
+void setTreePart(btCollisionObject& body, int tree, bool held);
 
 class World {
  public:
@@ -103,6 +115,7 @@ class World {
   std::unique_ptr<btDefaultCollisionConfiguration> collision_config_;
   std::unique_ptr<btCollisionDispatcher> dispatcher_;
   std::unique_ptr<SeparationTest> separation_;  // outlives the world's collision algorithms
+  std::unique_ptr<btOverlapFilterCallback> tree_filter_;  // outlives the broadphase's pair cache
   std::unique_ptr<btBroadphaseInterface> broadphase_;
   std::unique_ptr<btSequentialImpulseConstraintSolver> solver_;
   std::unique_ptr<btDiscreteDynamicsWorld> world_;

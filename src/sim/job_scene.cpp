@@ -104,6 +104,7 @@ JobScene buildJobScene(physics::World& world, const Scenario& s, const std::file
     tp.limb_diameter_m = kLimbDiameter_m;
     tp.mesh_dir = (mesh_dir / ("branch" + std::to_string(t.branch))).string();
     tp.branch_mesh_path = b.mesh;
+    tp.tree_index = t.branch;  // what is held to one tree does not collide with another's
     const cutting::CutEngineParams ep = cutEngineParams(t.local);
     tp.friction = ep.species.friction_static;
     scene.trees.push_back(std::make_unique<physics::Tree>(world, tp));

@@ -10,8 +10,10 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include <btBulletDynamicsCommon.h>
 
@@ -131,4 +133,37 @@ TEST(CollisionPairsTest, BladeContactWithTheBranchComesFromBullet) {
   EXPECT_GT(touching, 50);   // the approach crosses the surface:
   EXPECT_LT(touching, 300);  // clear at first, in the wood at the end
   blade.setWorldTransform(start);
+}
+
+// Two trees of one world whose branches overlap (a scenario may place them so): what is held to one
+// tree does not collide with what is held to another, so neither branch is pushed off its limb, and
+// no contact pair is made between them; the piece cut off one of them is free and meets the other.
+TEST(CollisionPairsTest, BranchesHeldToDifferentTreesDoNotCollideButAFreePieceDoes) {
+  World world(WorldParams{.rate_hz = 1000.0, .gravity_mps2 = kG_mps2});
+  const std::string dir = (std::filesystem::temp_directory_path() / "skyprune_test_tree_pairs").string();
+  std::vector<std::unique_ptr<Tree>> trees;
+  for (int i = 0; i < 2; ++i) {
+    TreeParams p;
+    p.base_W_m = Eigen::Vector3d(1.0 + 0.01 * i, 0.0, 2.0);  // 1 cm apart: the 4.5 cm branches overlap
+    p.mesh_dir = dir + "/tree" + std::to_string(i);
+    p.tree_index = i;
+    trees.push_back(std::make_unique<Tree>(world, p));
+  }
+  const Eigen::Vector3d start0 = trees[0]->pieces().front().p_W_m, start1 = trees[1]->pieces().front().p_W_m;
+  for (int k = 0; k < 500; ++k) world.step();
+  EXPECT_FALSE(world.touching(trees[0]->branch(), trees[1]->branch(), 1.0)) << "a pair between held branches";
+  // Held by their joints alone, each stays where it grows (a contact pushing them apart would move
+  // them by millimetres against the joints' softness).
+  EXPECT_LT((trees[0]->pieces().front().p_W_m - start0).norm(), 1e-5);
+  EXPECT_LT((trees[1]->pieces().front().p_W_m - start1).norm(), 1e-5);
+  // Cut tree 0's branch low: its free piece overlaps tree 1's branch and is pushed out by it.
+  trees[0]->separate(Eigen::Vector3d(1.0, 0.0, 2.3), Eigen::Vector3d::UnitZ());
+  bool met = false;
+  for (int k = 0; k < 50 && !met; ++k) {
+    world.step();
+    met = world.touching(trees[0]->freePiece(), trees[1]->branch(), 0.0);
+  }
+  EXPECT_TRUE(met) << "the free piece passed through a held branch of another tree";
+  trees.clear();
+  std::filesystem::remove_all(dir);
 }

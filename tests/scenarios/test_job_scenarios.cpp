@@ -120,3 +120,50 @@ TEST(JobScenarioTest, SetReachesABranchByIndex) {
   EXPECT_GT(*thick.job->targets[0].cut->separation_s - *thick.job->targets[0].cut->first_contact_s,
             *thin.job->targets[0].cut->separation_s - *thin.job->targets[0].cut->first_contact_s);
 }
+
+namespace {
+/// A pruning job of `branches` 3 cm branches crowded into 10 deg of azimuth and 1 cm of height (each
+/// overlapping its neighbours), and a power line 3 m north of the trunk as `line_points` points on
+/// one straight line, flown for `duration_s`.
+std::string crowdedJob(int branches, int line_points, double duration_s) {
+  std::string y = "name: crowded\nduration_s: " + std::to_string(duration_s) + "\nseed: 1\nrobot: " +
+                  (kRoot / "assets/robots/pruner.yaml").string() + "\ntree:\n  branches:\n";
+  for (int i = 0; i < branches; ++i) {
+    y += "    - {diameter_m: 0.03, height_m: " + std::to_string(2.0 + 0.001 * (i % 10)) +
+         ", azimuth_deg: " + std::to_string(0.01 * i) + "}\n";
+  }
+  y += "power_line:\n  clearance_m: 1.0\n  points_m:\n";
+  for (int k = 0; k < line_points; ++k) {
+    y += "    - [" + std::to_string(-15.0 + 30.0 * k / (line_points - 1)) + ", 3.0, 5.0]\n";
+  }
+  y += "cutting: {species_file: " + (kRoot / "assets/wood_species.yaml").string() +
+       "}\ninitial:\n  position_m: [0.0, -5.0, 2.5]\nmission:\n  type: pruning_job\n";
+  return y;
+}
+}  // namespace
+
+TEST(JobScenarioTest, AThousandOverlappingBranchesAndAFiveThousandPointLineFlyAsOneBranchAndTwoPoints) {
+  // 1000 branches that overlap one another (held to the tree, they do not collide: physics/world.h)
+  // and a line of 5000 points (4999 spans, most of them passed over by their bounds): the robot
+  // flies towards the first target as it does with that branch alone on a two-point line, and its
+  // closest approach to the line is the same to GJK's tolerance. (Once 60 s and more for 0.05 s.)
+  const double duration_s = 0.3;
+  const RunResult crowded = runScenario(parseScenario(crowdedJob(1000, 5000, duration_s), "crowded.yaml", kRoot));
+  const RunResult alone = runScenario(parseScenario(crowdedJob(1, 2, duration_s), "alone.yaml", kRoot));
+  ASSERT_EQ(crowded.exit_status, ExitStatus::Completed) << crowded.exit_reason;
+  ASSERT_EQ(alone.exit_status, ExitStatus::Completed) << alone.exit_reason;
+  ASSERT_TRUE(crowded.job && alone.job);
+  ASSERT_EQ(crowded.job->targets.size(), 1000u);
+  const TargetReport& first = crowded.job->targets.front();
+  EXPECT_EQ(first.branch, 0);
+  ASSERT_TRUE(first.transit_start_s);
+  EXPECT_EQ(*first.transit_start_s, 0.0);
+  EXPECT_GT(first.route_length_m, 1.0);
+  EXPECT_FALSE(crowded.job->tree_contact_s);
+  ASSERT_TRUE(crowded.job->min_line_distance_m && alone.job->min_line_distance_m);
+  EXPECT_NEAR(*crowded.job->min_line_distance_m, *alone.job->min_line_distance_m, 1e-6);
+  // The attitude over the flight as with the one branch (the transit differs only where the route
+  // round the crowd does), within 0.05 deg.
+  EXPECT_NEAR(crowded.attitude.max_abs_roll_deg, alone.attitude.max_abs_roll_deg, 0.05);
+  EXPECT_NEAR(crowded.attitude.max_abs_pitch_deg, alone.attitude.max_abs_pitch_deg, 0.05);
+}
