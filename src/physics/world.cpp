@@ -61,15 +61,14 @@ bool heldToTwoTrees(const btCollisionObject* oa, const btCollisionObject* ob) {
          ob->getUserIndex2() >= 0 && oa->getUserIndex2() != ob->getUserIndex2();
 }
 
-/// Bullet's own group and mask test; and two bodies held to different trees that touch are no pair.
-/// Such bodies are welded to the one tree the scene's trees stand for, so a contact between them
-/// (branches a scenario places overlapping, a branch through another's limb) is no force that
-/// exists, and n overlapping branches would make n^2 contact pairs to solve every step. Held
-/// bodies hardly move, so the test is made once, when Bullet first pairs them. Held bodies of
-/// different trees whose boxes overlap without touching stay a pair (with no narrowphase:
-/// nearCallback): dropping it would change nothing physical but how Bullet groups bodies into
-/// islands and so the order in which its solver visits their contacts, hence the bits of every run
-/// that has one (three of the shipped jobs do).
+/// Bullet's own group and mask test; and two bodies held to different trees that touch when Bullet
+/// first pairs them are no pair. Such bodies are welded to the one tree the scene's trees stand
+/// for, so a contact between them where the scenario placed them (branches overlapping, a branch
+/// through another's limb) is no force that exists, and n overlapping branches made n^2 contact
+/// pairs to solve every step. The decision is made once per pair. Held bodies of different trees
+/// whose boxes overlap without touching stay a pair as Bullet makes it: a branch the saw pushes
+/// into a neighbour meets it, as before. (Skipping their narrowphase too changed how Bullet groups
+/// bodies into islands, and job_three_branches at 10 kHz with it.)
 struct TreeFilter : btOverlapFilterCallback {
   bool needBroadphaseCollision(btBroadphaseProxy* a, btBroadphaseProxy* b) const override {
     if ((a->m_collisionFilterGroup & b->m_collisionFilterMask) == 0 ||
@@ -91,14 +90,6 @@ struct TreeFilter : btOverlapFilterCallback {
   }
   mutable std::unordered_map<std::uint64_t, bool> decided_;  ///< pair of proxy ids -> kept
 };
-/// Bullet's near callback, but no narrowphase for a pair of bodies held to two trees: they did not
-/// touch when paired and are held where they are (TreeFilter).
-void nearCallback(btBroadphasePair& pair, btCollisionDispatcher& dispatcher, const btDispatcherInfo& info) {
-  const auto* oa = static_cast<const btCollisionObject*>(pair.m_pProxy0->m_clientObject);
-  const auto* ob = static_cast<const btCollisionObject*>(pair.m_pProxy1->m_clientObject);
-  if (oa != nullptr && ob != nullptr && heldToTwoTrees(oa, ob)) return;
-  btCollisionDispatcher::defaultNearCallback(pair, dispatcher, info);
-}
 }  // namespace
 
 void setTreePart(btCollisionObject& body, int tree, bool held) {
@@ -110,7 +101,6 @@ World::World(const WorldParams& p) : dt_s_(1.0 / p.rate_hz) {
   collision_config_ = std::make_unique<btDefaultCollisionConfiguration>();
   dispatcher_ = std::make_unique<btCollisionDispatcher>(collision_config_.get());
   if (p.separation_test) separation_ = std::make_unique<SeparationTest>(*dispatcher_, *collision_config_);
-  dispatcher_->setNearCallback(nearCallback);
   tree_filter_ = std::make_unique<TreeFilter>();
   broadphase_ = std::make_unique<btDbvtBroadphase>();
   broadphase_->getOverlappingPairCache()->setOverlapFilterCallback(tree_filter_.get());

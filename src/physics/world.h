@@ -47,12 +47,11 @@ struct AirframeBodyParams {
 
 /// Collision groups (Bullet filter bits). The blade does not touch the branch as a solid: the
 /// cutting model decides what the wood does to it, and SawBody::touches reports their contact.
-/// Beyond the bits, two bodies held to different trees (setTreePart) never collide: each is welded
-/// to the one tree the scene's trees stand for, so a contact between them (branches a scenario
-/// places overlapping, a branch through another's limb) is no force that exists; and n overlapping
-/// branches would make n^2 contact pairs every step. Those that touch when Bullet pairs them are no
-/// pair; those whose boxes overlap without touching stay a pair without a narrowphase (world.cpp
-/// says why). A free piece collides with everything.
+/// Beyond the bits, two bodies held to different trees (setTreePart) that touch where the scenario
+/// placed them are no pair: each is welded to the one tree the scene's trees stand for, so that
+/// contact (branches placed overlapping, a branch through another's limb) is no force that exists,
+/// and n overlapping branches made n^2 contact pairs every step. Held bodies that do not touch
+/// when Bullet pairs them collide as any two bodies do; a free piece collides with everything.
 namespace collision {
 constexpr int kDefault = 1;         // Bullet's DefaultFilter: the airframe
 constexpr int kStatic = 2;          // Bullet's StaticFilter: ground, trunk, limb, branch stump

@@ -135,9 +135,9 @@ TEST(CollisionPairsTest, BladeContactWithTheBranchComesFromBullet) {
   blade.setWorldTransform(start);
 }
 
-// Two trees of one world whose branches overlap (a scenario may place them so): what is held to one
-// tree does not collide with what is held to another, so neither branch is pushed off its limb, and
-// no contact pair is made between them; the piece cut off one of them is free and meets the other.
+// Two trees of one world whose branches overlap (a scenario may place them so): held to two trees
+// and touching where they are placed, they are no pair, so neither branch is pushed off its limb;
+// the piece cut off one of them is free and meets the other.
 TEST(CollisionPairsTest, BranchesHeldToDifferentTreesDoNotCollideButAFreePieceDoes) {
   World world(WorldParams{.rate_hz = 1000.0, .gravity_mps2 = kG_mps2});
   const std::string dir = (std::filesystem::temp_directory_path() / "skyprune_test_tree_pairs").string();
