@@ -53,14 +53,20 @@ def cylinder(cx, cy, cz, radius, length, axis):
     return verts, faces
 
 
-def parts():
-    arm = 0.55
-    a = arm / math.sqrt(2.0)
+def rotor_arms(hubs, disc_radius):
+    """An arm from the hull to each hub (x, y) and the rotor's disc there, rotor 1 first."""
+    out = []
+    for i, (x, y) in enumerate(hubs, start=1):
+        length = math.hypot(x, y)
+        out.append((f"arm{i}", box(0.5 * x, 0.5 * y, 0.04, length, 0.04, 0.03, math.atan2(y, x))))
+        out.append((f"rotor{i}", cylinder(x, y, 0.08, disc_radius, 0.015, "z")))
+    return out
+
+
+def airframe(hubs, disc_radius):
+    """The hull, the rotor arms, and what every airframe carries: ducts, cutter arm, saw motor, skids."""
     out = [("hull", box(0.0, 0.0, 0.0, 0.42, 0.30, 0.16))]
-    for i, (x, y) in enumerate([(a, -a), (a, a), (-a, a), (-a, -a)], start=1):
-        yaw = math.atan2(y, x)
-        out.append((f"arm{i}", box(0.5 * x, 0.5 * y, 0.04, arm, 0.04, 0.03, yaw)))
-        out.append((f"rotor{i}", cylinder(x, y, 0.08, 0.30, 0.015, "z")))
+    out += rotor_arms(hubs, disc_radius)
     for side, y in (("left", 0.30), ("right", -0.30)):
         out.append((f"duct_{side}", cylinder(-0.02, y, 0.0, 0.07, 0.16, "x")))
     out.append(("cutter_arm", box(0.42, 0.0, -0.05, 0.44, 0.05, 0.04)))
@@ -69,27 +75,23 @@ def parts():
         out.append((f"leg_{side}", box(0.0, y, -0.17, 0.04, 0.03, 0.18)))
         out.append((f"skid_{side}", box(0.0, y, -0.27, 0.50, 0.04, 0.03)))
     return out
+
+
+def parts():
+    """The quadrotor airframe: rotors on an x4 at 0.55 m, 0.30 m rotor discs."""
+    a = 0.55 / math.sqrt(2.0)
+    return airframe([(a, -a), (a, a), (-a, a), (-a, -a)], 0.30)
 
 
 def hex_parts():
     """The hexacopter airframe (assets/robots/pruner_hex.yaml): rotors on an x6 at 0.60 m (rotor 1
     front-right at -30 deg, numbered counter-clockwise), 0.48 m rotor discs, the quadrotor's hull,
     ducts, cutter arm, saw motor and skids."""
-    arm = 0.60
-    out = [("hull", box(0.0, 0.0, 0.0, 0.42, 0.30, 0.16))]
+    hubs = []
     for i in range(6):
         t = math.radians(-30.0 + 60.0 * i)
-        x, y = arm * math.cos(t), arm * math.sin(t)
-        out.append((f"arm{i + 1}", box(0.5 * x, 0.5 * y, 0.04, arm, 0.04, 0.03, t)))
-        out.append((f"rotor{i + 1}", cylinder(x, y, 0.08, 0.24, 0.015, "z")))
-    for side, y in (("left", 0.30), ("right", -0.30)):
-        out.append((f"duct_{side}", cylinder(-0.02, y, 0.0, 0.07, 0.16, "x")))
-    out.append(("cutter_arm", box(0.42, 0.0, -0.05, 0.44, 0.05, 0.04)))
-    out.append(("saw_motor", cylinder(0.625, 0.0, -0.085, 0.022, 0.05, "z")))
-    for side, y in (("left", 0.20), ("right", -0.20)):
-        out.append((f"leg_{side}", box(0.0, y, -0.17, 0.04, 0.03, 0.18)))
-        out.append((f"skid_{side}", box(0.0, y, -0.27, 0.50, 0.04, 0.03)))
-    return out
+        hubs.append((0.60 * math.cos(t), 0.60 * math.sin(t)))
+    return airframe(hubs, 0.24)
 
 
 def blade_parts():
