@@ -1,4 +1,5 @@
 #include "physics/saw_body.h"
+#include "physics/convex_parts.h"
 
 #include "physics/separation.h"
 
@@ -95,19 +96,6 @@ void SawBody::setSpeed(double speed_radps) {
 }
 
 namespace {
-
-/// Calls f(convex child, its pose in W) for every convex shape of a compound, or the shape itself.
-template <class F>
-void forEachConvex(const btCollisionShape* shape, const btTransform& T_W, F&& f) {
-  if (shape->isCompound()) {
-    const auto* compound = static_cast<const btCompoundShape*>(shape);
-    for (int i = 0; i < compound->getNumChildShapes(); ++i) {
-      forEachConvex(compound->getChildShape(i), T_W * compound->getChildTransform(i), f);
-    }
-  } else if (shape->isConvex()) {
-    f(static_cast<const btConvexShape*>(shape), T_W);
-  }
-}
 
 /// Two convex shapes touch when their margin-grown surfaces meet: GJK between their cores finds
 /// them overlapping, or closer than the two margins. A GJK that fails (degenerate simplex) falls

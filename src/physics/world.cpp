@@ -1,4 +1,5 @@
 #include "physics/world.h"
+#include "physics/convex_parts.h"
 
 #include <btBulletDynamicsCommon.h>
 #include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
@@ -18,19 +19,6 @@ Eigen::Vector3d toEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 /// Where setTreePart keeps its answer: the body's second and third user indices (Bullet's default
 /// -1 for both: part of no tree).
 constexpr int kFree = 0, kHeld = 1;
-
-/// Calls f(convex child, its pose in W) for every convex shape of a compound, or the shape itself.
-template <class F>
-void forEachConvex(const btCollisionShape* shape, const btTransform& T_W, F&& f) {
-  if (shape->isCompound()) {
-    const auto* compound = static_cast<const btCompoundShape*>(shape);
-    for (int i = 0; i < compound->getNumChildShapes(); ++i) {
-      forEachConvex(compound->getChildShape(i), T_W * compound->getChildTransform(i), f);
-    }
-  } else if (shape->isConvex()) {
-    f(static_cast<const btConvexShape*>(shape), T_W);
-  }
-}
 
 /// Whether Bullet's narrowphase would find contact points between the two bodies now: some pair of
 /// their convex pieces closer than the two margins and Bullet's contact breaking threshold.
