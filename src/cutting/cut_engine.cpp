@@ -144,97 +144,80 @@ void CutEngine::fail(CutFailure f, double t_s) {
   motor_on_ = false;
 }
 
-void CutEngine::beforeStep(double /*t_s*/, double dt_s) {
-  // Contact as Bullet's step sees it: the poses the step starts from (its collision detection runs
-  // before it moves the bodies).
-  btRigidBody* held = tree_.branch();
-  contact_at_step_start_ = held != nullptr && saw_.touches(*held);
-  const double omega = saw_.speed_radps();
-  status_.blade_speed_radps = omega;
-  const Geometry g = measure();
-  if (g.valid) status_.diameter_m = g.diameter_m;  // kept after separation: the cut's diameter
-  status_.depth_m = g.valid ? std::clamp(g.depth_m, 0.0, g.diameter_m) : 0.0;
+CuttingForces CutEngine::applyCuttingForces(const Geometry& g, double omega, double dt_s) {
+  btRigidBody& frame = world_.airframeBody();
+  btRigidBody* branch = tree_.branch();
+  const btVector3 p = toBt(g.contact_W);
+  const Eigen::Vector3d v_blade =
+      toEigen(frame.getVelocityInLocalPoint(p - frame.getCenterOfMassPosition()));
+  const Eigen::Vector3d v_branch = toEigen(branch->getVelocityInLocalPoint(p - branch->getCenterOfMassPosition()));
+  const double u = (v_blade - v_branch).dot(g.feed_W);
+  status_.feed_speed_mps = u;
+  const CuttingForces cf = cuttingForces(
+      p_.saw, p_.energy, {status_.depth_m, g.diameter_m, std::max(u, 0.0), std::max(omega, 0.0)}, p_.feed_force_ratio);
+  const Eigen::Vector3d a = saw_.axis_W();
+  const Eigen::Vector3d rim_dir = (omega >= 0.0 ? 1.0 : -1.0) * a.cross(g.feed_W);
+  // A blade at rest cuts nothing and is not spun backwards: the wood then only resists the feed.
+  // Nor can the wood reverse it within a step: the force is at most what stops it in dt.
+  const double stop_N = p_.motor.inertia_kgm2 * std::abs(omega) / (p_.saw.blade_radius_m * dt_s);
+  const double main_N = std::abs(omega) > kAtRest_radps ? std::min(cf.main_force_N, stop_N) : 0.0;
+  const Eigen::Vector3d on_blade = -main_N * rim_dir - cf.feed_force_N * g.feed_W;
+  saw_.applyForceAt_W(on_blade, g.contact_W);
+  tree_.applyForceAt_W(-on_blade, g.contact_W);
 
-  // ---- cutting forces while the blade is in the wood
-  CuttingForces cf{};
-  double brake_Nm = 0.0;
-  if (status_.engaged && g.valid && status_.depth_m > 0.0) {
-    btRigidBody& frame = world_.airframeBody();
-    btRigidBody* branch = tree_.branch();
-    const btVector3 p = toBt(g.contact_W);
-    const Eigen::Vector3d v_blade =
-        toEigen(frame.getVelocityInLocalPoint(p - frame.getCenterOfMassPosition()));
-    const Eigen::Vector3d v_branch = toEigen(branch->getVelocityInLocalPoint(p - branch->getCenterOfMassPosition()));
-    const double u = (v_blade - v_branch).dot(g.feed_W);
-    status_.feed_speed_mps = u;
-    cf = cuttingForces(p_.saw, p_.energy, {status_.depth_m, g.diameter_m, std::max(u, 0.0), std::max(omega, 0.0)},
-                       p_.feed_force_ratio);
-    const Eigen::Vector3d a = saw_.axis_W();
-    const Eigen::Vector3d rim_dir = (omega >= 0.0 ? 1.0 : -1.0) * a.cross(g.feed_W);
-    // A blade at rest cuts nothing and is not spun backwards: the wood then only resists the feed.
-    // Nor can the wood reverse it within a step: the force is at most what stops it in dt.
-    const double stop_N = p_.motor.inertia_kgm2 * std::abs(omega) / (p_.saw.blade_radius_m * dt_s);
-    const double main_N = std::abs(omega) > kAtRest_radps ? std::min(cf.main_force_N, stop_N) : 0.0;
-    const Eigen::Vector3d on_blade = -main_N * rim_dir - cf.feed_force_N * g.feed_W;
-    saw_.applyForceAt_W(on_blade, g.contact_W);
-    tree_.applyForceAt_W(-on_blade, g.contact_W);
-
-    // The forming kerf's hold on the blade (kerf_restraint.h): its walls, normal to the blade
-    // plane, e k and e c towards where they were cut; sideways along the chord only the wood the
-    // rim would cut to move. Once formed, the kerf joint holds it both ways.
-    const double e = status_.kerf_engagement;
-    if (!kerf_) {
-      const KerfRestraint walls = kerfRestraint(e, p_.binding.lateral_stiffness_Npm, p_.kerf);
-      const KerfOffset k = kerfOffset();
-      const double side_N = sidewaysCuttingForce_N(p_.saw, p_.energy, status_.depth_m, g.diameter_m,
-                                                   std::abs(k.v_K_mps.y()), omega, p_.feed_force_ratio);
-      const Eigen::Vector3d F_K(0.0, -std::copysign(side_N, k.v_K_mps.y()),
-                                -walls.stiffness_Npm * (k.d_K_m.z() - walls_rest_z_m_) - walls.damping_Nspm * k.v_K_mps.z());
-      const Eigen::Vector3d F_W = k.R_WK * F_K;  // on the airframe, at its contact point
-      frame.applyForce(toBt(F_W), toBt(k.p_W_m) - frame.getCenterOfMassPosition());
-      tree_.applyForceAt_W(-F_W, k.p_W_m);
-    }
-
-    // Jams: tilt of the blade plane against the kerf, closure of the kerf under the branch's weight.
-    // The walls' plane: as cut so far while the kerf forms, fixed once it holds the blade.
-    const Eigen::Vector3d walls_W =
-        kerf_ ? axis_at_engagement_W_
-              : Eigen::Vector3d(toEigen(branch->getCenterOfMassTransform().getBasis()) * axis_rest_branch_).normalized();
-    status_.tilt_rad = std::acos(std::clamp(std::abs(a.dot(walls_W)), 0.0, 1.0));
-    status_.tilt_limit_rad = bindingTiltThreshold_rad(p_.saw, cf.width_m);
-    // A wall not yet cut presses on nothing: face friction grows with the kerf as its restraint does.
-    brake_Nm += e * bindingFrictionTorque_Nm(p_.saw, p_.binding, status_.tilt_rad, cf.width_m, p_.species.friction_kinetic);
-    const auto [free_mass_kg, free_com_m] = tree_.partBeyond(g.along_m);
-    const Eigen::Vector3d com_W = tree_.axisOrigin_W() + free_com_m * tree_.axisDirection_W();
-    Eigen::Vector3d lever = com_W - g.cut_centre_W;
-    lever.z() = 0.0;  // weight acts down: the horizontal offset is the lever
-    const double moment_Nm = free_mass_kg * p_.gravity_mps2 * lever.norm();
-    // The free part's weight on the blade's side of the section closes the kerf, beyond it opens it.
-    const Eigen::Vector3d feed_h(g.feed_W.x(), g.feed_W.y(), 0.0);
-    const double closing_Nm = -free_mass_kg * p_.gravity_mps2 * lever.dot(feed_h.normalized());
-    status_.kerf_closure_m = kerfClosure_m(g.diameter_m, status_.depth_m, closing_Nm, p_.species.moe_Pa);
-    const LigamentSection sec = ligamentSection(g.diameter_m, status_.depth_m);
-    status_.ligament_stress_Pa = sec.section_modulus_m3 > 0.0 ? moment_Nm / sec.section_modulus_m3 : 1e300;
-    if (status_.kerf_closure_m >= p_.saw.kerf_m - p_.saw.plate_m) {
-      // Gripped by both faces: the clamping force times friction at the rim.
-      brake_Nm += e * 2.0 * p_.species.friction_kinetic * p_.binding.lateral_stiffness_Npm *
-                  (status_.kerf_closure_m - (p_.saw.kerf_m - p_.saw.plate_m)) * p_.saw.blade_radius_m;
-    }
-  } else {
-    status_.feed_speed_mps = 0.0;
-    status_.tilt_rad = 0.0;
-    status_.tilt_limit_rad = 0.0;
-    status_.kerf_closure_m = 0.0;
-    status_.ligament_stress_Pa = 0.0;
+  // The forming kerf's hold on the blade (kerf_restraint.h): its walls, normal to the blade
+  // plane, e k and e c towards where they were cut; sideways along the chord only the wood the
+  // rim would cut to move. Once formed, the kerf joint holds it both ways.
+  const double e = status_.kerf_engagement;
+  if (!kerf_) {
+    const KerfRestraint walls = kerfRestraint(e, p_.binding.lateral_stiffness_Npm, p_.kerf);
+    const KerfOffset k = kerfOffset();
+    const double side_N = sidewaysCuttingForce_N(p_.saw, p_.energy, status_.depth_m, g.diameter_m,
+                                                 std::abs(k.v_K_mps.y()), omega, p_.feed_force_ratio);
+    const Eigen::Vector3d F_K(0.0, -std::copysign(side_N, k.v_K_mps.y()),
+                              -walls.stiffness_Npm * (k.d_K_m.z() - walls_rest_z_m_) - walls.damping_Nspm * k.v_K_mps.z());
+    const Eigen::Vector3d F_W = k.R_WK * F_K;  // on the airframe, at its contact point
+    frame.applyForce(toBt(F_W), toBt(k.p_W_m) - frame.getCenterOfMassPosition());
+    tree_.applyForceAt_W(-F_W, k.p_W_m);
   }
-  status_.width_m = cf.width_m;
-  status_.main_force_N = cf.main_force_N;
-  status_.feed_force_N = cf.feed_force_N;
-  status_.power_W = cf.power_W;
-  status_.brake_Nm = brake_Nm;
-  status_.peak_main_force_N = std::max(status_.peak_main_force_N, cf.main_force_N);
+  return cf;
+}
 
-  // ---- the motor: current-limited drive, bearing friction and any jam brake oppose the spin
+double CutEngine::jamBrake_Nm(const Geometry& g, const CuttingForces& cf) {
+  btRigidBody* branch = tree_.branch();
+  const Eigen::Vector3d a = saw_.axis_W();
+  const double e = status_.kerf_engagement;
+  double brake_Nm = 0.0;
+  // Jams: tilt of the blade plane against the kerf, closure of the kerf under the branch's weight.
+  // The walls' plane: as cut so far while the kerf forms, fixed once it holds the blade.
+  const Eigen::Vector3d walls_W =
+      kerf_ ? axis_at_engagement_W_
+            : Eigen::Vector3d(toEigen(branch->getCenterOfMassTransform().getBasis()) * axis_rest_branch_).normalized();
+  status_.tilt_rad = std::acos(std::clamp(std::abs(a.dot(walls_W)), 0.0, 1.0));
+  status_.tilt_limit_rad = bindingTiltThreshold_rad(p_.saw, cf.width_m);
+  // A wall not yet cut presses on nothing: face friction grows with the kerf as its restraint does.
+  brake_Nm += e * bindingFrictionTorque_Nm(p_.saw, p_.binding, status_.tilt_rad, cf.width_m, p_.species.friction_kinetic);
+  const auto [free_mass_kg, free_com_m] = tree_.partBeyond(g.along_m);
+  const Eigen::Vector3d com_W = tree_.axisOrigin_W() + free_com_m * tree_.axisDirection_W();
+  Eigen::Vector3d lever = com_W - g.cut_centre_W;
+  lever.z() = 0.0;  // weight acts down: the horizontal offset is the lever
+  const double moment_Nm = free_mass_kg * p_.gravity_mps2 * lever.norm();
+  // The free part's weight on the blade's side of the section closes the kerf, beyond it opens it.
+  const Eigen::Vector3d feed_h(g.feed_W.x(), g.feed_W.y(), 0.0);
+  const double closing_Nm = -free_mass_kg * p_.gravity_mps2 * lever.dot(feed_h.normalized());
+  status_.kerf_closure_m = kerfClosure_m(g.diameter_m, status_.depth_m, closing_Nm, p_.species.moe_Pa);
+  const LigamentSection sec = ligamentSection(g.diameter_m, status_.depth_m);
+  status_.ligament_stress_Pa = sec.section_modulus_m3 > 0.0 ? moment_Nm / sec.section_modulus_m3 : 1e300;
+  if (status_.kerf_closure_m >= p_.saw.kerf_m - p_.saw.plate_m) {
+    // Gripped by both faces: the clamping force times friction at the rim.
+    brake_Nm += e * 2.0 * p_.species.friction_kinetic * p_.binding.lateral_stiffness_Npm *
+                (status_.kerf_closure_m - (p_.saw.kerf_m - p_.saw.plate_m)) * p_.saw.blade_radius_m;
+  }
+  return brake_Nm;
+}
+
+void CutEngine::driveMotor(double omega, double brake_Nm, double dt_s) {
+  // Current-limited drive; bearing friction and any jam brake oppose the spin.
   const double drive_Nm = motor_on_ ? motor_model_.driveTorque_Nm(std::max(omega, 0.0)) : 0.0;
   status_.motor_torque_Nm = drive_Nm;
   status_.motor_current_A = drive_Nm / p_.motor.torqueConstant_NmpA();
@@ -250,6 +233,41 @@ void CutEngine::beforeStep(double /*t_s*/, double dt_s) {
     spin_torque_Nm -= std::copysign(resist_Nm, drive_Nm);
   }
   saw_.applySpinTorque(spin_torque_Nm);
+}
+
+void CutEngine::beforeStep(double /*t_s*/, double dt_s) {
+  // Contact as Bullet's step sees it: the poses the step starts from (its collision detection runs
+  // before it moves the bodies).
+  btRigidBody* held = tree_.branch();
+  contact_at_step_start_ = held != nullptr && saw_.touches(*held);
+  const double omega = saw_.speed_radps();
+  status_.blade_speed_radps = omega;
+  const Geometry g = measure();
+  if (g.valid) status_.diameter_m = g.diameter_m;  // kept after separation: the cut's diameter
+  status_.depth_m = g.valid ? std::clamp(g.depth_m, 0.0, g.diameter_m) : 0.0;
+
+  // ---- cutting forces and jams while the blade is in the wood
+  CuttingForces cf{};
+  double brake_Nm = 0.0;
+  if (status_.engaged && g.valid && status_.depth_m > 0.0) {
+    cf = applyCuttingForces(g, omega, dt_s);
+    brake_Nm = jamBrake_Nm(g, cf);
+  } else {
+    status_.feed_speed_mps = 0.0;
+    status_.tilt_rad = 0.0;
+    status_.tilt_limit_rad = 0.0;
+    status_.kerf_closure_m = 0.0;
+    status_.ligament_stress_Pa = 0.0;
+  }
+  status_.width_m = cf.width_m;
+  status_.main_force_N = cf.main_force_N;
+  status_.feed_force_N = cf.feed_force_N;
+  status_.power_W = cf.power_W;
+  status_.brake_Nm = brake_Nm;
+  status_.peak_main_force_N = std::max(status_.peak_main_force_N, cf.main_force_N);
+
+  // ---- the motor
+  driveMotor(omega, brake_Nm, dt_s);
 }
 
 void CutEngine::afterStep(double t_s) {

@@ -109,6 +109,12 @@ class CutEngine {
     Eigen::Vector3d cut_centre_W = Eigen::Vector3d::Zero();
   };
   Geometry measure() const;
+  /// beforeStep's stages while the blade is in the wood: the cutting forces on blade and branch and
+  /// the forming kerf's hold (returns the forces), the jams' brake on the blade (tilt, closure; sets
+  /// their status), and the motor's spin torque with every brake.
+  CuttingForces applyCuttingForces(const Geometry& g, double omega, double dt_s);
+  double jamBrake_Nm(const Geometry& g, const CuttingForces& cf);
+  void driveMotor(double omega, double brake_Nm, double dt_s);
   void engage(const Geometry& g, double t_s);
   /// The kerf holds the blade: the joint that locks it sideways and normal to its plane.
   void lockKerf(const Geometry& g);
