@@ -75,10 +75,32 @@ Eigen::Matrix3d toEigen(const btMatrix3x3& m) {
 }
 }  // namespace
 
+bool CutEngine::reentersKeptKerf(const Geometry& g) const {
+  if (!kerf_kept_ || g.segment != kept_segment_ || tree_.segment(g.segment) == nullptr) return false;
+  const btRigidBody& frame = world_.airframeBody();
+  const btRigidBody& branch = *tree_.segment(g.segment);
+  // The contact point's offset from the kerf's origin normal to the kerf's plane, as cut.
+  const Eigen::Vector3d p_W = toEigen(frame.getCenterOfMassTransform() * toBt(contact_B_m_));
+  const Eigen::Vector3d o_W = toEigen(branch.getCenterOfMassTransform() * toBt(kerf_origin_branch_m_));
+  const Eigen::Vector3d n_W = toEigen(branch.getCenterOfMassTransform().getBasis()) * R_branch_K_.col(2);
+  return std::abs((p_W - o_W).dot(n_W)) <= 0.5 * p_.saw.kerf_m;
+}
+
 void CutEngine::engage(const Geometry& g, double t_s) {
   btRigidBody& frame = world_.airframeBody();
   btRigidBody* branch = tree_.segment(g.segment);
   if (branch == nullptr) return;
+  if (reentersKeptKerf(g)) {
+    // Back into the kerf it cut: its walls and bottom are where they were left, and the wood above
+    // the bottom is gone (the blade cuts again only below it, applyCuttingForces).
+    segment_ = g.segment;
+    kerf_kept_ = false;
+    status_.engaged = true;
+    status_.kerf_engagement = kerfEngagement(p_.saw, deepest_m_);
+    if (status_.kerf_engagement >= 1.0) lockKerf(g);
+    return;
+  }
+  kerf_kept_ = false;
   segment_ = g.segment;
   // The kerf frame at first touch: x along the feed, y sideways in the blade plane, z its normal.
   const Eigen::Vector3d a = saw_.axis_W();
@@ -165,7 +187,13 @@ bool CutEngine::bladeTouchesWoodAt(int segment) {
   return false;
 }
 
-void CutEngine::release() {
+void CutEngine::release(bool keep_kerf) {
+  kerf_kept_ = keep_kerf && segment_ >= 0 && deepest_m_ > 0.0;
+  kept_segment_ = kerf_kept_ ? segment_ : -1;
+  if (feed_row_) {
+    world_.dynamics().removeConstraint(feed_row_.get());
+    feed_row_.reset();
+  }
   if (kerf_) {
     world_.dynamics().removeConstraint(kerf_.get());
     kerf_.reset();
@@ -175,7 +203,7 @@ void CutEngine::release() {
   status_.engaged = false;
   status_.kerf_formed = false;
   status_.kerf_engagement = 0.0;
-  deepest_m_ = 0.0;
+  if (!kerf_kept_) deepest_m_ = 0.0;
   segment_ = -1;
 }
 
@@ -206,7 +234,10 @@ CuttingForces CutEngine::applyCuttingForces(const Geometry& g, double omega, dou
   const Eigen::Vector3d v_blade =
       toEigen(frame.getVelocityInLocalPoint(p - frame.getCenterOfMassPosition()));
   const Eigen::Vector3d v_branch = toEigen(branch->getVelocityInLocalPoint(p - branch->getCenterOfMassPosition()));
-  const double u = (v_blade - v_branch).dot(g.feed_W);
+  // The teeth remove wood only at the kerf's bottom: a blade back in the kerf above it (the branch
+  // swung away and back) moves through a cut already made.
+  const bool at_bottom = status_.depth_m >= deepest_m_;
+  const double u = at_bottom ? (v_blade - v_branch).dot(g.feed_W) : 0.0;
   status_.feed_speed_mps = u;
   const CuttingForces cf = cuttingForces(
       p_.saw, p_.energy, {status_.depth_m, g.diameter_m, std::max(u, 0.0), std::max(omega, 0.0)}, p_.feed_force_ratio);
@@ -216,7 +247,8 @@ CuttingForces CutEngine::applyCuttingForces(const Geometry& g, double omega, dou
   // Nor can the wood reverse it within a step: the force is at most what stops it in dt.
   const double stop_N = p_.motor.inertia_kgm2 * std::abs(omega) / (p_.saw.blade_radius_m * dt_s);
   const double main_N = std::abs(omega) > kAtRest_radps ? std::min(cf.main_force_N, stop_N) : 0.0;
-  const Eigen::Vector3d on_blade = -main_N * rim_dir - cf.feed_force_N * g.feed_W;
+  const bool feed_in_solver = tree_.bends();
+  const Eigen::Vector3d on_blade = -main_N * rim_dir - (feed_in_solver ? 0.0 : cf.feed_force_N) * g.feed_W;
   saw_.applyForceAt_W(on_blade, g.contact_W);
   tree_.applyForceAt_W(-on_blade, g.contact_W, segment_);
 
@@ -229,13 +261,44 @@ CuttingForces CutEngine::applyCuttingForces(const Geometry& g, double omega, dou
     const KerfOffset k = kerfOffset();
     const double side_N = sidewaysCuttingForce_N(p_.saw, p_.energy, status_.depth_m, g.diameter_m,
                                                  std::abs(k.v_K_mps.y()), omega, p_.feed_force_ratio);
-    const Eigen::Vector3d F_K(0.0, -std::copysign(side_N, k.v_K_mps.y()),
+    const Eigen::Vector3d F_K(0.0, feed_in_solver ? 0.0 : -std::copysign(side_N, k.v_K_mps.y()),
                               -walls.stiffness_Npm * (k.d_K_m.z() - walls_rest_z_m_) - walls.damping_Nspm * k.v_K_mps.z());
     const Eigen::Vector3d F_W = k.R_WK * F_K;  // on the airframe, at its contact point
     frame.applyForce(toBt(F_W), toBt(k.p_W_m) - frame.getCenterOfMassPosition());
     tree_.applyForceAt_W(-F_W, k.p_W_m, segment_);
+    if (feed_in_solver) holdInSolver(g, u > 0.0 ? cf.feed_force_N : 0.0, side_N);
+  } else if (feed_in_solver) {
+    holdInSolver(g, u > 0.0 ? cf.feed_force_N : 0.0, 0.0);  // sideways the kerf joint holds it
   }
   return cf;
+}
+
+void CutEngine::holdInSolver(const Geometry& g, double feed_force_N, double side_force_N) {
+  btRigidBody& frame = world_.airframeBody();
+  btRigidBody* branch = tree_.segment(segment_);
+  const Eigen::Vector3d a = saw_.axis_W();
+  const Eigen::Vector3d x = g.feed_W;
+  const Eigen::Vector3d y = a.cross(x);
+  const btMatrix3x3 basis(x.x(), y.x(), a.x(), x.y(), y.y(), a.y(), x.z(), y.z(), a.z());
+  const btTransform row_W(basis, toBt(g.contact_W));
+  const btTransform in_frame = frame.getCenterOfMassTransform().inverse() * row_W;
+  const btTransform in_branch = branch->getCenterOfMassTransform().inverse() * row_W;
+  if (!feed_row_) {
+    feed_row_ = std::make_unique<btGeneric6DofSpring2Constraint>(frame, *branch, in_frame, in_branch);
+    feed_row_->setLinearLowerLimit(btVector3(1.0, 1.0, 1.0));  // every axis free (lower > upper)
+    feed_row_->setLinearUpperLimit(btVector3(-1.0, -1.0, -1.0));
+    feed_row_->setAngularLowerLimit(btVector3(1.0, 1.0, 1.0));
+    feed_row_->setAngularUpperLimit(btVector3(-1.0, -1.0, -1.0));
+    for (int i : {0, 1}) {
+      feed_row_->enableMotor(i, true);
+      feed_row_->setTargetVelocity(i, 0.0);
+    }
+    world_.dynamics().addConstraint(feed_row_.get(), false);  // the bodies keep colliding as they did
+  } else {
+    feed_row_->setFrames(in_frame, in_branch);
+  }
+  feed_row_->setMaxMotorForce(0, feed_force_N);
+  feed_row_->setMaxMotorForce(1, side_force_N);
 }
 
 double CutEngine::jamBrake_Nm(const Geometry& g, const CuttingForces& cf) {
@@ -277,8 +340,8 @@ double CutEngine::jamBrake_Nm(const Geometry& g, const CuttingForces& cf) {
     const Eigen::Vector3d feed_h(g.feed_W.x(), g.feed_W.y(), 0.0);
     closing_Nm = -free_mass_kg * p_.gravity_mps2 * lever.dot(feed_h.normalized());
   }
-  status_.kerf_closure_m = kerfClosure_m(g.diameter_m, status_.depth_m, closing_Nm, p_.species.moe_Pa);
-  const LigamentSection sec = ligamentSection(g.diameter_m, status_.depth_m);
+  status_.kerf_closure_m = kerfClosure_m(g.diameter_m, std::max(status_.depth_m, deepest_m_), closing_Nm, p_.species.moe_Pa);
+  const LigamentSection sec = ligamentSection(g.diameter_m, std::max(status_.depth_m, deepest_m_));
   status_.ligament_stress_Pa = sec.section_modulus_m3 > 0.0 ? moment_Nm / sec.section_modulus_m3 : 1e300;
   if (status_.kerf_closure_m >= p_.saw.kerf_m - p_.saw.plate_m) {
     // Gripped by both faces: the clamping force times friction at the rim.
@@ -326,6 +389,10 @@ void CutEngine::beforeStep(double /*t_s*/, double dt_s) {
     cf = applyCuttingForces(g, omega, dt_s);
     brake_Nm = jamBrake_Nm(g, cf);
   } else {
+    if (feed_row_) {
+      feed_row_->setMaxMotorForce(0, 0.0);
+      feed_row_->setMaxMotorForce(1, 0.0);
+    }
     status_.feed_speed_mps = 0.0;
     status_.tilt_rad = 0.0;
     status_.tilt_limit_rad = 0.0;
@@ -361,11 +428,14 @@ void CutEngine::afterStep(double t_s) {
   if (status_.engaged) {
     if (!status_.min_blade_speed_radps || omega < *status_.min_blade_speed_radps) status_.min_blade_speed_radps = omega;
     if (!g.valid || g.depth_m <= 0.0) {
-      release();  // backed out of the kerf
-    } else if (!kerf_ && !status_.separated()) {
-      // The kerf deepens: its new layer of wall is cut where the blade is now.
+      release(/*keep_kerf=*/true);  // backed out: the kerf stays in the branch
+    } else if (!status_.separated()) {
+      // The kerf deepens: its new layer of wall is cut where the blade is now (the walls' rest
+      // pose matters only while the kerf forms; the joint holds the blade after).
       const double depth = std::clamp(g.depth_m, 0.0, g.diameter_m);
-      if (depth > deepest_m_) {
+      if (depth > deepest_m_ && kerf_) {
+        deepest_m_ = depth;
+      } else if (depth > deepest_m_) {
         const double s_e = p_.saw.kerf_engagement_depth_m;
         const KerfOffset k = kerfOffset();
         walls_rest_z_m_ = kerfRestPosition(walls_rest_z_m_, deepest_m_, depth, k.d_K_m.z(), s_e);
@@ -382,7 +452,7 @@ void CutEngine::afterStep(double t_s) {
     if (!status_.engaged) {
       // released above
     } else if (!status_.separated()) {
-      const double depth = std::clamp(g.depth_m, 0.0, g.diameter_m);
+      const double depth = std::max(std::clamp(g.depth_m, 0.0, g.diameter_m), deepest_m_);  // as cut
       const bool through = depth >= kThroughFraction * g.diameter_m;
       // A moment that opens the kerf breaks the ligament in bending; one that closes it presses the
       // cut faces together (they carry the compression), and what it threatens is a pinch.

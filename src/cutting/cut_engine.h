@@ -133,7 +133,13 @@ class CutEngine {
     Eigen::Matrix3d R_WK;
   };
   KerfOffset kerfOffset() const;
-  void release();
+  /// The blade leaves the wood: the kerf joint and the forming kerf's hold let go. With
+  /// keep_kerf (the blade backed out of a branch that holds) the kerf stays in the wood as cut, to
+  /// be taken up again if the blade re-enters it (engage).
+  void release(bool keep_kerf = false);
+  /// A blade re-entering at g is in the kerf kept from before: the same segment, its plane within
+  /// half a kerf width of the kerf's.
+  bool reentersKeptKerf(const Geometry& g) const;
   /// The bodies of the branch at a cut on segment i: that segment and the wood either side (the
   /// segments before and after it, or the root), where a blade on a joint or a tilted section is
   /// as well. One body for a rigid branch.
@@ -150,6 +156,15 @@ class CutEngine {
   bool blade_in_kerf_ = false;          ///< after separation, until the blade is clear of the stump
   bool motor_on_ = false;
   std::unique_ptr<btGeneric6DofSpring2Constraint> kerf_;
+  /// On a bending branch, the wood's resistance to the feed and, while the kerf forms, to sideways
+  /// motion, as rows of the constraint solver: motors at the contact along the feed and sideways
+  /// in the blade plane, target relative speed 0, each at most its force. Applied as forces, they
+  /// would throw a light segment past the blade within one step (each acts as a damper whose
+  /// c dt / m is far above 1 for a twig: the relative speed flips sign every step); solved with the
+  /// step, each holds back at most what stops the relative motion, so the wood never outruns the
+  /// blade that pushes it.
+  std::unique_ptr<btGeneric6DofSpring2Constraint> feed_row_;
+  void holdInSolver(const Geometry& g, double feed_force_N, double side_force_N);
   Eigen::Vector3d axis_at_engagement_W_ = Eigen::Vector3d::UnitZ();
   // The forming kerf, from first touch until it holds the blade.
   Eigen::Vector3d contact_B_m_ = Eigen::Vector3d::Zero();        ///< the contact point, airframe frame
@@ -157,7 +172,9 @@ class CutEngine {
   Eigen::Matrix3d R_branch_K_ = Eigen::Matrix3d::Identity();      ///< kerf frame in the branch frame
   double walls_rest_z_m_ = 0.0;  ///< the walls' rest position normal to the blade plane, kerf frame
   Eigen::Vector3d axis_rest_branch_ = Eigen::Vector3d::UnitZ();  ///< the walls' normal, branch frame
-  double deepest_m_ = 0.0;                                        ///< deepest depth cut so far
+  double deepest_m_ = 0.0;  ///< deepest depth cut so far: the kerf's bottom; wood above it is gone
+  bool kerf_kept_ = false;  ///< the blade backed out of a kerf that stays in the wood (its members above)
+  int kept_segment_ = -1;   ///< the segment that kerf is in
   int segment_ = -1;  ///< the segment the cut acts on, from first touch until released
   std::vector<btRigidBody*> kerf_neighbours_;  ///< segments beside it the airframe passes through
   CutStatus status_;
