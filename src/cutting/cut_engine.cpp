@@ -75,15 +75,21 @@ Eigen::Matrix3d toEigen(const btMatrix3x3& m) {
 }
 }  // namespace
 
-bool CutEngine::reentersKeptKerf(const Geometry& g) const {
-  if (!kerf_kept_ || g.segment != kept_segment_ || tree_.segment(g.segment) == nullptr) return false;
+double CutEngine::offsetFromKerfPlane_m() const {
   const btRigidBody& frame = world_.airframeBody();
-  const btRigidBody& branch = *tree_.segment(g.segment);
+  const btRigidBody& branch = *tree_.segment(segment_ >= 0 ? segment_ : kept_segment_);
   // The contact point's offset from the kerf's origin normal to the kerf's plane, as cut.
   const Eigen::Vector3d p_W = toEigen(frame.getCenterOfMassTransform() * toBt(contact_B_m_));
   const Eigen::Vector3d o_W = toEigen(branch.getCenterOfMassTransform() * toBt(kerf_origin_branch_m_));
   const Eigen::Vector3d n_W = toEigen(branch.getCenterOfMassTransform().getBasis()) * R_branch_K_.col(2);
-  return std::abs((p_W - o_W).dot(n_W)) <= 0.5 * p_.saw.kerf_m;
+  return (p_W - o_W).dot(n_W);
+}
+
+bool CutEngine::reentersKeptKerf(const Geometry& g) const {
+  if (!kerf_kept_ || g.segment != kept_segment_ || tree_.segment(g.segment) == nullptr) return false;
+  // Within the band the blade's plane swept while it cut (a kerf as wide as that band plus a kerf).
+  const double off = offsetFromKerfPlane_m();
+  return off >= kerf_band_m_[0] - 0.5 * p_.saw.kerf_m && off <= kerf_band_m_[1] + 0.5 * p_.saw.kerf_m;
 }
 
 void CutEngine::engage(const Geometry& g, double t_s) {
@@ -102,6 +108,7 @@ void CutEngine::engage(const Geometry& g, double t_s) {
   }
   kerf_kept_ = false;
   segment_ = g.segment;
+  kerf_band_m_ = {0.0, 0.0};
   // The kerf frame at first touch: x along the feed, y sideways in the blade plane, z its normal.
   const Eigen::Vector3d a = saw_.axis_W();
   const Eigen::Vector3d x = g.feed_W;
@@ -433,6 +440,10 @@ void CutEngine::afterStep(double t_s) {
       // The kerf deepens: its new layer of wall is cut where the blade is now (the walls' rest
       // pose matters only while the kerf forms; the joint holds the blade after).
       const double depth = std::clamp(g.depth_m, 0.0, g.diameter_m);
+      if (depth >= deepest_m_) {
+        const double off = offsetFromKerfPlane_m();
+        kerf_band_m_ = {std::min(kerf_band_m_[0], off), std::max(kerf_band_m_[1], off)};
+      }
       if (depth > deepest_m_ && kerf_) {
         deepest_m_ = depth;
       } else if (depth > deepest_m_) {

@@ -30,6 +30,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -140,6 +141,8 @@ class CutEngine {
   /// A blade re-entering at g is in the kerf kept from before: the same segment, its plane within
   /// half a kerf width of the kerf's.
   bool reentersKeptKerf(const Geometry& g) const;
+  /// The contact point's offset (m) normal to the kerf's plane from where the kerf was first cut.
+  double offsetFromKerfPlane_m() const;
   /// The bodies of the branch at a cut on segment i: that segment and the wood either side (the
   /// segments before and after it, or the root), where a blade on a joint or a tilted section is
   /// as well. One body for a rigid branch.
@@ -175,6 +178,7 @@ class CutEngine {
   double deepest_m_ = 0.0;  ///< deepest depth cut so far: the kerf's bottom; wood above it is gone
   bool kerf_kept_ = false;  ///< the blade backed out of a kerf that stays in the wood (its members above)
   int kept_segment_ = -1;   ///< the segment that kerf is in
+  std::array<double, 2> kerf_band_m_{0.0, 0.0};  ///< the blade plane's offsets cut so far (min, max)
   int segment_ = -1;  ///< the segment the cut acts on, from first touch until released
   std::vector<btRigidBody*> kerf_neighbours_;  ///< segments beside it the airframe passes through
   CutStatus status_;
