@@ -7,6 +7,7 @@
 #include <BulletDynamics/ConstraintSolver/btGeneric6DofSpring2Constraint.h>
 
 #include <algorithm>
+#include <numbers>
 #include <cmath>
 
 namespace skyprune::cutting {
@@ -163,6 +164,10 @@ void CutEngine::lockKerf(const Geometry& g) {
   kerf_->setAngularLowerLimit(btVector3(1.0, 1.0, 1.0));  // every rotation free: a pivot
   kerf_->setAngularUpperLimit(btVector3(-1.0, -1.0, -1.0));
   world_.dynamics().addConstraint(kerf_.get(), true);
+  if (walls_row_) {  // the kerf joint holds the blade from now on
+    world_.dynamics().removeConstraint(walls_row_.get());
+    walls_row_.reset();
+  }
   // The joint stops the airframe colliding with the segment it holds (Bullet's linked bodies), as
   // with the rigid branch; the cut's section is shared with the segments either side of the one
   // held (at a joint on the cut, the blade is in both), so those are let through too while the kerf
@@ -200,6 +205,10 @@ void CutEngine::release(bool keep_kerf) {
   if (feed_row_) {
     world_.dynamics().removeConstraint(feed_row_.get());
     feed_row_.reset();
+  }
+  if (walls_row_) {
+    world_.dynamics().removeConstraint(walls_row_.get());
+    walls_row_.reset();
   }
   if (kerf_) {
     world_.dynamics().removeConstraint(kerf_.get());
@@ -268,8 +277,11 @@ CuttingForces CutEngine::applyCuttingForces(const Geometry& g, double omega, dou
     const KerfOffset k = kerfOffset();
     const double side_N = sidewaysCuttingForce_N(p_.saw, p_.energy, status_.depth_m, g.diameter_m,
                                                  std::abs(k.v_K_mps.y()), omega, p_.feed_force_ratio);
-    const Eigen::Vector3d F_K(0.0, feed_in_solver ? 0.0 : -std::copysign(side_N, k.v_K_mps.y()),
-                              -walls.stiffness_Npm * (k.d_K_m.z() - walls_rest_z_m_) - walls.damping_Nspm * k.v_K_mps.z());
+    const Eigen::Vector3d F_K(
+        0.0, feed_in_solver ? 0.0 : -std::copysign(side_N, k.v_K_mps.y()),
+        feed_in_solver ? 0.0
+                       : -walls.stiffness_Npm * (k.d_K_m.z() - walls_rest_z_m_) - walls.damping_Nspm * k.v_K_mps.z());
+    if (feed_in_solver) holdWalls(k, walls.stiffness_Npm, walls.damping_Nspm);
     const Eigen::Vector3d F_W = k.R_WK * F_K;  // on the airframe, at its contact point
     frame.applyForce(toBt(F_W), toBt(k.p_W_m) - frame.getCenterOfMassPosition());
     tree_.applyForceAt_W(-F_W, k.p_W_m, segment_);
@@ -306,6 +318,31 @@ void CutEngine::holdInSolver(const Geometry& g, double feed_force_N, double side
   }
   feed_row_->setMaxMotorForce(0, feed_force_N);
   feed_row_->setMaxMotorForce(1, side_force_N);
+}
+
+void CutEngine::holdWalls(const KerfOffset& k, double stiffness_Npm, double damping_Nspm) {
+  if (!walls_row_) {
+    btRigidBody& frame = world_.airframeBody();
+    btRigidBody* branch = tree_.segment(segment_);
+    const Eigen::Matrix3d R_WF = toEigen(frame.getCenterOfMassTransform().getBasis());
+    const Eigen::Matrix3d R_FK = R_WF.transpose() * k.R_WK;
+    auto basis = [](const Eigen::Matrix3d& R) {
+      return btMatrix3x3(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2));
+    };
+    const btTransform in_frame(basis(R_FK), toBt(contact_B_m_));
+    const btTransform in_branch(basis(R_branch_K_), toBt(kerf_origin_branch_m_));
+    walls_row_ = std::make_unique<btGeneric6DofSpring2Constraint>(frame, *branch, in_frame, in_branch);
+    walls_row_->setLinearLowerLimit(btVector3(1.0, 1.0, 1.0));
+    walls_row_->setLinearUpperLimit(btVector3(-1.0, -1.0, -1.0));
+    walls_row_->setAngularLowerLimit(btVector3(1.0, 1.0, 1.0));
+    walls_row_->setAngularUpperLimit(btVector3(-1.0, -1.0, -1.0));
+    walls_row_->enableSpring(2, true);
+    world_.dynamics().addConstraint(walls_row_.get(), false);
+  }
+  // The spring measures the branch's point from the airframe's: minus the offset d_K.
+  walls_row_->setStiffness(2, stiffness_Npm, false);
+  walls_row_->setDamping(2, damping_Nspm, false);
+  walls_row_->setEquilibriumPoint(2, -walls_rest_z_m_);
 }
 
 double CutEngine::jamBrake_Nm(const Geometry& g, const CuttingForces& cf) {
@@ -432,6 +469,7 @@ void CutEngine::afterStep(double t_s) {
       !status_.separated()) {
     engage(g, t_s);
   }
+  const double deepest_before_m = deepest_m_;
   if (status_.engaged) {
     if (!status_.min_blade_speed_radps || omega < *status_.min_blade_speed_radps) status_.min_blade_speed_radps = omega;
     if (!g.valid || g.depth_m <= 0.0) {
@@ -460,6 +498,11 @@ void CutEngine::afterStep(double t_s) {
         if (status_.kerf_engagement >= 1.0) lockKerf(g);
       }
     }
+    // The kerf's advance rate, averaged over a revolution of the blade (first order, 2 pi / omega).
+    const double dt_s = world_.dt_s();
+    const double rate_mps = status_.engaged ? std::max(deepest_m_ - deepest_before_m, 0.0) / dt_s : 0.0;
+    const double rev_s = omega > kAtRest_radps ? 2.0 * std::numbers::pi / omega : dt_s;
+    advance_rate_mps_ += std::min(dt_s / rev_s, 1.0) * (rate_mps - advance_rate_mps_);
     if (!status_.engaged) {
       // released above
     } else if (!status_.separated()) {
@@ -489,9 +532,9 @@ void CutEngine::afterStep(double t_s) {
         const double noload = p_.motor.noLoadSpeed_radps();
         JamState js{status_.tilt_rad, status_.width_m, 0.0, status_.kerf_closure_m,
                     motor_on_ && omega < p_.motor.stall_fraction * noload, status_.kerf_engagement};
-        js.feed_per_tooth_m = status_.feed_speed_mps > 0.0 && omega > 0.0
-                                  ? chipThickness_m(status_.feed_speed_mps, p_.saw.teeth, omega)
-                                  : 0.0;
+        // The gullet fills over a tooth's pass through the wood: what overloads it is the kerf's
+        // advance per tooth held over a revolution, not one step's bite of a branch swinging in.
+        js.feed_per_tooth_m = omega > 0.0 ? chipThickness_m(advance_rate_mps_, p_.saw.teeth, omega) : 0.0;
         const CutFailure f = assess(p_.saw, p_.limits, js);
         if (f != CutFailure::None) fail(f, t_s);
       }

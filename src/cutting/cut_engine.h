@@ -134,6 +134,7 @@ class CutEngine {
     Eigen::Matrix3d R_WK;
   };
   KerfOffset kerfOffset() const;
+  void holdWalls(const KerfOffset& k, double stiffness_Npm, double damping_Nspm);
   /// The blade leaves the wood: the kerf joint and the forming kerf's hold let go. With
   /// keep_kerf (the blade backed out of a branch that holds) the kerf stays in the wood as cut, to
   /// be taken up again if the blade re-enters it (engage).
@@ -168,6 +169,7 @@ class CutEngine {
   /// blade that pushes it.
   std::unique_ptr<btGeneric6DofSpring2Constraint> feed_row_;
   void holdInSolver(const Geometry& g, double feed_force_N, double side_force_N);
+  std::unique_ptr<btGeneric6DofSpring2Constraint> walls_row_;  ///< the forming kerf's walls, a solver spring
   Eigen::Vector3d axis_at_engagement_W_ = Eigen::Vector3d::UnitZ();
   // The forming kerf, from first touch until it holds the blade.
   Eigen::Vector3d contact_B_m_ = Eigen::Vector3d::Zero();        ///< the contact point, airframe frame
@@ -178,6 +180,7 @@ class CutEngine {
   double deepest_m_ = 0.0;  ///< deepest depth cut so far: the kerf's bottom; wood above it is gone
   bool kerf_kept_ = false;  ///< the blade backed out of a kerf that stays in the wood (its members above)
   int kept_segment_ = -1;   ///< the segment that kerf is in
+  double advance_rate_mps_ = 0.0;  ///< the kerf bottom's advance, averaged over a blade revolution
   std::array<double, 2> kerf_band_m_{0.0, 0.0};  ///< the blade plane's offsets cut so far (min, max)
   int segment_ = -1;  ///< the segment the cut acts on, from first touch until released
   std::vector<btRigidBody*> kerf_neighbours_;  ///< segments beside it the airframe passes through
