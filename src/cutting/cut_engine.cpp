@@ -262,7 +262,13 @@ CuttingForces CutEngine::applyCuttingForces(const Geometry& g, double omega, dou
   // A blade at rest cuts nothing and is not spun backwards: the wood then only resists the feed.
   // Nor can the wood reverse it within a step: the force is at most what stops it in dt.
   const double stop_N = p_.motor.inertia_kgm2 * std::abs(omega) / (p_.saw.blade_radius_m * dt_s);
-  const double main_N = std::abs(omega) > kAtRest_radps ? std::min(cf.main_force_N, stop_N) : 0.0;
+  double main_N = std::abs(omega) > kAtRest_radps ? std::min(cf.main_force_N, stop_N) : 0.0;
+  if (tree_.bends() && cf.feed_force_N > 0.0) {
+    // The teeth's drag follows the wood they cut: on a segment light enough that the wood's
+    // resistance stops the relative feed within a step, the feed force the solver applied last step
+    // (below its limit) says how much was cut, and the main force is that share of the model's.
+    main_N *= std::clamp(feed_applied_N_ / cf.feed_force_N, 0.0, 1.0);
+  }
   const bool feed_in_solver = tree_.bends();
   const Eigen::Vector3d on_blade = -main_N * rim_dir - (feed_in_solver ? 0.0 : cf.feed_force_N) * g.feed_W;
   saw_.applyForceAt_W(on_blade, g.contact_W);
@@ -312,10 +318,13 @@ void CutEngine::holdInSolver(const Geometry& g, double feed_force_N, double side
       feed_row_->enableMotor(i, true);
       feed_row_->setTargetVelocity(i, 0.0);
     }
+    feed_row_->setJointFeedback(&feed_feedback_);
     world_.dynamics().addConstraint(feed_row_.get(), false);  // the bodies keep colliding as they did
   } else {
     feed_row_->setFrames(in_frame, in_branch);
   }
+  feed_row_axis_W_ = x;
+  feed_feedback_ = btJointFeedback();
   feed_row_->setMaxMotorForce(0, feed_force_N);
   feed_row_->setMaxMotorForce(1, side_force_N);
 }
@@ -415,6 +424,7 @@ void CutEngine::driveMotor(double omega, double brake_Nm, double dt_s) {
 }
 
 void CutEngine::beforeStep(double /*t_s*/, double dt_s) {
+  feed_applied_N_ = feed_row_ ? std::abs(toEigen(feed_feedback_.m_appliedForceBodyA).dot(feed_row_axis_W_)) : 0.0;
   // Contact as Bullet's step sees it: the poses the step starts from (its collision detection runs
   // before it moves the bodies).
   const Geometry g = measure();

@@ -36,6 +36,8 @@
 #include <string>
 #include <vector>
 
+#include <BulletDynamics/ConstraintSolver/btTypedConstraint.h>
+
 class btGeneric6DofSpring2Constraint;
 
 namespace skyprune::cutting {
@@ -169,6 +171,9 @@ class CutEngine {
   /// blade that pushes it.
   std::unique_ptr<btGeneric6DofSpring2Constraint> feed_row_;
   void holdInSolver(const Geometry& g, double feed_force_N, double side_force_N);
+  btJointFeedback feed_feedback_{};                 ///< what the feed row applied in the last step
+  Eigen::Vector3d feed_row_axis_W_ = Eigen::Vector3d::UnitX();
+  double feed_applied_N_ = 0.0;                      ///< its force along the feed, last step
   std::unique_ptr<btGeneric6DofSpring2Constraint> walls_row_;  ///< the forming kerf's walls, a solver spring
   Eigen::Vector3d axis_at_engagement_W_ = Eigen::Vector3d::UnitZ();
   // The forming kerf, from first touch until it holds the blade.

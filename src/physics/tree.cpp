@@ -1,4 +1,3 @@
-#include <cstdlib>
 #include "physics/tree.h"
 
 #include "assets/procedural_mesh.h"
@@ -215,12 +214,8 @@ void Tree::buildChain() {
   // Mass-proportional damping at the first mode's ratio: velocities decay as exp(-alpha t), with
   // alpha = 2 zeta omega_1 (Rayleigh damping, alpha M: the first mode gets zeta, higher modes less).
   // Bullet applies v *= (1 - d)^dt, so d = 1 - exp(-alpha).
-  const Eigen::VectorXd w_modes = naturalFrequencies_radps(chain_);
-  const double omega1 = w_modes(0), omega_n = w_modes(w_modes.size() - 1);
-  // Rayleigh damping alpha M + beta K fitted to the ratio at the first and the highest mode.
-  const double alpha = std::getenv("SKYPRUNE_RAYLEIGH") ? 2.0 * p_.damping_ratio * omega1 * omega_n / (omega1 + omega_n) : 2.0 * p_.damping_ratio * omega1;
-  beta_s_ = std::getenv("SKYPRUNE_RAYLEIGH") ? 2.0 * p_.damping_ratio / (omega1 + omega_n) : 0.0;
-  const double d = 1.0 - std::exp(-alpha);
+  const double omega1 = naturalFrequencies_radps(chain_)(0);
+  const double d = 1.0 - std::exp(-2.0 * p_.damping_ratio * omega1);
   for (Segment& seg : segments_) seg.body->setDamping(d, d);
   cut_segment_ = p_.joint_at_m ? segmentAt(*p_.joint_at_m) : 0;
   before_step_id_ = world_.addBeforeStep([this] { applyBending(); });
@@ -331,15 +326,7 @@ void Tree::applyBending() {
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     btRigidBody& after = *segments_[j].body;
     if (!after.isActive()) continue;  // the chain sleeps as one island
-    Eigen::Vector3d M_W = jointMoment_W(j);
-    if (beta_s_ > 0.0) {
-      btRigidBody& before = j == 0 ? *root_ : *segments_[j - 1].body;
-      Eigen::Vector3d w_rel = toEigen(after.getAngularVelocity() - before.getAngularVelocity());
-      const Eigen::Vector3d ax = materialFrame_W(static_cast<int>(j)).linear().col(2);
-      w_rel -= w_rel.dot(ax) * ax;  // bending only
-      M_W += beta_s_ * chain_.joints[j].stiffness_Nmprad * w_rel;
-    }
-    const btVector3 M = toBt(M_W);
+    const btVector3 M = toBt(jointMoment_W(j));
     after.applyTorque(-M);
     if (j > 0) segments_[j - 1].body->applyTorque(M);
   }

@@ -185,7 +185,6 @@ class Tree {
   std::vector<Segment> segments_;     ///< in creation order, base to tip
   std::vector<std::unique_ptr<btTypedConstraint>> joints_;  ///< joint j holds segment j
   BeamChain chain_;
-  double beta_s_ = 0.0;
   int cut_segment_ = 0;
   int before_step_id_ = -1;
   long steps_ = 0;  ///< World steps since the tree was built (the wind's clock)
