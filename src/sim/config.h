@@ -619,8 +619,13 @@ struct ChecksConfig {
 
 struct OutputConfig {
   double telemetry_rate_hz = 100.0;  ///< 0: one row per control tick
+  /// Frames of poses.bin per second (sim/poses.h): every physics/rate ticks, rounded. 50 Hz: the
+  /// motion of a cut (the blade feeds at cm/s, a falling piece moves 2 cm a frame at 1 m/s) reads
+  /// smoothly with the page's interpolation, at about 30 bytes per body and frame.
+  double poses_rate_hz = 50.0;
   template <class V> void fields(V& v) {
     v.field("telemetry_rate_hz", telemetry_rate_hz, Range::nonNegative());
+    v.field("poses_rate_hz", poses_rate_hz, Range::closed(1.0, 10000.0));
   }
 };
 

@@ -1,6 +1,7 @@
 // runScenario: a Simulation with the observers of a command-line run, and the output folder.
 #include "sim/config_io.h"
 #include "sim/observers.h"
+#include "sim/poses.h"
 #include "sim/simulation.h"
 #include "sim/run_folder_lock.h"
 #include "sim/run_watch.h"
@@ -41,8 +42,8 @@ std::int64_t ticksPer(double physics_rate_hz, double rate_hz) {
 
 /// What a run writes into its output folder: an earlier run's copies are removed before a new run
 /// writes, and the new run's own when it fails. Anything else in the folder is the user's and stays.
-constexpr const char* kRunOutputs[] = {"telemetry.csv", "summary.json", "scenario.yaml", "video.mp4",
-                                       "meshes",        "plots",        "frames"};
+constexpr const char* kRunOutputs[] = {"telemetry.csv", "summary.json", "scenario.yaml", "video.mp4", "meshes",
+                                       "plots",         "frames",       "poses.bin",     "replay.html", "replay.glb"};
 
 void removeRunOutputs(const std::filesystem::path& out) {
   std::error_code ignored;
@@ -139,6 +140,7 @@ RunResult runLocked(Simulation& sim, const RunOptions& options, std::chrono::ste
 
   std::unique_ptr<TelemetryWriter> telemetry;
   std::optional<TelemetryObserver> telemetry_observer;
+  std::optional<PosesRecorder> poses;  // poses.bin, written with the telemetry
   if (!options.out_dir.empty()) {
     std::filesystem::create_directories(options.out_dir);
     writeFileAtomic(options.out_dir / "scenario.yaml", emitScenario(sc));
@@ -147,6 +149,8 @@ RunResult runLocked(Simulation& sim, const RunOptions& options, std::chrono::ste
     const std::int64_t every_control_ticks =
         sc.output.telemetry_rate_hz <= 0.0 ? 1 : ticksPer(sc.controller.rate_hz, sc.output.telemetry_rate_hz);
     sim.addObserver(telemetry_observer.emplace(*telemetry), sim.controlDivisor() * every_control_ticks);
+    poses.emplace(sim, options.out_dir);
+    sim.addObserver(*poses, poses->everyTicks());
   }
 
   // Video: sim time as video time at exactly the asked rate; the observer looks at every tick for
@@ -174,6 +178,10 @@ RunResult runLocked(Simulation& sim, const RunOptions& options, std::chrono::ste
   result.sim_time_s = static_cast<double>(st.tick) * sim.dt_s();
   metrics.finish(sim, result);
   if (telemetry) telemetry->close();
+  if (poses) {
+    poses->onSample(sim);  // the final state, when the run's end falls on a frame
+    poses->write(options.out_dir / "poses.bin");
+  }
   if (video) result.video_frames = video->close();
 
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -206,7 +214,7 @@ nlohmann::ordered_json finishAbandonedRun(const Scenario& sc, const std::filesys
     truncateToLastRow(telemetry_tmp);
     std::filesystem::rename(telemetry_tmp, out / "telemetry.csv");
   }
-  for (const char* partial : {"video.mp4.tmp.mp4", "summary.json.tmp", "scenario.yaml.tmp"}) {
+  for (const char* partial : {"video.mp4.tmp.mp4", "summary.json.tmp", "scenario.yaml.tmp", "poses.bin.tmp"}) {
     std::filesystem::remove(out / partial, ec);
   }
   if (!std::filesystem::exists(out / "scenario.yaml", ec)) writeFileAtomic(out / "scenario.yaml", emitScenario(sc));

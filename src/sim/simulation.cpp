@@ -205,7 +205,7 @@ void Simulation::reset(std::optional<std::uint64_t> seed) {
   plant_.reset();
   if (!temp_mesh_dir_.empty()) std::filesystem::remove_all(temp_mesh_dir_);
   observers_.clear();
-  on_integrated_ = nullptr;
+  on_integrated_.clear();
   // A law the caller brought stays; the scenario's own is built anew, as at construction.
   build(user_law_ ? std::move(law) : nullptr);
 }
@@ -228,6 +228,16 @@ void Simulation::addObserver(Observer& observer, std::int64_t every_ticks) {
 const cutting::CutStatus* Simulation::cutStatus() const { return mission_->cutStatus(); }
 
 RotorVector Simulation::rotorSpeeds_radps() const { return plant_->rotors.speeds_radps(); }
+
+std::vector<PoseBody> Simulation::poseBodies() const {
+  std::vector<PoseBody> out;
+  PoseBody airframe{"airframe", "airframe", -1, {airframeMeshPath()}, Eigen::Isometry3d::Identity()};
+  airframe.pose_W.linear() = state_.truth.q_WB.toRotationMatrix();
+  airframe.pose_W.translation() = state_.truth.p_WB_m;
+  out.push_back(std::move(airframe));
+  mission_->addPoses(out);
+  return out;
+}
 
 void Simulation::advanceTo(double t_s) {
   const auto until = std::min(total_ticks_, static_cast<std::int64_t>(std::llround(t_s / dt_s_)));
@@ -345,7 +355,7 @@ void Simulation::cutBeforeStep() { mission_->beforeStep(state_.t_s, dt_s_); }
 
 void Simulation::integrate() {
   plant_->world.step();
-  if (on_integrated_) on_integrated_(*this);
+  for (const auto& callback : on_integrated_) callback(*this);
 }
 
 void Simulation::cutAfterStep() {

@@ -175,13 +175,16 @@ class Simulation {
   /// Calls observer after the control stage of every tick that is a multiple of every_ticks.
   /// The observer must outlive the simulation's stepping.
   void addObserver(Observer& observer, std::int64_t every_ticks);
-  /// Called after every physics step (for what integrates each tick, such as the video's rotor angles).
-  void onIntegrated(std::function<void(const Simulation&)> callback) { on_integrated_ = std::move(callback); }
+  /// Adds a callback called after every physics step (for what integrates each tick, such as the
+  /// rotor angles of the video and of the poses file), after those added before it.
+  void onIntegrated(std::function<void(const Simulation&)> callback) { on_integrated_.push_back(std::move(callback)); }
 
   /// The render objects of the scene at the current state (the video observer's snapshot).
   render::Snapshot snapshot(const std::vector<std::string>& airframe_parts,
                             const std::vector<double>& rotor_angle_rad,
                             const std::vector<Eigen::Vector3d>& propeller_hub_B_m) const;
+  /// Every body of the scene with its pose now: the airframe, then the mission's (Mission::addPoses).
+  std::vector<PoseBody> poseBodies() const;
   /// The rotor speeds the motors have now (rad/s), rotor 1 first.
   RotorVector rotorSpeeds_radps() const;
 
@@ -214,7 +217,7 @@ class Simulation {
   std::unique_ptr<Mission> mission_;  ///< after plant_: its scene goes before the world
   std::unique_ptr<control::FlightStack> flight_;
   std::vector<std::pair<Observer*, std::int64_t>> observers_;
-  std::function<void(const Simulation&)> on_integrated_;
+  std::vector<std::function<void(const Simulation&)>> on_integrated_;
   SimulationState state_;
   bool user_law_ = false;  ///< the attitude law came from the caller
 };

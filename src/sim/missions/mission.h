@@ -16,6 +16,7 @@
 #include "render/snapshot.h"
 #include "sim/config.h"
 #include "sim/config_io.h"
+#include "sim/pose_body.h"
 #include "sim/telemetry.h"
 
 #include <nlohmann/json.hpp>
@@ -124,6 +125,9 @@ class Mission {
   /// The scene's render objects for the video (snap holds the airframe, and the robot's own contact
   /// point as its cut point: a mission with a cut point of its own puts it there).
   virtual void addToSnapshot(render::Snapshot& /*snap*/) const {}
+  /// The scene's bodies with their poses for the poses file (sim/poses.h), the airframe aside: its
+  /// saws, trees and pieces. A body keeps its name for as long as it exists.
+  virtual void addPoses(std::vector<PoseBody>& /*out*/) const {}
   /// Whether the position error is a figure of merit (not for attitude tracking).
   virtual bool holdsPosition() const { return true; }
   /// Fills the mission's part of the run's result (cut, job, free piece).

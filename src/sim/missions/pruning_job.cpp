@@ -2,6 +2,7 @@
 // sequencer, sim/job_scene.h its scene): only the engine of the branch flown to drives the saw and
 // works the wood. Its checks meter the battery (energy per phase and per target), and watch the
 // line (the robot's and each falling piece's distance) and the tree (the airframe's contacts).
+#include "sim/poses.h"
 #include "sim/missions/pruning_job.h"
 
 #include "sim/energy.h"
@@ -135,6 +136,11 @@ class PruningJob final : public Mission {
     for (const JobTarget& t : scene_->geometry.targets) {
       if (t.branch == target_) snap.cut_point_W_m = t.cut_point_W_m;
     }
+  }
+
+  void addPoses(std::vector<PoseBody>& out) const override {
+    addSawPoses(out, s_.robot.saw(), *scene_->saw, 0);
+    for (std::size_t i = 0; i < scene_->trees.size(); ++i) addTreePoses(out, *scene_->trees[i], static_cast<int>(i));
   }
 
   void report(RunResult& r) const override { r.job = jobReport(); }

@@ -1,6 +1,7 @@
 // mission.type: cut. One branch on one tree, cut from a stand-off hover (sim/cut_mission.h is its
 // sequencer, sim/cut_scene.h its scene): the robot starts at the stand-off, and the cut engine of
 // the branch runs every physics tick.
+#include "sim/poses.h"
 #include "sim/missions/single_cut.h"
 
 #include "sim/cut_mission.h"
@@ -144,6 +145,13 @@ class SingleCut final : public Mission {
     for (std::size_t i = 0; i < scene_->saws.size(); ++i) {
       addKerf(snap, scene_->engines[i]->status(), *scene_->tree, *scene_->saws[i], s_.robot.saws[i].blade.kerf_m);
     }
+  }
+
+  void addPoses(std::vector<PoseBody>& out) const override {
+    for (std::size_t i = 0; i < scene_->saws.size(); ++i) {
+      addSawPoses(out, s_.robot.saws[i], *scene_->saws[i], static_cast<int>(i));
+    }
+    addTreePoses(out, *scene_->tree, 0);
   }
 
   void report(RunResult& r) const override {
