@@ -80,11 +80,14 @@ target_link_libraries(skyprune_sim PUBLIC skyprune_control skyprune_physics skyp
 target_include_directories(skyprune_sim SYSTEM PUBLIC $<BUILD_INTERFACE:${EIGEN3_INCLUDE_DIRS}>)
 target_compile_definitions(skyprune_sim PRIVATE SKYPRUNE_VIDEO_MODULE_DIR="${CMAKE_BINARY_DIR}")
 
+# replay: skyprune view's page and glTF file (cmake/replay.cmake).
+include(cmake/replay.cmake)
+
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/app/*.cpp)
 add_executable(skyprune ${app_srcs})
 add_dependencies(skyprune skyprune_video)
 target_compile_options(skyprune PRIVATE ${SKYPRUNE_WARNINGS})
-target_link_libraries(skyprune PRIVATE skyprune_sim CLI11::CLI11)
+target_link_libraries(skyprune PRIVATE skyprune_sim skyprune_replay CLI11::CLI11)
 
 # The Python module skyprune (pybind11): python/, importable from <build>/python.
 add_subdirectory(python)

@@ -9,6 +9,7 @@
 #include "app/process_pool.h"
 #include "app/supervisor.h"
 #include "app/sweep_command.h"
+#include "replay/replay.h"
 #include "sim/controller_plugin.h"
 #include "sim/run_folder_lock.h"
 #include "sim/simulation.h"
@@ -102,6 +103,11 @@ struct MergeArgs {
   std::string out;
 };
 
+struct ViewArgs {
+  std::string run_dir;
+  bool gltf = false;
+};
+
 /// An output folder given on the command line: "" names none (bad input, exit 2).
 const CLI::Validator nonEmptyPath(
     [](const std::string& v) { return v.empty() ? std::string("expected a folder path, got \"\"") : std::string(); },
@@ -173,6 +179,13 @@ CLI::App* addMergeCommand(CLI::App& app, MergeArgs& a) {
   merge->add_option("dirs", a.dirs, "shard output folders")->required();
   merge->add_option("--out", a.out, "merged output folder (default out/sweep/merged)");
   return merge;
+}
+
+CLI::App* addViewCommand(CLI::App& app, ViewArgs& a) {
+  CLI::App* view = app.add_subcommand("view", "write a run folder's replay: RUN_DIR/replay.html (one self-contained page)");
+  view->add_option("run_dir", a.run_dir, "a run folder (skyprune run --out)")->required()->check(nonEmptyPath);
+  view->add_flag("--gltf", a.gltf, "also write RUN_DIR/replay.glb (glTF 2.0, animated)");
+  return view;
 }
 
 /// The video options of `run` (none without --video or --frames). Throws UsageError.
@@ -283,7 +296,7 @@ void printRunReport(const sim::Scenario& scenario, const std::filesystem::path& 
     std::printf("  check %-26s %s  value %s  limit %s\n", c["name"].get<std::string>().c_str(),
                 c["passed"].get<bool>() ? "pass" : "FAIL", c["value"].dump().c_str(), c["limit"].dump().c_str());
   }
-  std::printf("outputs: %s/{telemetry.csv, summary.json, scenario.yaml%s}\n", out.string().c_str(),
+  std::printf("outputs: %s/{telemetry.csv, summary.json, scenario.yaml, poses.bin%s}\n", out.string().c_str(),
               scenario.mission.type == "cut" ? ", meshes/" : "");
   if (options.video) {
     std::printf("video: %s (%d frames, %dx%d, rendered on %s)\n", options.video->file.string().c_str(),
@@ -332,6 +345,37 @@ int runCommand(const RunArgs& a, std::optional<sim::VideoOptions> video) {
   } catch (const std::exception& e) {
     return reportRunFailure(e);
   }
+}
+
+// ---------------------------------------------------------------- skyprune view
+
+int viewCommand(const ViewArgs& a) {
+  const std::filesystem::path dir(a.run_dir);
+  replay::RunFolder run;
+  try {
+    run = replay::readRunFolder(dir);
+  } catch (const replay::ReplayInputError& e) {
+    std::cerr << "skyprune: view: " << e.what() << "\n";
+    return 2;
+  }
+  for (const auto& [name, mesh] : run.meshes) {
+    if (!mesh.found) {
+      std::cerr << "skyprune: view: warning: mesh " << sim::clipText(name) << " cannot be read (" << mesh.problem
+                << "); the page draws a stand-in box there\n";
+    }
+  }
+  try {
+    replay::writeReplayPage(run, dir / "replay.html");
+    std::printf("replay: %s (open it in a browser; no network needed)\n", (dir / "replay.html").string().c_str());
+    if (a.gltf) {
+      replay::writeReplayGlb(run, dir / "replay.glb");
+      std::printf("glTF: %s\n", (dir / "replay.glb").string().c_str());
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "skyprune: view: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
 }
 
 // ---------------------------------------------------------------- skyprune check, sweep
@@ -392,6 +436,8 @@ int dispatch(int argc, char** argv) {
   CLI::App* check = addCheckCommand(app, check_options);
   CLI::App* sweep = addSweepCommand(app, sweep_args);
   CLI::App* merge = addMergeCommand(app, merge_args);
+  ViewArgs view_args;
+  CLI::App* view = addViewCommand(app, view_args);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -406,6 +452,7 @@ int dispatch(int argc, char** argv) {
     if (sweep->parsed()) return runSweep(sweep_args);
     if (merge->parsed()) return app::mergeCommand(merge_args.dirs, merge_args.out);
     if (check->parsed()) return runCheck(check_options);
+    if (view->parsed()) return viewCommand(view_args);
   } catch (const UsageError& e) {
     std::cerr << "skyprune: " << clipWords(e.what()) << "\n";
     return 2;

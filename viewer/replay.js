@@ -1,0 +1,593 @@
+// skyprune's replay page: the run's bodies at the poses of poses.bin, plots of its telemetry and its
+// events, all on one clock. The data is the JSON of #replay-data (src/replay/page.cpp writes it);
+// three.js comes from the page's import map (inlined, no network). W is z up, metres.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+
+const api = { ready: false, errors: [] };
+window.skyprune = api;
+window.addEventListener('error', (e) => api.errors.push(String(e.message)));
+
+function fail(message) {
+  const box = document.getElementById('error');
+  box.style.display = 'block';
+  box.textContent = 'skyprune replay: ' + message;
+  api.errors.push(message);
+  throw new Error(message);
+}
+
+function decode(b64, Type) {
+  const bin = atob(b64);
+  const bytes = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; ++i) bytes[i] = bin.charCodeAt(i);
+  return new Type(bytes.buffer, 0, bytes.byteLength / Type.BYTES_PER_ELEMENT);
+}
+
+const data = JSON.parse(document.getElementById('replay-data').textContent);
+if (data.format !== 'skyprune-replay') fail('the page holds no replay data');
+const summary = data.summary || {};
+const poses = data.poses;
+const samples = decode(poses.samples, Float32Array);
+const dt = poses.frame_dt_s;
+const duration = Math.max(0, (poses.frames - 1) * dt);
+const tele = {};
+for (const [name, b64] of Object.entries(data.telemetry.columns)) tele[name] = decode(b64, Float32Array);
+const teleT = tele.t_s;
+const events = data.events || [];
+
+// ---------------------------------------------------------------- scene
+THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
+const view = document.getElementById('view');
+const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+view.prepend(renderer.domElement);
+const scene = new THREE.Scene();
+scene.background = new THREE.Color(0xb9cde0);
+scene.fog = new THREE.Fog(0xb9cde0, 40, 160);
+const camera = new THREE.PerspectiveCamera(45, 1, 0.02, 500);
+const controls = new OrbitControls(camera, renderer.domElement);
+controls.enableDamping = false;
+scene.add(new THREE.HemisphereLight(0xeef4ff, 0x5a4a3a, 1.6));
+const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+sun.position.set(-6, -10, 14);
+scene.add(sun);
+const ground = new THREE.Mesh(new THREE.PlaneGeometry(400, 400), new THREE.MeshLambertMaterial({ color: 0x6f8f5a }));
+ground.position.z = -0.002;
+scene.add(ground);
+const grid = new THREE.GridHelper(100, 100, 0x44553a, 0x5d7750);
+grid.rotation.x = Math.PI / 2;
+scene.add(grid);
+
+function colourOf(kind, part) {
+  if (kind === 'tree' || kind === 'branch_root') return [0x66472e, 1];
+  if (kind === 'branch_segment' || kind === 'stump' || kind === 'piece') return [0x8a6338, 1];
+  if (part === 'teeth') return [0x4d4d52, 1];
+  if (part === 'stripe') return [0xe68c0d, 1];
+  if (part === 'nut') return [0x333338, 1];
+  if (kind === 'blade') return [0xd9d9e6, 1];
+  if (part === 'blur_disc') return [0x26262b, 0.22];
+  if (part === 'propeller' || part.startsWith('rotor')) return [0x1e1e21, 1];
+  if (part.startsWith('duct')) return [0x3359a6, 1];
+  if (part === 'cutter_arm' || part === 'saw_motor') return [0xd9731a, 1];
+  if (part.startsWith('leg') || part.startsWith('skid')) return [0x404040, 1];
+  return [0xc7c2b8, 1];
+}
+
+const geometryCache = new Map();
+function partGeometries(meshName) {
+  if (geometryCache.has(meshName)) return geometryCache.get(meshName);
+  const mesh = data.meshes[meshName];
+  const out = [];
+  if (mesh && mesh.found) {
+    for (const part of mesh.parts) {
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.BufferAttribute(decode(part.positions, Float32Array), 3));
+      g.setIndex(new THREE.BufferAttribute(decode(part.indices, Uint32Array), 1));
+      g.computeVertexNormals();
+      g.computeBoundingBox();
+      out.push({ name: part.name, geometry: g });
+    }
+  }
+  geometryCache.set(meshName, out);
+  return out;
+}
+
+const hasPropellers = poses.rotors.some((r) => r.mesh);
+const bodies = [];  // { track, group, kind, name }
+for (const track of poses.bodies) {
+  const group = new THREE.Group();
+  group.name = track.name;
+  let parts = 0;
+  for (const meshName of track.meshes) {
+    for (const part of partGeometries(meshName)) {
+      if (track.kind === 'airframe' && hasPropellers && part.name.startsWith('rotor')) continue;
+      const [colour, alpha] = colourOf(track.kind, part.name);
+      const material = new THREE.MeshStandardMaterial({
+        color: colour, roughness: 0.75, metalness: track.kind === 'blade' ? 0.5 : 0.0,
+        transparent: alpha < 1, opacity: alpha, side: THREE.DoubleSide, depthWrite: alpha >= 1 });
+      group.add(new THREE.Mesh(part.geometry, material));
+      ++parts;
+    }
+  }
+  if (parts === 0) {
+    // A stand-in where the mesh could not be read (skyprune view warned about it).
+    group.add(new THREE.Mesh(new THREE.BoxGeometry(0.1, 0.1, 0.1), new THREE.MeshStandardMaterial({ color: 0xff00ff })));
+  }
+  group.visible = false;
+  scene.add(group);
+  bodies.push({ track, group, kind: track.kind, name: track.name });
+}
+const airframe = bodies.find((b) => b.kind === 'airframe');
+const blade = bodies.find((b) => b.kind === 'blade');
+const propellers = [];
+if (airframe) {
+  for (const rotor of poses.rotors) {
+    if (!rotor.mesh) continue;
+    const hub = new THREE.Group();
+    hub.position.set(...rotor.hub_B_m);
+    for (const part of partGeometries(rotor.mesh)) {
+      const [colour, alpha] = colourOf('airframe', part.name);
+      hub.add(new THREE.Mesh(part.geometry, new THREE.MeshStandardMaterial({
+        color: colour, transparent: alpha < 1, opacity: alpha, side: THREE.DoubleSide, depthWrite: alpha >= 1 })));
+    }
+    airframe.group.add(hub);
+    propellers.push({ rotor, hub });
+  }
+}
+const bladeRadius = (() => {
+  if (!blade) return 0.075;
+  let r = 0;
+  for (const m of blade.group.children) {
+    const b = m.geometry.boundingBox;
+    if (b) r = Math.max(r, b.max.x, b.max.y);
+  }
+  return r || 0.075;
+})();
+
+// The power line and its clearance (a tube of clearance_m round each span), the route.
+const lineGroup = new THREE.Group();
+scene.add(lineGroup);
+const linePoints = (data.power_line.points_m || []).map((p) => new THREE.Vector3(...p));
+if (linePoints.length >= 2) {
+  lineGroup.add(new THREE.Line(new THREE.BufferGeometry().setFromPoints(linePoints),
+    new THREE.LineBasicMaterial({ color: 0x111111 })));
+  const clearance = data.power_line.clearance_m;
+  const volume = new THREE.MeshStandardMaterial({ color: 0xffb000, transparent: true, opacity: 0.16, depthWrite: false,
+    side: THREE.DoubleSide });
+  for (let i = 0; i + 1 < linePoints.length; ++i) {
+    const a = linePoints[i], b = linePoints[i + 1];
+    const length = a.distanceTo(b);
+    const tube = new THREE.Mesh(new THREE.CylinderGeometry(clearance, clearance, length, 32, 1, true), volume);
+    tube.position.copy(a).add(b).multiplyScalar(0.5);
+    tube.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), b.clone().sub(a).normalize());
+    lineGroup.add(tube);
+  }
+  for (const p of linePoints) {
+    const cap = new THREE.Mesh(new THREE.SphereGeometry(clearance, 24, 12), volume);
+    cap.position.copy(p);
+    lineGroup.add(cap);
+  }
+}
+const routeGroup = new THREE.Group();
+scene.add(routeGroup);
+if (tele.x_m) {
+  const flown = [];
+  for (let i = 0; i < tele.x_m.length; ++i) flown.push(new THREE.Vector3(tele.x_m[i], tele.y_m[i], tele.z_m[i]));
+  routeGroup.add(new THREE.Line(new THREE.BufferGeometry().setFromPoints(flown),
+    new THREE.LineBasicMaterial({ color: 0x1f5fbf })));
+}
+for (const route of (summary.job && summary.job.routes_m) || []) {
+  const pts = route.map((p) => new THREE.Vector3(...p));
+  if (pts.length < 2) continue;
+  const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts),
+    new THREE.LineDashedMaterial({ color: 0xffffff, dashSize: 0.15, gapSize: 0.1 }));
+  line.computeLineDistances();
+  routeGroup.add(line);
+}
+
+// Force arrows at the blade's front rim: the feed force against the airframe's x axis, the cutting
+// force along the blade's tangent there (magnitudes from telemetry; 2 cm per newton).
+const kArrowMPerN = 0.02;
+const feedArrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, 0xd62728, 0.03, 0.015);
+const cutArrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, 0x9467bd, 0.03, 0.015);
+scene.add(feedArrow, cutArrow);
+
+// ---------------------------------------------------------------- poses at a time
+const q0 = new THREE.Quaternion(), q1 = new THREE.Quaternion();
+function poseAt(track, t, position, quaternion) {
+  const f = t / dt - track.first_frame;
+  if (f < -1e-6 || f > track.frames - 1 + 1e-6 || track.frames === 0) return false;
+  const k = Math.max(0, Math.min(track.frames - 1, Math.floor(f)));
+  const k1 = Math.min(track.frames - 1, k + 1);
+  const a = Math.max(0, Math.min(1, f - k));
+  const base = track.offset / 4;
+  const s0 = base + 7 * k, s1 = base + 7 * k1;
+  position.set(samples[s0] + a * (samples[s1] - samples[s0]), samples[s0 + 1] + a * (samples[s1 + 1] - samples[s0 + 1]),
+    samples[s0 + 2] + a * (samples[s1 + 2] - samples[s0 + 2]));
+  q0.set(samples[s0 + 3], samples[s0 + 4], samples[s0 + 5], samples[s0 + 6]);
+  q1.set(samples[s1 + 3], samples[s1 + 4], samples[s1 + 5], samples[s1 + 6]);
+  quaternion.slerpQuaternions(q0, q1, a);
+  return true;
+}
+
+function teleIndex(t) {
+  let lo = 0, hi = teleT.length - 1;
+  while (lo < hi) {
+    const mid = (lo + hi + 1) >> 1;
+    if (teleT[mid] <= t) lo = mid; else hi = mid - 1;
+  }
+  return lo;
+}
+function teleAt(name, t) {
+  const col = tele[name];
+  return col ? col[teleIndex(t)] : 0;
+}
+
+let time = 0;
+function applyPoses(t) {
+  for (const b of bodies) b.group.visible = poseAt(b.track, t, b.group.position, b.group.quaternion);
+  const k = Math.max(0, Math.min(poses.frames - 1, Math.round(t / dt)));
+  for (const p of propellers) {
+    p.hub.rotation.set(0, 0, samples[p.rotor.offset / 4 + k]);
+  }
+  const showForces = document.getElementById('show-forces').checked;
+  if (blade && airframe && blade.group.visible && showForces) {
+    const axis = new THREE.Vector3(0, 0, 1).applyQuaternion(blade.group.quaternion);
+    const x = new THREE.Vector3(1, 0, 0).applyQuaternion(airframe.group.quaternion);
+    const feed = x.clone().sub(axis.clone().multiplyScalar(x.dot(axis))).normalize();
+    const rim = blade.group.position.clone().add(feed.clone().multiplyScalar(bladeRadius));
+    const tangent = new THREE.Vector3().crossVectors(axis, feed).normalize();
+    const fFeed = teleAt('feed_force_N', t), fCut = teleAt('cutting_force_N', t);
+    feedArrow.visible = Math.abs(fFeed) > 1e-3;
+    cutArrow.visible = Math.abs(fCut) > 1e-3;
+    feedArrow.position.copy(rim);
+    feedArrow.setDirection(feed.clone().multiplyScalar(-Math.sign(fFeed) || -1));
+    feedArrow.setLength(Math.max(0.04, Math.abs(fFeed) * kArrowMPerN), 0.025, 0.012);
+    cutArrow.position.copy(rim);
+    cutArrow.setDirection(tangent.clone().multiplyScalar(Math.sign(fCut) || 1));
+    cutArrow.setLength(Math.max(0.04, Math.abs(fCut) * kArrowMPerN), 0.025, 0.012);
+  } else {
+    feedArrow.visible = cutArrow.visible = false;
+  }
+  routeGroup.visible = document.getElementById('show-route').checked;
+  lineGroup.visible = document.getElementById('show-line').checked;
+}
+
+// ---------------------------------------------------------------- cameras
+const followTarget = new THREE.Vector3();
+function cameraTarget(mode) {
+  if (mode === 'piece') {
+    let best = null;
+    for (const b of bodies) {
+      if (b.kind === 'piece' && b.group.visible && (!best || b.track.first_frame > best.track.first_frame)) best = b;
+    }
+    if (best) {
+      new THREE.Box3().setFromObject(best.group).getCenter(followTarget);
+      return followTarget;
+    }
+    mode = 'blade';
+  }
+  if (mode === 'blade' && blade && blade.group.visible) return followTarget.copy(blade.group.position);
+  if (airframe && airframe.group.visible) {
+    // Between the airframe and its blade: both stay in the frame.
+    followTarget.copy(airframe.group.position);
+    if (blade && blade.group.visible) followTarget.lerp(blade.group.position, 0.5);
+    return followTarget;
+  }
+  return followTarget.set(0, 0, 0);
+}
+let lastTarget = null;
+function updateCamera(mode) {
+  if (mode === 'orbit') {
+    lastTarget = null;
+    return;
+  }
+  const target = cameraTarget(mode).clone();
+  if (lastTarget) camera.position.add(target.clone().sub(lastTarget));
+  controls.target.copy(target);
+  lastTarget = target;
+}
+function initialCamera() {
+  applyPoses(0);
+  const target = cameraTarget('robot').clone();
+  let yaw = 0;
+  if (airframe) {
+    const x = new THREE.Vector3(1, 0, 0).applyQuaternion(airframe.group.quaternion);
+    yaw = Math.atan2(x.y, x.x);
+  }
+  // Beside the robot on the saw's side, a little ahead of it and just above the blade: the blade,
+  // the cut and the airframe in one view.
+  const offset = new THREE.Vector3(0.35, -1.8, 0.6).applyAxisAngle(new THREE.Vector3(0, 0, 1), yaw);
+  camera.position.copy(target).add(offset);
+  controls.target.copy(target);
+  lastTarget = target;
+  controls.update();
+}
+
+// ---------------------------------------------------------------- plots
+const deg = 180 / Math.PI;
+const plotSpecs = [
+  { title: 'attitude and reference', unit: 'deg', series: [
+    ['roll_rad', '#1f77b4', deg, 'roll'], ['roll_ref_rad', '#1f77b4', deg, 'ref', true],
+    ['pitch_rad', '#ff7f0e', deg, 'pitch'], ['pitch_ref_rad', '#ff7f0e', deg, 'ref', true],
+    ['yaw_rad', '#2ca02c', deg, 'yaw'], ['yaw_ref_rad', '#2ca02c', deg, 'ref', true]] },
+  { title: 'cut depth', unit: 'mm', series: [['cut_depth_m', '#8c564b', 1000, 'depth']] },
+  { title: 'forces at the blade', unit: 'N', series: [['cutting_force_N', '#9467bd', 1, 'cutting'],
+    ['feed_force_N', '#d62728', 1, 'feed']] },
+  { title: 'blade speed', unit: 'rad/s', series: [['blade_speed_radps', '#17becf', 1, 'blade']] },
+  { title: 'ESO estimate against the truth (pitch)', unit: 'rad/s\u00b2', series: [
+    ['dist_true_pitch_radps2', '#7f7f7f', 1, 'truth'], ['eso_dist_pitch_radps2', '#e377c2', 1, 'ESO z3']] },
+];
+const eventColours = { phase: '#8899aa', contact: '#2ca02c', separation: '#1f77b4', snap: '#ff7f0e',
+  failure: '#d62728', impact: '#e6ab02', target: '#bcbd22', line: '#ff1493' };
+const plots = [];
+for (const spec of plotSpecs) {
+  const present = spec.series.filter((s) => tele[s[0]]);
+  if (present.length === 0) continue;
+  const canvas = document.createElement('canvas');
+  document.getElementById('plots').appendChild(canvas);
+  // A robust range: the 0.5 and 99.5 percentiles, widened by a tenth, so that a single sample
+  // (a contact spike) cannot flatten the rest.
+  const all = [];
+  for (const s of present) for (const v of tele[s[0]]) if (Number.isFinite(v)) all.push(v * s[2]);
+  all.sort((a, b) => a - b);
+  let lo = all.length ? all[Math.floor(0.005 * (all.length - 1))] : 0;
+  let hi = all.length ? all[Math.ceil(0.995 * (all.length - 1))] : 1;
+  if (hi - lo < 1e-9) { lo -= 0.5; hi += 0.5; }
+  const pad = 0.1 * (hi - lo);
+  plots.push({ spec, present, canvas, lo: lo - pad, hi: hi + pad });
+}
+function drawPlot(p, t) {
+  const c = p.canvas, dpr = window.devicePixelRatio || 1;
+  const w = c.clientWidth, h = c.clientHeight;
+  if (c.width !== Math.round(w * dpr)) { c.width = Math.round(w * dpr); c.height = Math.round(h * dpr); }
+  const g = c.getContext('2d');
+  g.setTransform(dpr, 0, 0, dpr, 0, 0);
+  g.fillStyle = '#22272d';
+  g.fillRect(0, 0, w, h);
+  const left = 46, right = 8, top = 18, bottom = 16;
+  const x = (tt) => left + (w - left - right) * (duration > 0 ? tt / duration : 0);
+  const y = (v) => top + (h - top - bottom) * (1 - (v - p.lo) / (p.hi - p.lo));
+  g.strokeStyle = '#3a424b';
+  g.lineWidth = 1;
+  g.font = '10px system-ui, sans-serif';
+  g.fillStyle = '#9aa4ae';
+  for (let i = 0; i <= 4; ++i) {
+    const v = p.lo + (p.hi - p.lo) * i / 4;
+    g.beginPath(); g.moveTo(left, y(v)); g.lineTo(w - right, y(v)); g.stroke();
+    g.fillText(tickLabel(v, p.hi - p.lo), 2, y(v) + 3);
+  }
+  for (let s = 0; s <= duration; s += niceStep(duration)) g.fillText(s.toFixed(s < 10 && duration < 20 ? 1 : 0), x(s) - 6, h - 3);
+  for (const e of events) {
+    if (e.kind !== 'contact' && e.kind !== 'separation' && e.kind !== 'snap' && e.kind !== 'failure') continue;
+    g.strokeStyle = eventColours[e.kind];
+    g.setLineDash([3, 3]);
+    g.beginPath(); g.moveTo(x(e.t_s), top); g.lineTo(x(e.t_s), h - bottom); g.stroke();
+    g.setLineDash([]);
+  }
+  g.save();
+  g.beginPath(); g.rect(left, top, w - left - right, h - top - bottom); g.clip();
+  for (const [name, colour, scale, , dashed] of p.present) {
+    const v = tele[name];
+    g.strokeStyle = colour;
+    g.setLineDash(dashed ? [4, 3] : []);
+    g.lineWidth = dashed ? 1 : 1.3;
+    g.beginPath();
+    for (let i = 0; i < v.length; ++i) {
+      const px = x(teleT[i]), py = y(v[i] * scale);
+      if (i === 0) g.moveTo(px, py); else g.lineTo(px, py);
+    }
+    g.stroke();
+  }
+  g.restore();
+  g.setLineDash([]);
+  g.strokeStyle = '#ffffff';
+  g.beginPath(); g.moveTo(x(t), top); g.lineTo(x(t), h - bottom); g.stroke();
+  // Title, and each series' value now.
+  g.fillStyle = '#dde3ea';
+  g.font = '11px system-ui, sans-serif';
+  let text = p.spec.title + ' (' + p.spec.unit + ')';
+  const i = teleIndex(t);
+  for (const [name, colour, scale, label, dashed] of p.present) {
+    if (dashed) continue;
+    text += '   ' + label + ' ' + (tele[name][i] * scale).toFixed(2);
+  }
+  g.fillText(text, left, 12);
+}
+function tickLabel(v, span) {
+  const digits = Math.max(0, Math.min(4, 2 - Math.floor(Math.log10(Math.max(span, 1e-9)))));
+  return Math.abs(v) >= 1e4 ? v.toExponential(1) : v.toFixed(digits);
+}
+function niceStep(span) {
+  const raw = span / 6;
+  const p = Math.pow(10, Math.floor(Math.log10(Math.max(raw, 1e-6))));
+  for (const m of [1, 2, 5, 10]) if (m * p >= raw) return m * p;
+  return 10 * p;
+}
+
+// ---------------------------------------------------------------- timeline and controls
+const slider = document.getElementById('slider');
+const timeline = document.getElementById('timeline');
+const playButton = document.getElementById('play');
+const speedSelect = document.getElementById('speed');
+const cameraSelect = document.getElementById('camera');
+let playing = false;
+
+function drawTimeline(t) {
+  const c = timeline, dpr = window.devicePixelRatio || 1;
+  const w = c.clientWidth, h = c.clientHeight;
+  if (c.width !== Math.round(w * dpr)) { c.width = Math.round(w * dpr); c.height = Math.round(h * dpr); }
+  const g = c.getContext('2d');
+  g.setTransform(dpr, 0, 0, dpr, 0, 0);
+  g.fillStyle = '#1d2126';
+  g.fillRect(0, 0, w, h);
+  const x = (tt) => 4 + (w - 8) * (duration > 0 ? tt / duration : 0);
+  // Phases as bands, events as ticks.
+  const phases = events.filter((e) => e.kind === 'phase');
+  const bandColours = ['#2d3640', '#35414d'];
+  phases.forEach((e, i) => {
+    const end = i + 1 < phases.length ? phases[i + 1].t_s : duration;
+    g.fillStyle = bandColours[i % 2];
+    g.fillRect(x(e.t_s), 0, Math.max(1, x(end) - x(e.t_s)), 12);
+    g.fillStyle = '#aab4be';
+    g.font = '9px system-ui, sans-serif';
+    if (x(end) - x(e.t_s) > 30) g.fillText(e.label, x(e.t_s) + 2, 9);
+  });
+  for (const e of events) {
+    if (e.kind === 'phase') continue;
+    g.fillStyle = eventColours[e.kind] || '#ffffff';
+    g.fillRect(x(e.t_s) - 1, 14, 3, h - 14);
+  }
+  g.fillStyle = '#ffffff';
+  g.fillRect(x(t) - 1, 0, 2, h);
+}
+function eventsNear(t, window_s) {
+  return events.filter((e) => Math.abs(e.t_s - t) <= window_s);
+}
+timeline.addEventListener('click', (ev) => {
+  const r = timeline.getBoundingClientRect();
+  let t = ((ev.clientX - r.left - 4) / (r.width - 8)) * duration;
+  // Snap to an event within 4 px.
+  let best = null;
+  for (const e of events) {
+    const px = Math.abs(((e.t_s / duration) * (r.width - 8)) - (ev.clientX - r.left - 4));
+    if (px < 4 && (!best || px < best.px)) best = { e, px };
+  }
+  if (best) t = best.e.t_s;
+  seek(t);
+});
+function stepEvent(direction) {
+  const others = events.filter((e) => e.kind !== 'phase');
+  const list = direction > 0 ? others.filter((e) => e.t_s > time + 1e-6) : others.filter((e) => e.t_s < time - 1e-6).reverse();
+  if (list.length) seek(list[0].t_s);
+}
+document.getElementById('prev-event').addEventListener('click', () => stepEvent(-1));
+document.getElementById('next-event').addEventListener('click', () => stepEvent(1));
+slider.addEventListener('input', () => seek((slider.value / 1000) * duration));
+playButton.addEventListener('click', () => setPlaying(!playing));
+cameraSelect.addEventListener('change', () => { lastTarget = null; updateCamera(cameraSelect.value); controls.update(); draw(); });
+for (const id of ['show-forces', 'show-route', 'show-line']) document.getElementById(id).addEventListener('change', () => draw());
+window.addEventListener('keydown', (e) => {
+  if (e.code === 'Space' && e.target.tagName !== 'SELECT') { e.preventDefault(); setPlaying(!playing); }
+});
+function setPlaying(on) {
+  playing = on;
+  if (playing && time >= duration) time = 0;
+  playButton.textContent = playing ? 'pause' : 'play';
+}
+
+function phaseAt(t) {
+  let name = '';
+  for (const e of events) if (e.kind === 'phase' && e.t_s <= t + 1e-9) name = e.label;
+  return name;
+}
+function hudText(t) {
+  const lines = [`t ${t.toFixed(3)} s   ${phaseAt(t)}`];
+  if (tele.target && teleAt('target', t) >= 0) lines.push(`branch ${teleAt('target', t)}`);
+  lines.push(`roll ${(teleAt('roll_rad', t) * deg).toFixed(2)}  pitch ${(teleAt('pitch_rad', t) * deg).toFixed(2)}  yaw ${(teleAt('yaw_rad', t) * deg).toFixed(2)} deg`);
+  if (tele.cut_depth_m) {
+    lines.push(`cut depth ${(teleAt('cut_depth_m', t) * 1000).toFixed(1)} mm   blade ${teleAt('blade_speed_radps', t).toFixed(0)} rad/s`);
+    lines.push(`cutting ${teleAt('cutting_force_N', t).toFixed(2)} N   feed ${teleAt('feed_force_N', t).toFixed(2)} N`);
+  }
+  return lines.join('\n');
+}
+
+function resize() {
+  const w = view.clientWidth, h = view.clientHeight;
+  renderer.setSize(w, h, false);
+  renderer.domElement.style.width = w + 'px';
+  renderer.domElement.style.height = h + 'px';
+  camera.aspect = w / Math.max(1, h);
+  camera.updateProjectionMatrix();
+}
+window.addEventListener('resize', () => { resize(); draw(); });
+
+function draw() {
+  applyPoses(time);
+  updateCamera(cameraSelect.value);
+  controls.update();
+  renderer.render(scene, camera);
+  for (const p of plots) drawPlot(p, time);
+  drawTimeline(time);
+  slider.value = String(duration > 0 ? Math.round((time / duration) * 1000) : 0);
+  document.getElementById('time').textContent = `${time.toFixed(3)} / ${duration.toFixed(3)} s`;
+  document.getElementById('hud').textContent = hudText(time);
+  const near = eventsNear(time, Math.max(dt, duration / 400)).filter((e) => e.kind !== 'phase');
+  document.getElementById('eventinfo').textContent =
+    near.map((e) => `${e.t_s.toFixed(3)} s: ${e.label}`).join('   ') || '\u00a0';
+}
+function seek(t) {
+  time = Math.max(0, Math.min(duration, t));
+  draw();
+}
+controls.addEventListener('change', () => { if (!playing) renderer.render(scene, camera); });
+
+let lastFrame = null;
+function tick(now) {
+  if (playing) {
+    if (lastFrame !== null) time += ((now - lastFrame) / 1000) * Number(speedSelect.value);
+    if (time >= duration) { time = duration; setPlaying(false); }
+    draw();
+  }
+  lastFrame = now;
+  requestAnimationFrame(tick);
+}
+
+// ---------------------------------------------------------------- start
+const s = summary;
+const cut = s.cut && s.cut.attempted ? s.cut : null;
+let headline = `${s.scenario || 'run'} \u00b7 ${s.mission || ''} \u00b7 ${s.controller_law || s.controller || ''} \u00b7 ` +
+  `${s.exit_status || ''} after ${Number(s.sim_time_s || duration).toFixed(2)} s`;
+if (cut) headline += ` \u00b7 cut: ${cut.success ? (cut.separation || 'through') : 'failed ' + (cut.failure || '')}`;
+if (s.job) headline += ` \u00b7 job: ${s.job.targets_cut}/${s.job.targets_total} cut, ${Number(s.job.energy_Wh).toFixed(1)} Wh`;
+document.getElementById('title').textContent = headline;
+document.getElementById('legend').innerHTML =
+  Object.entries(eventColours).filter(([k]) => events.some((e) => e.kind === k))
+    .map(([k, c]) => `<span style="color:${c}">&#9632;</span> ${k}`).join('  ') +
+  (linePoints.length ? '  <span style="color:#ffb000">&#9632;</span> line clearance' : '') +
+  '  <span style="color:#d62728">&#8594;</span> feed force  <span style="color:#9467bd">&#8594;</span> cutting force';
+
+resize();
+initialCamera();
+draw();
+requestAnimationFrame(tick);
+
+// For tests and scripts: seek, and where things are on the screen.
+function onScreen(v) {
+  const p = v.clone().project(camera);
+  const r = renderer.domElement.getBoundingClientRect();
+  return { x: r.left + (p.x + 1) / 2 * r.width, y: r.top + (1 - p.y) / 2 * r.height,
+    inside: p.z > -1 && p.z < 1 && Math.abs(p.x) <= 1 && Math.abs(p.y) <= 1 };
+}
+Object.assign(api, {
+  duration, events, frames: poses.frames,
+  seek: (t) => { seek(t); return time; },
+  setCamera: (mode) => { cameraSelect.value = mode; lastTarget = null; draw(); },
+  bodyNames: () => bodies.filter((b) => b.group.visible).map((b) => b.name),
+  // The blade's centre and the point of the live branch (its segment or piece) nearest to it, on the screen.
+  bladeAndBranch: () => {
+    if (!blade || !blade.group.visible) return null;
+    const c = blade.group.position.clone();
+    let nearest = null, best = Infinity;
+    for (const b of bodies) {
+      if (!b.group.visible || !['branch_segment', 'stump', 'piece', 'branch_root'].includes(b.kind)) continue;
+      b.group.updateMatrixWorld(true);
+      for (const m of b.group.children) {
+        // The nearest point of its surface (a mesh's vertices may lie only at its ends).
+        const pos = m.geometry.attributes.position, index = m.geometry.index;
+        const tri = new THREE.Triangle(), v = new THREE.Vector3();
+        const n = index ? index.count : pos.count;
+        for (let i = 0; i + 2 < n; i += 3) {
+          const at = (j) => new THREE.Vector3().fromBufferAttribute(pos, index ? index.getX(j) : j).applyMatrix4(m.matrixWorld);
+          tri.set(at(i), at(i + 1), at(i + 2));
+          tri.closestPointToPoint(c, v);
+          const d = v.distanceTo(c);
+          if (d < best) { best = d; nearest = v.clone(); }
+        }
+      }
+    }
+    return { blade: onScreen(c), branch: nearest ? onScreen(nearest) : null, distance_m: best,
+      viewport: { width: renderer.domElement.clientWidth, height: renderer.domElement.clientHeight } };
+  },
+  ready: true,
+});
