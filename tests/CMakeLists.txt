@@ -198,6 +198,19 @@ endif()
 # runs (tests/golden/hashes.txt; wall-clock fields removed). A change meant to alter a run records
 # them anew: `tests/golden/golden.py record build/skyprune`, and says why in its commit.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
+# The replay (src/replay): the poses file, the page and the glTF file (label unit), and the page
+# in Debian's headless Chromium (label browser).
+file(GLOB replay_test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/replay/*.cpp)
+add_executable(skyprune_replay_tests ${replay_test_srcs})
+target_compile_options(skyprune_replay_tests PRIVATE ${SKYPRUNE_WARNINGS})
+target_compile_definitions(skyprune_replay_tests PRIVATE SKYPRUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(skyprune_replay_tests PRIVATE skyprune_replay skyprune_sim TinyGLTF::TinyGLTF GTest::gtest_main)
+gtest_discover_tests(skyprune_replay_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+add_test(NAME replay.chromium_page
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/chromium_page_test.sh $<TARGET_FILE:skyprune>
+                 ${CMAKE_CURRENT_BINARY_DIR}/replay_page)
+set_tests_properties(replay.chromium_page PROPERTIES LABELS browser TIMEOUT 300)
+
 add_test(NAME golden.shipped_scenarios
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py check $<TARGET_FILE:skyprune>)
 set_tests_properties(golden.shipped_scenarios PROPERTIES LABELS scenario TIMEOUT 600)
