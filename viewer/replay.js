@@ -192,6 +192,77 @@ const feedArrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Ve
 const cutArrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, 0x9467bd, 0.03, 0.015);
 scene.add(feedArrow, cutArrow);
 
+// The kerf while the blade is in the wood: in the blade's plane, the part of the branch's section
+// that a straight cut as deep as telemetry's cut_depth_m removes, from the side the blade enters
+// (as the video draws it), a dark slab 3 mm wide: the true kerf is 2 mm.
+const kerfMaterial = new THREE.MeshStandardMaterial({ color: 0x0a0705, roughness: 1 });
+const kerf = new THREE.Mesh(new THREE.BufferGeometry(), kerfMaterial);
+kerf.visible = false;
+scene.add(kerf);
+let kerfFraction = -1;
+// A branch mesh's radius along its axis (branch frame: +z along the axis), from its end rings: the
+// generated meshes taper linearly.
+function taperOf(geometry) {
+  if (geometry.userData.taper) return geometry.userData.taper;
+  const pos = geometry.attributes.position;
+  let z0 = Infinity, z1 = -Infinity;
+  for (let i = 0; i < pos.count; ++i) { z0 = Math.min(z0, pos.getZ(i)); z1 = Math.max(z1, pos.getZ(i)); }
+  let r0 = 0, r1 = 0;
+  for (let i = 0; i < pos.count; ++i) {
+    const r = Math.hypot(pos.getX(i), pos.getY(i));
+    if (Math.abs(pos.getZ(i) - z0) < 1e-4) r0 = Math.max(r0, r);
+    if (Math.abs(pos.getZ(i) - z1) < 1e-4) r1 = Math.max(r1, r);
+  }
+  geometry.userData.taper = { z0, z1, r0, r1 };
+  return geometry.userData.taper;
+}
+function updateKerf(t) {
+  kerf.visible = false;
+  const depth = teleAt('cut_depth_m', t);
+  if (!blade || !blade.group.visible || !(depth > 0)) return;
+  const c = blade.group.position;
+  const n = new THREE.Vector3(0, 0, 1).applyQuaternion(blade.group.quaternion);
+  // The branch segment the blade's plane crosses nearest to the blade's centre.
+  let best = null;
+  for (const b of bodies) {
+    if (b.kind !== 'branch_segment' || !b.group.visible || b.group.children.length === 0) continue;
+    const taper = taperOf(b.group.children[0].geometry);
+    const o = b.group.position, d = new THREE.Vector3(0, 0, 1).applyQuaternion(b.group.quaternion);
+    const denom = d.dot(n);
+    if (Math.abs(denom) < 1e-6) continue;
+    const s = c.clone().sub(o).dot(n) / denom;
+    if (s < taper.z0 - 1e-3 || s > taper.z1 + 1e-3) continue;
+    const p = o.clone().add(d.multiplyScalar(s));
+    const dist = p.distanceTo(c);
+    if (!best || dist < best.dist) {
+      const r = taper.r0 + (taper.r1 - taper.r0) * (s - taper.z0) / Math.max(1e-9, taper.z1 - taper.z0);
+      best = { dist, p, r };
+    }
+  }
+  if (!best || best.dist < 1e-6) return;
+  const feed = best.p.clone().sub(c).normalize();
+  const fraction = Math.min(1, depth / (2 * best.r));
+  const key = Math.round(fraction * 500);
+  if (key !== kerfFraction) {
+    // The circular segment x <= 2 f - 1 of the unit disc, x along the feed (the blade enters at x = -1).
+    const x0 = 2 * (key / 500) - 1, a0 = Math.acos(Math.max(-1, Math.min(1, x0)));
+    const shape = new THREE.Shape();
+    shape.moveTo(Math.cos(a0), Math.sin(a0));
+    shape.absarc(0, 0, 1, a0, 2 * Math.PI - a0, false);
+    shape.closePath();
+    kerf.geometry.dispose();
+    kerf.geometry = new THREE.ExtrudeGeometry(shape, { depth: 1, bevelEnabled: false, curveSegments: 24 });
+    kerf.geometry.translate(0, 0, -0.5);
+    kerfFraction = key;
+  }
+  const radius = best.r + 0.001;
+  const m = new THREE.Matrix4().makeBasis(feed, new THREE.Vector3().crossVectors(n, feed), n);
+  kerf.quaternion.setFromRotationMatrix(m);
+  kerf.position.copy(best.p);
+  kerf.scale.set(radius, radius, 0.003);
+  kerf.visible = true;
+}
+
 // ---------------------------------------------------------------- poses at a time
 const q0 = new THREE.Quaternion(), q1 = new THREE.Quaternion();
 function poseAt(track, t, position, quaternion) {
@@ -249,6 +320,7 @@ function applyPoses(t) {
   } else {
     feedArrow.visible = cutArrow.visible = false;
   }
+  updateKerf(t);
   routeGroup.visible = document.getElementById('show-route').checked;
   lineGroup.visible = document.getElementById('show-line').checked;
 }
@@ -563,6 +635,18 @@ Object.assign(api, {
   duration, events, frames: poses.frames,
   seek: (t) => { seek(t); return time; },
   setCamera: (mode) => { cameraSelect.value = mode; lastTarget = null; draw(); },
+  // Follow the blade from this offset (m, W): a close look at the cut.
+  closeUp: (offset) => {
+    cameraSelect.value = 'blade';
+    lastTarget = null;
+    applyPoses(time);
+    const target = cameraTarget('blade').clone();
+    camera.position.copy(target).add(new THREE.Vector3(...offset));
+    controls.target.copy(target);
+    lastTarget = target;
+    draw();
+  },
+  kerfShown: () => kerf.visible,
   bodyNames: () => bodies.filter((b) => b.group.visible).map((b) => b.name),
   // The blade's centre and the point of the live branch (its segment or piece) nearest to it, on the screen.
   bladeAndBranch: () => {

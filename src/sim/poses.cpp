@@ -49,6 +49,7 @@ PosesRecorder::PosesRecorder(Simulation& sim, std::filesystem::path run_dir)
       physics_rate_hz_(sim.scenario().physics.rate_hz),
       hub_B_m_(rotorPositions_B(sim.scenario().robot.rotors.rotors())) {
   const Scenario& sc = sim.scenario();
+  if (!sim.meshDir().empty()) mesh_dir_ = std::filesystem::absolute(sim.meshDir()).lexically_normal();
   for (const RotorSpec& r : sc.robot.rotors.rotors()) spin_.push_back(r.spinSign());
   // A propeller turns about the centre of the airframe's disc part of its rotor ("rotor1".."rotorN"),
   // where the video draws it.
@@ -106,6 +107,10 @@ std::string PosesRecorder::meshName(const std::string& path) const {
   // folder can move; elsewhere (the robot's meshes) as the expanded scenario names it.
   std::error_code ec;
   const std::filesystem::path abs = std::filesystem::absolute(path, ec).lexically_normal();
+  if (!mesh_dir_.empty()) {
+    const std::filesystem::path in_meshes = abs.lexically_relative(mesh_dir_);
+    if (!in_meshes.empty() && *in_meshes.begin() != "..") return (std::filesystem::path("meshes") / in_meshes).generic_string();
+  }
   const std::filesystem::path rel = abs.lexically_relative(run_dir_);
   if (!run_dir_.empty() && !rel.empty() && *rel.begin() != "..") return rel.generic_string();
   return ec ? path : abs.generic_string();

@@ -42,7 +42,9 @@ void addTreePoses(std::vector<PoseBody>& out, const physics::Tree& tree, int tre
 /// speeds, as the video's propellers are.
 class PosesRecorder final : public Observer {
  public:
-  /// run_dir: mesh paths inside it are written relative to it.
+  /// run_dir: mesh paths inside it are written relative to it; those in the simulation's mesh
+  /// folder as meshes/NAME, where the run folder holds them (the command line writes them there,
+  /// Python's run(out_dir) copies them there).
   PosesRecorder(Simulation& sim, std::filesystem::path run_dir);
   void onSample(const Simulation& sim) override;
   /// The physics ticks between two frames.
@@ -62,7 +64,7 @@ class PosesRecorder final : public Observer {
   };
   std::string meshName(const std::string& path) const;
 
-  std::filesystem::path run_dir_;
+  std::filesystem::path run_dir_, mesh_dir_;
   std::int64_t every_ticks_;
   double physics_rate_hz_;
   std::int64_t frames_ = 0;

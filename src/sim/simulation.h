@@ -163,6 +163,9 @@ class Simulation {
   /// The airframe mesh the physics and the video use: robot.mesh, or with robot.mesh_scale other
   /// than 1 a scaled copy of it in the mesh folder.
   const std::string& airframeMeshPath() const { return plant_scenario_.robot.mesh; }
+  /// The folder the scene's generated meshes go to (as asked, or its temporary one; empty when none
+  /// is made).
+  const std::filesystem::path& meshDir() const { return mesh_dir_; }
   /// The live blade's cut (cut missions and jobs); nullptr: none.
   const cutting::CutStatus* cutStatus() const;
   /// The scenario's mission (sim/missions/mission.h).

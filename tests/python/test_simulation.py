@@ -117,7 +117,7 @@ def test_run_writes_what_the_command_line_writes(name, skyprune_binary, tmp_path
     cli_summary = json.loads((tmp_path / "cli" / "summary.json").read_text())
     assert without_wall_clock(summary) == without_wall_clock(cli_summary)
     assert without_wall_clock(json.loads((tmp_path / "py" / "summary.json").read_text())) == without_wall_clock(cli_summary)
-    for f in ("telemetry.csv", "scenario.yaml"):
+    for f in ("telemetry.csv", "scenario.yaml", "poses.bin"):
         assert (tmp_path / "py" / f).read_bytes() == (tmp_path / "cli" / f).read_bytes(), f
     cli_meshes = sorted(p.name for p in (tmp_path / "cli").glob("meshes/*"))
     assert sorted(p.name for p in (tmp_path / "py").glob("meshes/*")) == cli_meshes

@@ -80,6 +80,16 @@ try {
   }
   await page.screenshot({ path: screenshot });
   console.log('screenshot: ' + screenshot);
+  // Mid-cut (halfway from the contact to the separation), a second screenshot beside the first.
+  const sep = info.events.find((e) => e.kind === 'snap' || e.kind === 'separation');
+  if (contact && sep) {
+    await page.evaluate((t) => window.skyprune.seek(t), 0.5 * (contact.t_s + sep.t_s));
+    await page.screenshot({ path: screenshot.replace(/\.png$/, '') + '_midcut.png' });
+    // Close up on the blade from the branch's far side and above: the kerf shows on the bark.
+    await page.evaluate(() => window.skyprune.closeUp([0.25, -0.3, 0.2]));
+    if (!(await page.evaluate(() => window.skyprune.kerfShown()))) fail('no kerf drawn mid-cut');
+    await page.screenshot({ path: screenshot.replace(/\.png$/, '') + '_kerf.png' });
+  }
 } finally {
   await browser.close();
 }
