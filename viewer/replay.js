@@ -348,47 +348,59 @@ function cameraTarget(mode) {
   }
   return followTarget.set(0, 0, 0);
 }
-let lastTarget = null;
+let lastTarget = null, lastYaw = null;
+function robotYaw() {
+  if (!airframe || !airframe.group.visible) return 0;
+  const x = new THREE.Vector3(1, 0, 0).applyQuaternion(airframe.group.quaternion);
+  return Math.atan2(x.y, x.x);
+}
+// Following: the camera keeps its offset from the target in the robot's heading (it turns with the
+// robot through a job's transits), whatever the user made it by orbiting.
 function updateCamera(mode) {
   if (mode === 'orbit') {
     lastTarget = null;
+    lastYaw = null;
     return;
   }
   const target = cameraTarget(mode).clone();
-  if (lastTarget) camera.position.add(target.clone().sub(lastTarget));
+  const yaw = robotYaw();
+  if (lastTarget) {
+    const offset = camera.position.clone().sub(lastTarget);
+    if (lastYaw !== null) offset.applyAxisAngle(new THREE.Vector3(0, 0, 1), yaw - lastYaw);
+    camera.position.copy(target).add(offset);
+  }
   controls.target.copy(target);
   lastTarget = target;
+  lastYaw = yaw;
 }
 function initialCamera() {
   applyPoses(0);
   const target = cameraTarget('robot').clone();
-  let yaw = 0;
-  if (airframe) {
-    const x = new THREE.Vector3(1, 0, 0).applyQuaternion(airframe.group.quaternion);
-    yaw = Math.atan2(x.y, x.x);
-  }
+  const yaw = robotYaw();
   // Beside the robot on the saw's side, a little ahead of it and just above the blade: the blade,
   // the cut and the airframe in one view.
   const offset = new THREE.Vector3(0.35, -1.8, 0.6).applyAxisAngle(new THREE.Vector3(0, 0, 1), yaw);
   camera.position.copy(target).add(offset);
   controls.target.copy(target);
   lastTarget = target;
+  lastYaw = yaw;
   controls.update();
 }
 
 // ---------------------------------------------------------------- plots
 const deg = 180 / Math.PI;
 const plotSpecs = [
-  { title: 'attitude and reference', unit: 'deg', series: [
+  { title: 'roll and pitch, reference dashed', unit: 'deg', series: [
     ['roll_rad', '#1f77b4', deg, 'roll'], ['roll_ref_rad', '#1f77b4', deg, 'ref', true],
-    ['pitch_rad', '#ff7f0e', deg, 'pitch'], ['pitch_ref_rad', '#ff7f0e', deg, 'ref', true],
+    ['pitch_rad', '#ff7f0e', deg, 'pitch'], ['pitch_ref_rad', '#ff7f0e', deg, 'ref', true]] },
+  { title: 'yaw, reference dashed', unit: 'deg', series: [
     ['yaw_rad', '#2ca02c', deg, 'yaw'], ['yaw_ref_rad', '#2ca02c', deg, 'ref', true]] },
   { title: 'cut depth', unit: 'mm', series: [['cut_depth_m', '#8c564b', 1000, 'depth']] },
   { title: 'forces at the blade', unit: 'N', series: [['cutting_force_N', '#9467bd', 1, 'cutting'],
     ['feed_force_N', '#d62728', 1, 'feed']] },
   { title: 'blade speed', unit: 'rad/s', series: [['blade_speed_radps', '#17becf', 1, 'blade']] },
-  { title: 'ESO estimate against the truth (pitch)', unit: 'rad/s\u00b2', series: [
-    ['dist_true_pitch_radps2', '#7f7f7f', 1, 'truth'], ['eso_dist_pitch_radps2', '#e377c2', 1, 'ESO z3']] },
+  { title: 'ESO z3 against the truth, pitch', unit: 'rad/s\u00b2', series: [
+    ['dist_true_pitch_radps2', '#7f7f7f', 1, 'truth'], ['eso_dist_pitch_radps2', '#e377c2', 1, 'ESO']] },
 ];
 const eventColours = { phase: '#8899aa', contact: '#2ca02c', separation: '#1f77b4', snap: '#ff7f0e',
   failure: '#d62728', impact: '#e6ab02', target: '#bcbd22', line: '#ff1493' };
@@ -407,7 +419,9 @@ for (const spec of plotSpecs) {
   let hi = all.length ? all[Math.ceil(0.995 * (all.length - 1))] : 1;
   if (hi - lo < 1e-9) { lo -= 0.5; hi += 0.5; }
   const pad = 0.1 * (hi - lo);
-  plots.push({ spec, present, canvas, lo: lo - pad, hi: hi + pad });
+  // A quantity that is never negative (a depth, a speed) keeps its axis at 0 and above.
+  const floor = all.length && all[0] >= 0 ? 0 : -Infinity;
+  plots.push({ spec, present, canvas, lo: Math.max(floor, lo - pad), hi: hi + pad });
 }
 function drawPlot(p, t) {
   const c = p.canvas, dpr = window.devicePixelRatio || 1;
@@ -647,6 +661,17 @@ Object.assign(api, {
     draw();
   },
   kerfShown: () => kerf.visible,
+  // The whole scene (every body shown now, the power line) from above one side, orbit camera.
+  overview: () => {
+    const box = new THREE.Box3();
+    for (const b of bodies) if (b.group.visible) box.expandByObject(b.group);
+    for (const p of linePoints) box.expandByPoint(p);
+    const centre = box.getCenter(new THREE.Vector3()), size = box.getSize(new THREE.Vector3()).length();
+    cameraSelect.value = 'orbit';
+    camera.position.copy(centre).add(new THREE.Vector3(-0.45, -0.75, 0.5).multiplyScalar(size));
+    controls.target.copy(centre);
+    draw();
+  },
   bodyNames: () => bodies.filter((b) => b.group.visible).map((b) => b.name),
   // The blade's centre and the point of the live branch (its segment or piece) nearest to it, on the screen.
   bladeAndBranch: () => {

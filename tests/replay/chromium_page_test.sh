@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The replay page in Debian's headless Chromium (label browser): runs the paper cut, writes its
+# The replay page in Debian's headless Chromium (label browser): runs the paper cut and a job, writes their
 # replay.html with `skyprune view`, and drives Chromium with puppeteer-core (viewer/package-lock.json)
 # through viewer/test/replay_page_test.mjs: no console error, no network request, the blade and the
-# branch inside the viewport at the contact, a screenshot in WORK_DIR/replay_contact.png.
+# branch inside the viewport at the first contact, screenshots in WORK_DIR/<scenario>_*.png (at the
+# contact, mid-cut, a close-up of the kerf, the whole scene at the end).
 #   chromium_page_test.sh SKYPRUNE_BINARY WORK_DIR
 set -euo pipefail
 skyprune="$1"
@@ -15,9 +16,12 @@ if [ ! -d "$root/viewer/node_modules/puppeteer-core" ]; then
 fi
 rm -rf "$work"
 mkdir -p "$work"
-"$skyprune" run "$root/scenarios/paper_cut_45mm.yaml" --out "$work/paper_cut_45mm" --no-progress >/dev/null
-"$skyprune" view "$work/paper_cut_45mm"
 # Chromium keeps its profile and crash reports under HOME: a folder of the test's own.
 export HOME="$work/home"
 mkdir -p "$HOME"
-node "$root/viewer/test/replay_page_test.mjs" "$work/paper_cut_45mm/replay.html" "$work/replay_contact.png" /usr/bin/chromium
+# The paper cut and a pruning job (its power line, three cuts, the flight between them).
+for scenario in paper_cut_45mm job_three_branches; do
+  "$skyprune" run "$root/scenarios/$scenario.yaml" --out "$work/$scenario" --no-progress >/dev/null
+  "$skyprune" view "$work/$scenario"
+  node "$root/viewer/test/replay_page_test.mjs" "$work/$scenario/replay.html" "$work/${scenario}_contact.png" /usr/bin/chromium
+done

@@ -45,6 +45,7 @@ try {
     .catch(() => fail('the page did not become ready within 60 s'));
   const pageErrors = await page.evaluate(() => (window.skyprune ? window.skyprune.errors : ['no window.skyprune']));
   for (const e of consoleErrors.concat(pageErrors)) fail('console: ' + e);
+  const consoleCount = consoleErrors.length;
   for (const u of foreign) fail('network request: ' + u);
   const webgl = await page.evaluate(() => !!document.querySelector('#view canvas').getContext('webgl2'));
   const info = await page.evaluate(() => ({ duration: window.skyprune.duration, events: window.skyprune.events }));
@@ -90,6 +91,12 @@ try {
     if (!(await page.evaluate(() => window.skyprune.kerfShown()))) fail('no kerf drawn mid-cut');
     await page.screenshot({ path: screenshot.replace(/\.png$/, '') + '_kerf.png' });
   }
+  // The whole scene at the end: the tree, the pieces on the ground, the power line, the route.
+  await page.evaluate(() => { window.skyprune.seek(window.skyprune.duration); window.skyprune.overview(); });
+  await page.screenshot({ path: screenshot.replace(/\.png$/, '') + '_end.png' });
+  const late = await page.evaluate(() => window.skyprune.errors);
+  for (const e of late.slice(pageErrors.length)) fail('console: ' + e);
+  for (const e of consoleErrors.slice(consoleCount)) fail('console: ' + e);
 } finally {
   await browser.close();
 }
