@@ -66,8 +66,11 @@ PosesRecorder::PosesRecorder(Simulation& sim, std::filesystem::path run_dir)
   sim.onIntegrated([this](const Simulation& s) {
     const RotorVector w_radps = s.rotorSpeeds_radps();
     for (std::size_t i = 0; i < rotor_angle_rad_.size(); ++i) {
-      rotor_angle_rad_[i] = std::remainder(
-          rotor_angle_rad_[i] + spin_[i] * w_radps[static_cast<Eigen::Index>(i)] * s.dt_s(), 2.0 * M_PI);
+      // Kept in [-pi, pi] by whole turns (std::remainder each tick was half the file's cost).
+      double a = rotor_angle_rad_[i] + spin_[i] * w_radps[static_cast<Eigen::Index>(i)] * s.dt_s();
+      while (a > M_PI) a -= 2.0 * M_PI;
+      while (a < -M_PI) a += 2.0 * M_PI;
+      rotor_angle_rad_[i] = a;
     }
   });
 }
