@@ -206,6 +206,7 @@ target_compile_options(skyprune_replay_tests PRIVATE ${SKYPRUNE_WARNINGS})
 target_compile_definitions(skyprune_replay_tests PRIVATE SKYPRUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(skyprune_replay_tests PRIVATE skyprune_replay skyprune_sim TinyGLTF::TinyGLTF GTest::gtest_main)
 gtest_discover_tests(skyprune_replay_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+add_dependencies(skyprune_unit_tests skyprune_replay_tests)
 add_test(NAME replay.chromium_page
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/chromium_page_test.sh $<TARGET_FILE:skyprune>
                  ${CMAKE_CURRENT_BINARY_DIR}/replay_page)
