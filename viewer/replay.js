@@ -419,8 +419,9 @@ for (const spec of plotSpecs) {
   let hi = all.length ? all[Math.ceil(0.995 * (all.length - 1))] : 1;
   if (hi - lo < 1e-9) { lo -= 0.5; hi += 0.5; }
   const pad = 0.1 * (hi - lo);
-  // A quantity that is never negative (a depth, a speed) keeps its axis at 0 and above.
-  const floor = all.length && all[0] >= 0 ? 0 : -Infinity;
+  // A quantity that is not negative (a depth, a speed; at rest a blade may read -1e-5 rad/s) keeps
+  // its axis at 0 and above.
+  const floor = lo >= 0 ? 0 : -Infinity;
   plots.push({ spec, present, canvas, lo: Math.max(floor, lo - pad), hi: hi + pad });
 }
 function drawPlot(p, t) {
@@ -551,7 +552,21 @@ document.getElementById('prev-event').addEventListener('click', () => stepEvent(
 document.getElementById('next-event').addEventListener('click', () => stepEvent(1));
 slider.addEventListener('input', () => seek((slider.value / 1000) * duration));
 playButton.addEventListener('click', () => setPlaying(!playing));
-cameraSelect.addEventListener('change', () => { lastTarget = null; updateCamera(cameraSelect.value); controls.update(); draw(); });
+// A camera mode chosen: the camera keeps its direction to the new target, backed off to see the
+// piece's fall whole (2.5 m at least) when following the piece.
+function chooseCamera(mode) {
+  cameraSelect.value = mode;
+  lastTarget = null;
+  if (mode !== 'orbit') {
+    const target = cameraTarget(mode).clone();
+    const offset = camera.position.clone().sub(target);
+    const least = mode === 'piece' ? 2.5 : 0.3;
+    if (offset.length() < least) offset.setLength(least);
+    camera.position.copy(target).add(offset);
+  }
+  draw();
+}
+cameraSelect.addEventListener('change', () => chooseCamera(cameraSelect.value));
 for (const id of ['show-forces', 'show-route', 'show-line']) document.getElementById(id).addEventListener('change', () => draw());
 window.addEventListener('keydown', (e) => {
   if (e.code === 'Space' && e.target.tagName !== 'SELECT') { e.preventDefault(); setPlaying(!playing); }
@@ -648,7 +663,7 @@ function onScreen(v) {
 Object.assign(api, {
   duration, events, frames: poses.frames,
   seek: (t) => { seek(t); return time; },
-  setCamera: (mode) => { cameraSelect.value = mode; lastTarget = null; draw(); },
+  setCamera: (mode) => chooseCamera(mode),
   // Follow the blade from this offset (m, W): a close look at the cut.
   closeUp: (offset) => {
     cameraSelect.value = 'blade';
@@ -661,6 +676,14 @@ Object.assign(api, {
     draw();
   },
   kerfShown: () => kerf.visible,
+  // The most recent cut-off piece's centre on the screen (null before any separation).
+  pieceOnScreen: () => {
+    let best = null;
+    for (const b of bodies) {
+      if (b.kind === 'piece' && b.group.visible && (!best || b.track.first_frame > best.track.first_frame)) best = b;
+    }
+    return best ? onScreen(new THREE.Box3().setFromObject(best.group).getCenter(new THREE.Vector3())) : null;
+  },
   // The whole scene (every body shown now, the power line) from above one side, orbit camera.
   overview: () => {
     const box = new THREE.Box3();

@@ -91,6 +91,17 @@ try {
     if (!(await page.evaluate(() => window.skyprune.kerfShown()))) fail('no kerf drawn mid-cut');
     await page.screenshot({ path: screenshot.replace(/\.png$/, '') + '_kerf.png' });
   }
+  // Following the piece from 0.8 s after the separation (in the air or landing) to the end: it
+  // stays in view.
+  if (sep) {
+    await page.evaluate(() => window.skyprune.setCamera('piece'));
+    for (const dt of [0.8, 1.6, 3.0]) {
+      const t = Math.min(info.duration, sep.t_s + dt);
+      const where = await page.evaluate((tt) => { window.skyprune.seek(tt); return window.skyprune.pieceOnScreen(); }, t);
+      if (!where || !where.inside) fail(`the followed piece is out of view at ${t} s: ${JSON.stringify(where)}`);
+    }
+    await page.screenshot({ path: screenshot.replace(/\.png$/, '') + '_piece.png' });
+  }
   // The whole scene at the end: the tree, the pieces on the ground, the power line, the route.
   await page.evaluate(() => { window.skyprune.seek(window.skyprune.duration); window.skyprune.overview(); });
   await page.screenshot({ path: screenshot.replace(/\.png$/, '') + '_end.png' });
