@@ -419,8 +419,8 @@ for (const spec of plotSpecs) {
   let hi = all.length ? all[Math.ceil(0.995 * (all.length - 1))] : 1;
   if (hi - lo < 1e-9) { lo -= 0.5; hi += 0.5; }
   const pad = 0.1 * (hi - lo);
-  // A quantity that is not negative (a depth, a speed; a blade at rest reads -0.009 rad/s, the
-  // motor's hold) keeps its axis at 0 and above: below a thousandth of its span counts as 0.
+  // A quantity that is not negative (a depth, a speed; the paper cut's blade at rest reads down to
+  // -0.009 rad/s) keeps its axis at 0 and above: below a thousandth of its span counts as 0.
   const floor = lo >= -1e-3 * Math.abs(hi - lo) ? 0 : -Infinity;
   plots.push({ spec, present, canvas, lo: Math.max(floor, lo - pad), hi: hi + pad });
 }
