@@ -399,9 +399,17 @@ const plotSpecs = [
   { title: 'forces at the blade', unit: 'N', series: [['cutting_force_N', '#9467bd', 1, 'cutting'],
     ['feed_force_N', '#d62728', 1, 'feed']] },
   { title: 'blade speed', unit: 'rad/s', series: [['blade_speed_radps', '#17becf', 1, 'blade']] },
-  { title: 'ESO z3 against the truth, pitch', unit: 'rad/s\u00b2', series: [
-    ['dist_true_pitch_radps2', '#7f7f7f', 1, 'truth'], ['eso_dist_pitch_radps2', '#e377c2', 1, 'ESO']] },
 ];
+// The ESO's estimate against the truth, one axis at a time (the menu above the plots).
+for (const axis of ['roll', 'pitch', 'yaw']) {
+  plotSpecs.push({ title: `ESO z3 against the truth, ${axis}`, unit: 'rad/s\u00b2', eso: axis, series: [
+    [`dist_true_${axis}_radps2`, '#7f7f7f', 1, 'truth'], [`eso_dist_${axis}_radps2`, '#e377c2', 1, 'ESO']] });
+}
+const esoAxis = document.createElement('select');
+for (const axis of ['roll', 'pitch', 'yaw']) esoAxis.add(new Option(`ESO axis: ${axis}`, axis));
+esoAxis.value = 'pitch';
+esoAxis.style.margin = '4px';
+document.getElementById('plots').appendChild(esoAxis);
 const eventColours = { phase: '#8899aa', contact: '#2ca02c', separation: '#1f77b4', snap: '#ff7f0e',
   failure: '#d62728', impact: '#e6ab02', target: '#bcbd22', line: '#ff1493' };
 const plots = [];
@@ -423,6 +431,7 @@ for (const spec of plotSpecs) {
   // -0.009 rad/s) keeps its axis at 0 and above: below a thousandth of its span counts as 0.
   const floor = lo >= -1e-3 * Math.abs(hi - lo) ? 0 : -Infinity;
   plots.push({ spec, present, canvas, lo: Math.max(floor, lo - pad), hi: hi + pad });
+  if (spec.eso) canvas.style.display = spec.eso === esoAxis.value ? 'block' : 'none';
 }
 function drawPlot(p, t) {
   const c = p.canvas, dpr = window.devicePixelRatio || 1;
@@ -567,6 +576,7 @@ function chooseCamera(mode) {
   draw();
 }
 cameraSelect.addEventListener('change', () => chooseCamera(cameraSelect.value));
+esoAxis.addEventListener('change', () => draw());
 for (const id of ['show-forces', 'show-route', 'show-line']) document.getElementById(id).addEventListener('change', () => draw());
 window.addEventListener('keydown', (e) => {
   if (e.code === 'Space' && e.target.tagName !== 'SELECT') { e.preventDefault(); setPlaying(!playing); }
@@ -608,7 +618,10 @@ function draw() {
   updateCamera(cameraSelect.value);
   controls.update();
   renderer.render(scene, camera);
-  for (const p of plots) drawPlot(p, time);
+  for (const p of plots) {
+    if (p.spec.eso) p.canvas.style.display = p.spec.eso === esoAxis.value ? 'block' : 'none';
+    if (p.canvas.style.display !== 'none') drawPlot(p, time);
+  }
   drawTimeline(time);
   slider.value = String(duration > 0 ? Math.round((time / duration) * 1000) : 0);
   document.getElementById('time').textContent = `${time.toFixed(3)} / ${duration.toFixed(3)} s`;
