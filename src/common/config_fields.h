@@ -106,6 +106,9 @@ class FieldChecker {
   void field(const char* key, const Eigen::Vector3d& value, Range range = Range::any()) const {
     for (int i = 0; i < 3; ++i) check((std::string(key) + "[" + std::to_string(i) + "]").c_str(), value[i], range);
   }
+  void field(const char* key, const Eigen::Vector2d& value, Range range = Range::any()) const {
+    for (int i = 0; i < 2; ++i) check((std::string(key) + "[" + std::to_string(i) + "]").c_str(), value[i], range);
+  }
   void field(const char* key, const int& value, int lo, int hi) const {
     require(value >= lo && value <= hi, dotted(key), value, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }

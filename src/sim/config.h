@@ -23,6 +23,7 @@
 #include "sim/missions/flight_params.h"
 #include "sim/missions/job_params.h"
 #include "sim/missions/single_cut_params.h"
+#include "sim/tree_generator.h"
 
 #include <Eigen/Core>
 
@@ -365,11 +366,15 @@ struct TreeConfig {
   double trunk_diameter_m = 0.30;
   double limb_length_m = 0.8;                   ///< trunk axis to each branch's base
   std::vector<TreeBranchConfig> branches;
+  /// Branches placed by a seed (sim/tree_generator.h), after the listed ones (mission.type
+  /// clear_corridor; generator.branches 0: none).
+  TreeGeneratorConfig generator;
   template <class V> void fields(V& v) {
     v.field("trunk_base_m", trunk_base_m);
     v.field("trunk_diameter_m", trunk_diameter_m, Range::closed(0.02, 3.0));
     v.field("limb_length_m", limb_length_m, Range::closed(0.1, 10.0));
     v.list("branches", branches);
+    v.section("generator", generator);
   }
 };
 
@@ -381,6 +386,21 @@ struct PowerLineConfig {
   template <class V> void fields(V& v) {
     v.field("points_m", points_m);
     v.field("clearance_m", clearance_m, Range::nonNegative());
+  }
+};
+
+/// The clearance a line crew keeps branches out of (mission.type clear_corridor): every point of a
+/// branch's surface within clearance_m of a span of power_line.points_m intrudes. It is the
+/// vegetation's clearance, at least power_line.clearance_m (which nothing may enter while flying).
+struct CorridorConfig {
+  double clearance_m = 2.0;
+  double cut_margin_m = 0.2;  ///< the cut is this much farther from the line than the clearance
+  /// The stump left on the parent is at least this long (a cut flush with the parent wounds it).
+  double stub_m = 0.1;
+  template <class V> void fields(V& v) {
+    v.field("clearance_m", clearance_m, Range::closed(0.0, 50.0));
+    v.field("cut_margin_m", cut_margin_m, Range::closed(0.0, 5.0));
+    v.field("stub_m", stub_m, Range::closed(0.0, 5.0));
   }
 };
 
@@ -594,6 +614,8 @@ struct ChecksConfig {
   std::optional<bool> pieces_clear_of_line;   ///< no falling piece entered the line's clearance (expected value)
   std::optional<bool> robot_clear_of_tree;    ///< the airframe never touched the tree (expected value)
   std::optional<double> max_job_time_s, max_energy_Wh;
+  // clearing a corridor (summary.corridor)
+  std::optional<bool> corridor_clear;  ///< no branch left inside corridor.clearance_m at the end (expected value)
   template <class V> void fields(V& v) {
     v.choice("exit_status", exit_status, kExitStatusNames);
     v.field("cut_success", cut_success);
@@ -614,6 +636,7 @@ struct ChecksConfig {
     v.field("robot_clear_of_tree", robot_clear_of_tree);
     v.field("max_job_time_s", max_job_time_s, Range::positive());
     v.field("max_energy_Wh", max_energy_Wh, Range::positive());
+    v.field("corridor_clear", corridor_clear);
   }
 };
 
@@ -640,6 +663,7 @@ struct Scenario {
   BranchConfig branch;
   TreeConfig tree;            ///< pruning jobs
   PowerLineConfig power_line;  ///< pruning jobs
+  CorridorConfig corridor;     ///< clearing a corridor
   CuttingConfig cutting;
   MissionConfig mission;
   InitialConfig initial;
@@ -663,6 +687,7 @@ struct Scenario {
     v.section("branch", branch);
     v.section("tree", tree);
     v.section("power_line", power_line);
+    v.section("corridor", corridor);
     v.section("cutting", cutting);
     v.section("mission", mission);
     v.section("initial", initial);

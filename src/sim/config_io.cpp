@@ -297,10 +297,21 @@ void FieldReader::field(const char* key, Eigen::Vector3d& value, Range range) {
   vector3(key, n, range, value);
 }
 
+void FieldReader::field(const char* key, Eigen::Vector2d& value, Range range) {
+  known_.insert(key);
+  const YAML::Node n = lookup(key);
+  if (!n) return;
+  vectorN(key, n, range, value.data(), 2);
+}
+
 void FieldReader::vector3(const char* key, const YAML::Node& n, Range range, Eigen::Vector3d& value) const {
-  const std::string expected = "a list of 3 numbers, each " + describeRange(range).substr(2);
-  if (!n.IsSequence() || n.size() != 3) fail(key, n, expected);
-  for (std::size_t i = 0; i < 3; ++i) {
+  vectorN(key, n, range, value.data(), 3);
+}
+
+void FieldReader::vectorN(const char* key, const YAML::Node& n, Range range, double* value, std::size_t count) const {
+  const std::string expected = "a list of " + std::to_string(count) + " numbers, each " + describeRange(range).substr(2);
+  if (!n.IsSequence() || n.size() != count) fail(key, n, expected);
+  for (std::size_t i = 0; i < count; ++i) {
     const YAML::Node e = n[i];
     if (!e.IsScalar()) fail(key, n, expected);
     double x = 0.0;
@@ -310,7 +321,7 @@ void FieldReader::vector3(const char* key, const YAML::Node& n, Range range, Eig
       fail(key, e, expected);
     }
     if (!range.contains(x)) fail(key, e, expected);
-    value[static_cast<Eigen::Index>(i)] = x;
+    value[i] = x;
   }
 }
 
@@ -653,6 +664,11 @@ void FieldWriter::field(const char* key, const Eigen::Vector3d& value, Range) {
   for (int i = 0; i < 3; ++i) out_ << formatValue(value[i]);
   out_ << YAML::EndSeq;
 }
+void FieldWriter::field(const char* key, const Eigen::Vector2d& value, Range) {
+  out_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (int i = 0; i < 2; ++i) out_ << formatValue(value[i]);
+  out_ << YAML::EndSeq;
+}
 void FieldWriter::field(const char* key, const std::vector<Eigen::Vector3d>& value, Range) {
   out_ << YAML::Key << key << YAML::Value;
   if (value.empty()) out_ << YAML::Flow;  // "[]" on the key's line
@@ -977,23 +993,48 @@ void validateCut(const Scenario& s, const Reject& bad) {
 /// What a pruning job needs: a tree with branches, the cutting model for each, a line of two or more
 /// points; and a tree or a line given with any other mission is an error, not a silent no-op.
 void validateJob(const Scenario& s, const Reject& bad) {
-  if (s.mission.type != "pruning_job") {
-    if (!s.tree.branches.empty()) bad("tree.branches", "only read with mission.type pruning_job");
-    if (!s.power_line.points_m.empty()) bad("power_line.points_m", "only read with mission.type pruning_job");
+  const bool corridor = s.mission.type == "clear_corridor";
+  if (s.tree.generator.branches > 0 && !corridor) {
+    bad("tree.generator.branches", "only read with mission.type clear_corridor");
+  }
+  if (s.mission.type != "pruning_job" && !corridor) {
+    if (!s.tree.branches.empty()) bad("tree.branches", "only read with mission.type pruning_job or clear_corridor");
+    if (!s.power_line.points_m.empty()) {
+      bad("power_line.points_m", "only read with mission.type pruning_job or clear_corridor");
+    }
     return;
   }
-  if (s.tree.branches.empty()) bad("tree.branches", "required for a pruning job: a list of at least one branch");
+  if (corridor) {
+    if (s.tree.branches.empty() && s.tree.generator.branches == 0) {
+      bad("tree.generator.branches", "required for clearing a corridor: generated branches, tree.branches or both");
+    }
+    if (s.power_line.points_m.size() < 2) bad("power_line.points_m", "required for clearing a corridor: two or more points");
+    try {
+      validateGenerator(s.tree.generator);
+    } catch (const std::invalid_argument& e) {
+      bad.raw(e.what());
+    }
+    if (s.corridor.clearance_m < s.power_line.clearance_m) {
+      bad("corridor.clearance_m", "expected at least power_line.clearance_m (" + formatValue(s.power_line.clearance_m) +
+                                      " m), got " + formatValue(s.corridor.clearance_m));
+    }
+  } else if (s.tree.branches.empty()) {
+    bad("tree.branches", "required for a pruning job: a list of at least one branch");
+  }
   if (s.cutting.species_file.empty()) {
     bad("cutting.species_file", "required for a pruning job (e.g. ../assets/wood_species.yaml)");
   }
   validateSaws(s, bad, "a pruning job", 1);
   const auto table = speciesTableFor(s, bad);
+  if (s.tree.generator.branches > 0) {
+    checkSpecies(table, s.tree.generator.species, s.tree.generator.species_where, "tree.generator.species", s, bad);
+  }
   for (std::size_t i = 0; i < s.tree.branches.size(); ++i) {
     const TreeBranchConfig& b = s.tree.branches[i];
     const std::string key = "tree.branches." + std::to_string(i);
     checkSpecies(table, b.species, b.species_where, key + ".species", s, bad);
     const double length_m = b.length_m.value_or(cutting::allometricLength_m(b.diameter_m));
-    if (b.cut_height_m >= length_m) {
+    if (!corridor && b.cut_height_m >= length_m) {  // a corridor's mission picks its own cuts
       bad(key + ".cut_height_m", "expected less than the branch's length (" + formatValue(length_m) + " m), got " +
                                      formatValue(b.cut_height_m));
     }

@@ -47,6 +47,8 @@ class FieldReader {
   void field(const char* key, double& value, Range range = Range::any());
   void field(const char* key, std::optional<double>& value, Range range = Range::any());
   void field(const char* key, Eigen::Vector3d& value, Range range = Range::any());
+  /// A pair of numbers (a range: [low, high]), a list of 2.
+  void field(const char* key, Eigen::Vector2d& value, Range range = Range::any());
   /// A list of points, each a list of 3 numbers.
   void field(const char* key, std::vector<Eigen::Vector3d>& value, Range range = Range::any());
   void field(const char* key, bool& value);
@@ -192,6 +194,7 @@ class FieldReader {
  private:
   /// n as 3 numbers in range (key names it in errors).
   void vector3(const char* key, const YAML::Node& n, Range range, Eigen::Vector3d& value) const;
+  void vectorN(const char* key, const YAML::Node& n, Range range, double* value, std::size_t count) const;
   YAML::Node lookup(const char* key) const;
   std::string dotted(const char* key) const;
   std::string where(const YAML::Node& node) const;
@@ -253,6 +256,7 @@ class FieldWriter {
   void field(const char* key, const double& value, Range = Range::any());
   void field(const char* key, const std::optional<double>& value, Range = Range::any());
   void field(const char* key, const Eigen::Vector3d& value, Range = Range::any());
+  void field(const char* key, const Eigen::Vector2d& value, Range = Range::any());
   void field(const char* key, const std::vector<Eigen::Vector3d>& value, Range = Range::any());
   void field(const char* key, const bool& value);
   void field(const char* key, const std::optional<bool>& value);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace skyprune::sim {
 
@@ -46,10 +47,16 @@ const char* JobMission::name(Phase p) {
   return "?";
 }
 
-JobMission::JobMission(const Scenario& s, const JobGeometry& g, double no_load_speed_radps)
+JobMission::JobMission(const Scenario& s, const JobGeometry& g, double no_load_speed_radps, JobPlan plan)
     : s_(s), g_(g), no_load_speed_radps_(no_load_speed_radps), start_W_m_(s.initial.position_m),
-      start_yaw_rad_(s.initial.yaw_rad), hold_W_m_(s.initial.position_m), yaw_hold_rad_(s.initial.yaw_rad) {
-  for (std::size_t i = 0; i < g.targets.size(); ++i) remaining_.push_back(static_cast<int>(i));
+      start_yaw_rad_(s.initial.yaw_rad), hold_W_m_(s.initial.position_m), yaw_hold_rad_(s.initial.yaw_rad),
+      plan_(std::move(plan)) {
+  if (!plan_.targets) {
+    for (std::size_t i = 0; i < g.targets.size(); ++i) remaining_.push_back(static_cast<int>(i));
+  } else {
+    remaining_ = *plan_.targets;  // targets are in tree.branches order: an index is its branch
+  }
+  planned_ = remaining_;
   // Hovering, as the flight computer knows the robot: each of N rotors at sqrt(m g / N k_f).
   hover_W_ = hoverShaftPower_W(s.robot.rotors, nominalBody(s).mass_kg, s.physics.gravity_mps2) /
                  s.robot.power.motor_esc_efficiency +
@@ -91,7 +98,10 @@ double JobMission::targetEstimate_Wh(const Route& to, int c) const {
 
 void JobMission::beginTransit(double t_s, const Route& r, double yaw_to_rad, bool creep) {
   route_ = r;
-  if (!creep) routes_.push_back(r);
+  if (!creep) {
+    routes_.push_back(r);
+    route_sorties_.push_back(sortie_);
+  }
   creeping_ = creep;
   route_start_s_ = t_s;
   route_accel_mps2_ = creep ? kCreepAccel_mps2 : kTransitAccel_mps2;
@@ -128,7 +138,18 @@ void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
     }
     const double estimate_Wh = targetEstimate_Wh(best, chosen);
     const double reserve = s_.mission.battery_reserve_fraction;
-    if (reserve >= 0.0 && energy_Wh_ + estimate_Wh > (1.0 - reserve) * s_.robot.power.battery_capacity_Wh) {
+    if (reserve >= 0.0 && energy_Wh_ - battery_start_Wh_ + estimate_Wh > (1.0 - reserve) * s_.robot.power.battery_capacity_Wh) {
+      if (!fresh_battery_ && sortie_ <= plan_.battery_swaps) {
+        // A fresh battery would take it: home first (the target stays next in line).
+        const Route home = planRoute(g_.route_world, from, start_W_m_, from_owner, -1);
+        if (home.clear) {
+          current_ = -1;
+          swap_pending_ = true;
+          stage_ = Stage::Return;
+          beginTransit(t_s, home, start_yaw_rad_);
+          return;
+        }
+      }
       // Not enough left to take it and come home with the reserve: this and the rest are skipped.
       for (int c : remaining_) {
         Visit v;
@@ -142,8 +163,10 @@ void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
     }
     remaining_.erase(std::find(remaining_.begin(), remaining_.end(), chosen));
     current_ = chosen;
+    fresh_battery_ = false;
     Visit v;
     v.branch = g_.targets[static_cast<std::size_t>(chosen)].branch;
+    v.sortie = sortie_;
     v.estimate_Wh = estimate_Wh;
     v.transit_start_s = t_s;
     v.route_length_m = best.length_m;
@@ -199,9 +222,23 @@ JobMission::Output JobMission::update(const Input& in, double dt_s) {
       cut_.emplace(t.local, t.geometry_T, no_load_speed_radps_);
       cut_start_s_ = in.t_s;
       stage_ = Stage::Cutting;
+    } else if (arrived && swap_pending_) {
+      // Home for a fresh battery: the swap takes swap_time_s at the start point.
+      swap_pending_ = false;
+      stage_ = Stage::Swap;
+      swap_start_s_ = in.t_s;
     } else if (arrived) {
       stage_ = Stage::Done;
       finished_s_ = in.t_s;
+    }
+    return out;
+  }
+  if (stage_ == Stage::Swap) {
+    if (in.t_s - swap_start_s_ >= plan_.swap_time_s) {
+      ++sortie_;
+      battery_start_Wh_ = in.energy_Wh;
+      fresh_battery_ = true;
+      next(in.t_s, hold_W_m_, -1);
     }
     return out;
   }

@@ -20,6 +20,17 @@
 
 namespace skyprune::sim {
 
+/// What a job flies beyond the scenario's keys (a mission that builds on the job sets it): which
+/// targets in which order, and fresh batteries at the start point.
+struct JobPlan {
+  /// Indices into tree.branches, flown in this order (with mission.order given); nullopt: every branch.
+  std::optional<std::vector<int>> targets;
+  /// When the battery check says the next target and the way home do not fit, fly home, take a
+  /// fresh battery (this many times at most; swap_time_s hovering at the start) and go on.
+  int battery_swaps = 0;
+  double swap_time_s = 0.0;
+};
+
 class JobMission {
  public:
   /// The job's phases (telemetry `phase`, and the buckets its energy is counted in).
@@ -55,9 +66,10 @@ class JobMission {
     double estimate_Wh = 0.0;        ///< what the target and the flight home were estimated to take
     std::optional<double> transit_start_s, arrive_s, end_s;
     double route_length_m = 0.0;
+    int sortie = 1;                  ///< the battery it was flown on (1: the first)
   };
 
-  JobMission(const Scenario& s, const JobGeometry& g, double no_load_speed_radps);
+  JobMission(const Scenario& s, const JobGeometry& g, double no_load_speed_radps, JobPlan plan = {});
   Output update(const Input& in, double dt_s);
   /// The job is over: every target taken or skipped, and back at the start (when asked).
   bool finished() const { return finished_s_.has_value(); }
@@ -65,9 +77,17 @@ class JobMission {
   const std::vector<Visit>& visits() const { return visits_; }
   /// The routes flown, in order (for the figure and the tests).
   const std::vector<Route>& routes() const { return routes_; }
+  /// The sortie each route was flown in (1 first), parallel to routes().
+  const std::vector<int>& routeSorties() const { return route_sorties_; }
+  /// The targets the job was given (indices into tree.branches), in order.
+  const std::vector<int>& plannedTargets() const { return planned_; }
+  /// The energy drawn (Wh, of all batteries) when the battery in use was put in: 0 for the first.
+  double batteryStart_Wh() const { return battery_start_Wh_; }
+  /// Batteries used so far (1 + swaps).
+  int batteriesUsed() const { return sortie_; }
 
  private:
-  enum class Stage { Transit, Cutting, Return, Done };
+  enum class Stage { Transit, Cutting, Return, Swap, Done };
   /// Plans the route to the next target from `from` (or back to the start); skips targets no clear
   /// route reaches.
   void next(double t_s, const Eigen::Vector3d& from, int from_owner);
@@ -98,6 +118,14 @@ class JobMission {
   std::optional<double> finished_s_;
   double energy_Wh_ = 0.0;      ///< drawn so far, as the last update saw it
   double hover_W_ = 0.0;        ///< the electrical power of hovering, nominal
+  JobPlan plan_;
+  std::vector<int> planned_;
+  std::vector<int> route_sorties_;
+  int sortie_ = 1;              ///< the battery in use (1: the first)
+  bool swap_pending_ = false;   ///< flying home for a fresh battery
+  bool fresh_battery_ = true;   ///< no target started on the battery in use yet
+  double swap_start_s_ = 0.0;
+  double battery_start_Wh_ = 0.0;
 };
 
 }  // namespace skyprune::sim

@@ -53,6 +53,9 @@ struct AttitudeStats {
 /// One target of a pruning job as it went (summary.job.targets[]).
 struct TargetReport {
   int branch = -1;                              ///< index in tree.branches
+  double diameter_m = 0.0;                      ///< the branch's, at its base
+  std::string species;
+  int sortie = 1;                               ///< the battery it was flown on (1: the first)
   bool no_route = false;                        ///< skipped: no route clear of the tree and the line
   bool battery_reserve = false;                 ///< skipped: the battery would not have kept its reserve
   double estimate_Wh = 0.0;                     ///< the battery check's estimate for it and the way home

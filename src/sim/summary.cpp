@@ -168,13 +168,12 @@ nlohmann::ordered_json jobJson(const Scenario& sc, const RunResult& r, const Job
   nlohmann::ordered_json targets = nlohmann::ordered_json::array();
   int cut = 0;
   for (const TargetReport& t : j.targets) {
-    const TreeBranchConfig& b = sc.tree.branches[static_cast<std::size_t>(t.branch)];
     const auto [result, failure] = targetOutcome(t, r);
     cut += result == "cut" ? 1 : 0;
     nlohmann::ordered_json o;
     o["branch"] = t.branch;
-    o["diameter_m"] = b.diameter_m;
-    o["species"] = b.species;
+    o["diameter_m"] = t.diameter_m;
+    o["species"] = t.species;
     o["result"] = result;
     o["failure"] = failure;
     o["transit_start_s"] = opt(t.transit_start_s);
@@ -326,6 +325,12 @@ nlohmann::ordered_json checksJson(const Scenario& sc, const RunResult& r, const 
 }
 
 }  // namespace
+
+std::pair<std::string, nlohmann::ordered_json> jobTargetOutcome(const TargetReport& t, const RunResult& r) {
+  return targetOutcome(t, r);
+}
+
+double tidyNumber(double x) { return tidy(x); }
 
 nlohmann::ordered_json buildSummary(const Scenario& sc, const RunResult& r) {
   nlohmann::ordered_json s;

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <limits>
+#include <utility>
 
 namespace skyprune::sim {
 
@@ -32,13 +33,16 @@ RotorVector rotorKm(const RotorsConfig& rotors) {
 }
 using Meter = EnergyMeter<JobMission::kPhaseCount>;
 
-class PruningJob final : public Mission {
+class PruningJob final : public PruningJobMission {
  public:
-  explicit PruningJob(const Scenario& s) : s_(s) {}
+  explicit PruningJob(const Scenario& s, JobPlan plan = {}) : s_(s), plan_(std::move(plan)) {}
+
+  const JobScene& scene() const override { return *scene_; }
+  const JobMission& sequencer() const override { return *sequencer_; }
 
   void buildScene(physics::World& world, const std::filesystem::path& mesh_dir) override {
     scene_.emplace(buildJobScene(world, s_, mesh_dir));
-    sequencer_.emplace(s_, scene_->geometry, scene_->engines.front()->params().motor.noLoadSpeed_radps());
+    sequencer_.emplace(s_, scene_->geometry, scene_->engines.front()->params().motor.noLoadSpeed_radps(), plan_);
     const std::size_t n = scene_->engines.size();
     power_ = {rotorKm(s_.robot.rotors), s_.robot.power.motor_esc_efficiency, s_.robot.power.duct_W_per_N,
               s_.robot.power.avionics_W, s_.robot.saw().motor.resistance_ohm};
@@ -144,6 +148,7 @@ class PruningJob final : public Mission {
   JobReport jobReport() const;
 
   const Scenario& s_;
+  JobPlan plan_;
   std::optional<JobScene> scene_;
   std::optional<JobMission> sequencer_;
   std::optional<Phase> phase_;  ///< nullopt before the first control tick
@@ -169,7 +174,8 @@ void PruningJob::watch(const MissionWatch& w, SimulationState& st) {
   const auto phase = static_cast<std::size_t>(phase_.value_or(Phase::Hover));
   energy_.add(pd.total_W(), w.dt_s, phase);
   if (target_ >= 0) target_energy_[static_cast<std::size_t>(target_)].add(pd.total_W(), w.dt_s, phase);
-  const double energy_Wh = energy_.total_Wh();
+  // The battery in use: what was drawn since it was put in.
+  const double energy_Wh = energy_.total_Wh() - sequencer_->batteryStart_Wh();
   if (energy_Wh >= s_.robot.power.battery_capacity_Wh) {
     st.exit_status = ExitStatus::BatteryEmpty;
     char buf[96];
@@ -230,8 +236,11 @@ JobReport PruningJob::jobReport() const {
   auto report = [&](const JobMission::Visit* v, std::size_t b) {
     TargetReport t;
     t.branch = static_cast<int>(b);
+    t.diameter_m = s_.tree.branches[b].diameter_m;
+    t.species = s_.tree.branches[b].species;
     listed[b] = true;
     if (v != nullptr) {
+      t.sortie = v->sortie;
       t.no_route = v->no_route;
       t.battery_reserve = v->battery_reserve;
       t.estimate_Wh = v->estimate_Wh;
@@ -257,8 +266,8 @@ JobReport PruningJob::jobReport() const {
     r.targets.push_back(std::move(t));
   };
   for (const JobMission::Visit& v : sequencer_->visits()) report(&v, static_cast<std::size_t>(v.branch));
-  for (std::size_t b = 0; b < listed.size(); ++b) {
-    if (!listed[b]) report(nullptr, b);  // never reached: the run ended first
+  for (int b : sequencer_->plannedTargets()) {
+    if (!listed[static_cast<std::size_t>(b)]) report(nullptr, static_cast<std::size_t>(b));  // never reached: the run ended first
   }
   return r;
 }
@@ -266,5 +275,9 @@ JobReport PruningJob::jobReport() const {
 }  // namespace
 
 std::unique_ptr<Mission> makePruningJobMission(const Scenario& s) { return std::make_unique<PruningJob>(s); }
+
+std::unique_ptr<PruningJobMission> makePruningJob(const Scenario& s, JobPlan plan) {
+  return std::make_unique<PruningJob>(s, std::move(plan));
+}
 
 }  // namespace skyprune::sim

@@ -1,5 +1,7 @@
 // The mission types skyprune knows, by their mission.type names: a new mission is its own files and
 // one line here (docs/reference.md, "Writing a mission").
+#include "sim/missions/clear_corridor.h"
+#include "sim/missions/clear_corridor_params.h"
 #include "sim/missions/flight_missions.h"
 #include "sim/missions/pruning_job.h"
 #include "sim/missions/single_cut.h"
@@ -21,6 +23,8 @@ std::vector<MissionKind>& registry() {
       {"path", makePathMission, false, missionKeys<PointMissionParams, PathMissionParams>()},
       {"cut", makeSingleCutMission, true, missionKeys<CutMissionParams>()},
       {"pruning_job", makePruningJobMission, true, missionKeys<CutMissionParams, JobMissionParams>()},
+      {"clear_corridor", makeClearCorridorMission, true,
+       missionKeys<CutMissionParams, JobMissionParams, CorridorMissionParams>()},
   };
   return kinds;
 }
