@@ -262,10 +262,20 @@ const char* kColumns[] = {"exit_status", "cut.attempted", "cut.success", "cut.se
 const char* kJobColumns[] = {"job.targets_total", "job.targets_cut", "job.job_time_s", "job.energy_Wh",
                              "job.battery_used_fraction", "job.min_line_distance_m", "job.pieces_clear_of_line"};
 
-/// The summary fields results.csv has a column for.
-std::vector<std::string> resultColumns(bool job) {
+/// A corridor's totals, after the job's when the sweep's base clears a corridor.
+const char* kCorridorColumns[] = {"corridor.branches", "corridor.intruding_before", "corridor.intruding_after",
+                                  "corridor.cleared_fraction", "corridor.residual_encroachment_m",
+                                  "corridor.batteries_used", "corridor.time_s", "corridor.energy_Wh",
+                                  "corridor.pieces_clear_of_line"};
+
+/// The summary fields results.csv has a column for, by the base's mission type.
+std::vector<std::string> resultColumns(const std::string& mission_type) {
   std::vector<std::string> columns(std::begin(kColumns), std::end(kColumns));
-  if (job) columns.insert(columns.end() - 1, std::begin(kJobColumns), std::end(kJobColumns));  // before "passed"
+  const bool corridor = mission_type == "clear_corridor";
+  if (mission_type == "pruning_job" || corridor) {
+    columns.insert(columns.end() - 1, std::begin(kJobColumns), std::end(kJobColumns));  // before "passed"
+  }
+  if (corridor) columns.insert(columns.end() - 1, std::begin(kCorridorColumns), std::end(kCorridorColumns));
   return columns;
 }
 
@@ -533,7 +543,7 @@ int sweepCommand(const SweepOptions& o) {
 
   // results.csv in index order, whatever order the runs finished in
   const std::vector<std::string> columns =
-      resultColumns(sim::loadScenario(s.base).mission.type == "pruning_job");
+      resultColumns(sim::loadScenario(s.base).mission.type);
   std::string csv = header(runs, columns);
   int errors = 0;
   for (std::size_t i = 0; i < mine.size(); ++i) csv += resultsRow(mine[i], runDir(out, mine[i]), wall[i], columns, errors);

@@ -168,6 +168,8 @@ void ClearCorridor::addSummary(nlohmann::ordered_json& summary, const RunResult&
   }
   c["intruding_before"] = before.size();
   c["intruding_after"] = after.size();
+  c["cleared_fraction"] = before.empty() ? 1.0
+                                          : tidyNumber(1.0 - static_cast<double>(after.size()) / static_cast<double>(before.size()));
   c["intruding_before_branches"] = before;
   c["intruding_after_branches"] = after;
   c["residual_encroachment_m"] = tidyNumber(worst_m);

@@ -1,0 +1,51 @@
+# Clearing a corridor where the line turns: the tree of corridor_small_tree under the corner of two
+# spans that meet at about 110 degrees above it. A branch intrudes when any span's clearance holds it.
+name: corridor_two_spans
+description: "A generated tree under the corner of two spans: every branch inside the 2.8 m clearance cut, in sorties."
+duration_s: 900.0
+seed: 1
+robot: ../assets/robots/pruner.yaml
+controller:
+  type: nftsm
+contact_detection:
+  lag_s: 0.05
+allocation_switching: step
+tree:
+  trunk_base_m: [0.0, 0.0, 0.0]
+  limb_length_m: 0.6
+  generator:
+    species: eucalyptus
+    trunk_height_m: 9.0
+    trunk_diameter_m: 0.10
+    branches: 12
+    height_range_m: [2.0, 6.5]
+    azimuths_deg: [-180.0, 180.0]
+    elevations_deg: [72.0, 88.0]
+    seed: 8
+power_line:
+  points_m: [[-12.0, -2.0, 9.0], [0.0, 1.5, 9.0], [10.0, -4.0, 9.0]]
+  clearance_m: 0.5
+corridor:
+  clearance_m: 2.8
+  cut_margin_m: 0.2
+  stub_m: 0.1
+cutting:
+  species_file: ../assets/wood_species.yaml
+initial:
+  position_m: [0.0, -5.0, 2.5]
+  yaw_rad: 1.5707963
+mission:
+  type: clear_corridor
+  approach_speed_mps: 0.03
+  standoff_m: 0.05
+  transit_speed_mps: 0.5
+  transit_margin_m: 0.1
+  battery_swaps: 2
+  swap_time_s: 60.0
+checks:
+  exit_status: completed
+  # corridor_clear: true is what this scenario is for, and it does not hold yet: of its 5 intruding
+  # branches, 2 end in a pinch (cut high on near-upright branches) and 3 have no transit route clear
+  # of the crown (README, "Clearing a corridor": not finished).
+  pieces_clear_of_line: true
+  min_line_distance_m: 0.5
