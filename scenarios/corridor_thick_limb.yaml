@@ -1,12 +1,15 @@
 # Clearing a corridor with a limb the saw cannot take: corridor_small_tree's tree with a listed
-# 6 cm limb (beyond the blade's 47 mm reach past its flange) growing towards the line. The plan
-# reports it (beyond_saw_depth) and does not fly to it; the other intruding branches are flown, and
+# 6 cm limb (beyond the blade's 47 mm reach past its flange) growing up towards the line. The plan
+# reports it (beyond_saw_depth) and does not fly to it; the other intruding branches are cut, and
 # corridor_clear is expected to fail.
 name: corridor_thick_limb
 description: "The small tree with a 6 cm limb reaching into the clearance: the limb is reported (beyond the saw), the rest cut, corridor_clear fails as it must."
 duration_s: 900.0
 seed: 1
-robot: ../assets/robots/pruner.yaml
+robot:
+  file: ../assets/robots/pruner.yaml
+  power:
+    battery_capacity_Wh: 40.0      # a small pack: the corridor takes two sorties
 controller:
   type: nftsm
 contact_detection:
@@ -15,17 +18,17 @@ allocation_switching: step
 tree:
   trunk_base_m: [0.0, 0.0, 0.0]
   limb_length_m: 0.6
-  branches:
-    - {diameter_m: 0.06, species: eucalyptus, height_m: 5.5, azimuth_deg: 95.0, lean_deg: -15.0, length_m: 3.0}
+  branches:                         # listed and generated branches mix: this one is branch 0
+    - {diameter_m: 0.06, species: eucalyptus, height_m: 5.0, azimuth_deg: 95.0, lean_deg: 5.0, length_m: 3.5}
   generator:
     species: eucalyptus
     trunk_height_m: 9.0
     trunk_diameter_m: 0.10
-    branches: 12
+    branches: 10
     height_range_m: [2.0, 6.5]
     azimuths_deg: [-180.0, 180.0]
-    elevations_deg: [72.0, 88.0]
-    seed: 8
+    elevations_deg: [92.0, 102.0]     # leaning 2-12 deg towards the trunk, away from the robot
+    seed: 5
 power_line:
   points_m: [[-15.0, 1.5, 9.0], [15.0, 1.5, 9.0]]
   clearance_m: 0.5

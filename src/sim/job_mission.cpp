@@ -50,7 +50,7 @@ const char* JobMission::name(Phase p) {
 JobMission::JobMission(const Scenario& s, const JobGeometry& g, double no_load_speed_radps, JobPlan plan)
     : s_(s), g_(g), no_load_speed_radps_(no_load_speed_radps), start_W_m_(s.initial.position_m),
       start_yaw_rad_(s.initial.yaw_rad), hold_W_m_(s.initial.position_m), yaw_hold_rad_(s.initial.yaw_rad),
-      plan_(std::move(plan)) {
+      plan_(std::move(plan)), route_world_(g.route_world) {
   if (!plan_.targets) {
     for (std::size_t i = 0; i < g.targets.size(); ++i) remaining_.push_back(static_cast<int>(i));
   } else {
@@ -86,7 +86,7 @@ double JobMission::targetEstimate_Wh(const Route& to, int c) const {
   time_s += m.settle_s + saw_s + m.back_off_distance_m / m.back_off_speed_mps;
   // Home from the stand-off, when the job flies home.
   if (m.return_to_start) {
-    const Route home = planRoute(g_.route_world, t.standoff_W_m, start_W_m_, c, -1);
+    const Route home = planRoute(route_world_, t.standoff_W_m, start_W_m_, c, -1);
     const double home_turn_rad = std::remainder(start_yaw_rad_ - t.yaw_rad, 2.0 * M_PI);
     if (home.clear) time_s += trapezoidTime_s(home.length_m, routeSpeed_mps(home, home_turn_rad, false), kTransitAccel_mps2);
   }
@@ -119,11 +119,19 @@ void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
     int chosen = -1;
     Route best;
     for (int c : candidates) {
-      const Route r = planRoute(g_.route_world, from, g_.targets[static_cast<std::size_t>(c)].approach_W_m, from_owner, c);
+      const Route r = planRoute(route_world_, from, g_.targets[static_cast<std::size_t>(c)].approach_W_m, from_owner, c);
       if (r.clear && (!best.clear || r.length_m < best.length_m - 1e-9)) {
         best = r;
         chosen = c;
       }
+    }
+    if (chosen < 0 && plan_.reroute_after_cuts && candidates.size() == 1 && remaining_.size() > 1 &&
+        std::find(deferred_.begin(), deferred_.end(), candidates.front()) == deferred_.end()) {
+      // Not reachable yet: after the others, whose cuts may open the way.
+      deferred_.push_back(candidates.front());
+      remaining_.erase(remaining_.begin());
+      remaining_.push_back(candidates.front());
+      continue;
     }
     if (chosen < 0) {
       // None of the candidates is reachable: the first of them is skipped (nearest: all of them).
@@ -141,7 +149,7 @@ void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
     if (reserve >= 0.0 && energy_Wh_ - battery_start_Wh_ + estimate_Wh > (1.0 - reserve) * s_.robot.power.battery_capacity_Wh) {
       if (!fresh_battery_ && sortie_ <= plan_.battery_swaps) {
         // A fresh battery would take it: home first (the target stays next in line).
-        const Route home = planRoute(g_.route_world, from, start_W_m_, from_owner, -1);
+        const Route home = planRoute(route_world_, from, start_W_m_, from_owner, -1);
         if (home.clear) {
           current_ = -1;
           swap_pending_ = true;
@@ -176,7 +184,7 @@ void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
     return;
   }
   current_ = -1;
-  const Route home = planRoute(g_.route_world, from, start_W_m_, from_owner, -1);
+  const Route home = planRoute(route_world_, from, start_W_m_, from_owner, -1);
   if (s_.mission.return_to_start && home.clear) {
     stage_ = Stage::Return;
     beginTransit(t_s, home, start_yaw_rad_);
@@ -234,6 +242,9 @@ JobMission::Output JobMission::update(const Input& in, double dt_s) {
     return out;
   }
   if (stage_ == Stage::Swap) {
+    // The swap is flown as a hover at the start point (a landing is not modelled): what it draws
+    // counts in the job's energy but against neither battery.
+    battery_start_Wh_ = in.energy_Wh;
     if (in.t_s - swap_start_s_ >= plan_.swap_time_s) {
       ++sortie_;
       battery_start_Wh_ = in.energy_Wh;
@@ -273,6 +284,16 @@ JobMission::Output JobMission::update(const Input& in, double dt_s) {
     if (c.phase == CutMission::Phase::Hover) {
       // Backed off: this target is done, on to the next.
       visits_.back().end_s = in.t_s;
+      if (plan_.reroute_after_cuts && in.separated) {
+        // The branch is a stump now: the transit keeps clear of what is left of it (the first
+        // obstacle of its own is the branch, base to tip: jobGeometry's order).
+        for (Obstacle& o : route_world_.obstacles) {
+          if (o.owner == t.branch) {
+            o.b_W_m = t.cut_point_W_m;
+            break;
+          }
+        }
+      }
       cut_.reset();
       next(in.t_s, hold_W_m_, t.branch);
     }

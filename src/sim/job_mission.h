@@ -29,6 +29,10 @@ struct JobPlan {
   /// fresh battery (this many times at most; swap_time_s hovering at the start) and go on.
   int battery_swaps = 0;
   double swap_time_s = 0.0;
+  /// The transit's obstacles follow the cuts: a branch cut through is its stump from then on, and a
+  /// target no clear route reaches waits until the others are taken before it is skipped (clearing
+  /// from the outside in opens the way to the inner branches).
+  bool reroute_after_cuts = false;
 };
 
 class JobMission {
@@ -119,6 +123,8 @@ class JobMission {
   double energy_Wh_ = 0.0;      ///< drawn so far, as the last update saw it
   double hover_W_ = 0.0;        ///< the electrical power of hovering, nominal
   JobPlan plan_;
+  RouteWorld route_world_;      ///< g_.route_world, with the cut branches as stumps (reroute_after_cuts)
+  std::vector<int> deferred_;   ///< targets put back once for want of a route
   std::vector<int> planned_;
   std::vector<int> route_sorties_;
   int sortie_ = 1;              ///< the battery in use (1: the first)

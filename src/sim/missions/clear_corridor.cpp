@@ -72,6 +72,7 @@ BranchAxis pieceAxis(const physics::BranchPiece& piece) {
 
 /// What is left of one branch inside the clearance.
 struct Residual {
+  std::vector<BranchAxis> pieces;  ///< what stands of the branch at the end
   bool intrudes = false;
   double inside_m = 0.0;
   Eigen::Vector3d deepest_W_m = Eigen::Vector3d::Zero();
@@ -83,6 +84,7 @@ Residual residual(const physics::Tree& tree, const std::vector<Eigen::Vector3d>&
   for (const physics::BranchPiece& piece : tree.pieces()) {
     if (!piece.attached || piece.mesh_path.empty()) continue;
     const BranchAxis a = pieceAxis(piece);
+    r.pieces.push_back(a);
     const Intrusion in = intrusion(a, line, clearance_m);
     if (in.min_gap_m < r.min_gap_m) {
       r.min_gap_m = in.min_gap_m;
@@ -101,7 +103,7 @@ class ClearCorridor final : public Mission {
   explicit ClearCorridor(const Scenario& s) : s_(s), job_s_(corridorJobScenario(s)) {
     plan_ = planCorridor(job_s_);
     const CorridorMissionParams& p = job_s_.mission.own.get<CorridorMissionParams>();
-    job_ = makePruningJob(job_s_, JobPlan{plan_.order, p.battery_swaps, p.swap_time_s});
+    job_ = makePruningJob(job_s_, JobPlan{plan_.order, p.battery_swaps, p.swap_time_s, true});
   }
 
   void buildScene(physics::World& world, const std::filesystem::path& mesh_dir) override {
@@ -156,8 +158,14 @@ void ClearCorridor::addSummary(nlohmann::ordered_json& summary, const RunResult&
   double worst_m = 0.0;
   std::optional<int> worst_branch;
   Eigen::Vector3d worst_at = Eigen::Vector3d::Zero();
+  nlohmann::ordered_json tree = nlohmann::ordered_json::array();
   for (std::size_t b = 0; b < scene.trees.size(); ++b) {
     const Residual res = residual(*scene.trees[b], line, clearance_m);
+    const BranchAxis& planned = plan_.axes[b];
+    nlohmann::ordered_json standing = nlohmann::ordered_json::array();
+    for (const BranchAxis& a : res.pieces) standing.push_back({vec(a.base_W_m), vec(a.tip_W_m)});
+    tree.push_back({{"branch", b}, {"base_m", vec(planned.base_W_m)}, {"tip_m", vec(planned.tip_W_m)},
+                    {"diameter_m", tidyNumber(planned.base_diameter_m)}, {"standing_m", standing}});
     if (!res.intrudes) continue;
     after.push_back(b);
     if (!worst_branch || res.inside_m > worst_m) {
@@ -220,6 +228,7 @@ void ClearCorridor::addSummary(nlohmann::ordered_json& summary, const RunResult&
     routes.push_back({{"sortie", seq.routeSorties()[i]}, {"points_m", pts}});
   }
   c["routes"] = routes;
+  c["tree"] = tree;  // every branch: planned axis, and the parts standing at the end (base to top)
   summary["corridor"] = c;
   if (s_.checks.corridor_clear) {
     const bool clear = after.empty();
@@ -260,6 +269,7 @@ CorridorPlan planCorridor(Scenario& job_s) {
   for (std::size_t i = 0; i < g.targets.size(); ++i) {
     const TreeBranchConfig& b = job_s.tree.branches[i];
     const BranchAxis axis = axisOf(g.targets[i], b);
+    plan.axes.push_back(axis);
     CorridorTarget t;
     t.branch = static_cast<int>(i);
     t.before = intrusion(axis, line, job_s.corridor.clearance_m);

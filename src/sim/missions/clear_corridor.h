@@ -27,6 +27,7 @@ struct CorridorTarget {
 struct CorridorPlan {
   std::vector<CorridorTarget> intruding;  ///< in tree.branches order
   std::vector<int> order;                 ///< the branches to cut, in order
+  std::vector<BranchAxis> axes;           ///< every branch as planned, in tree.branches order
 };
 /// Sets each flown target's tree.branches cut_height_m in job; job_s is corridorJobScenario's.
 CorridorPlan planCorridor(Scenario& job_s);
