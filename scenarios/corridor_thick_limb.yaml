@@ -1,9 +1,10 @@
 # Clearing a corridor with a limb the saw cannot take: corridor_small_tree's tree with a listed
-# 6 cm limb (beyond the blade's 47 mm reach past its flange) growing up towards the line. The plan
-# reports it (beyond_saw_depth) and does not fly to it; the other intruding branches are cut, and
+# 6.5 cm limb (5.5 cm where it would be cut, beyond the blade's 47 mm reach past its flange)
+# growing up towards the line. The plan reports it (beyond_saw_depth) and does not fly to it;
+# the other intruding branches are cut, and
 # corridor_clear is expected to fail.
 name: corridor_thick_limb
-description: "The small tree with a 6 cm limb reaching into the clearance: the limb is reported (beyond the saw), the rest cut, corridor_clear fails as it must."
+description: "The small tree with a 6.5 cm limb reaching into the clearance: the limb is reported (beyond the saw), the rest cut, corridor_clear fails as it must."
 duration_s: 900.0
 seed: 1
 robot:
@@ -19,7 +20,7 @@ tree:
   trunk_base_m: [0.0, 0.0, 0.0]
   limb_length_m: 0.6
   branches:                         # listed and generated branches mix: this one is branch 0
-    - {diameter_m: 0.06, species: eucalyptus, height_m: 5.0, azimuth_deg: 95.0, lean_deg: 5.0, length_m: 3.5}
+    - {diameter_m: 0.065, tip_diameter_m: 0.05, species: eucalyptus, height_m: 5.0, azimuth_deg: -120.0, lean_deg: 5.0, length_m: 3.5}
   generator:
     species: eucalyptus
     trunk_height_m: 9.0

@@ -1,5 +1,5 @@
 # Clearing a corridor where the line turns: the tree of corridor_small_tree under the corner of two
-# spans that meet at about 130 degrees 1.5 m north of the trunk. A branch intrudes when any span's
+# spans that meet at about 135 degrees 1.5 m north of the trunk. A branch intrudes when any span's
 # clearance holds it.
 name: corridor_two_spans
 description: "A generated tree under the corner of two spans: every branch inside the 2.8 m clearance cut, in sorties."

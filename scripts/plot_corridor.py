@@ -47,7 +47,7 @@ def main():
 
     views = [("top view (x, y)", top, "x (m)", "y (m)"), ("side view, along the first span", side,
                                                          "across the line (m)", "z (m)")]
-    fig, axes = plt.subplots(2, 2, figsize=(13, 12))
+    fig, axes = plt.subplots(2, 2, figsize=(13, 13))
     intruding = set(c["intruding_before_branches"])
     remaining = set(c["intruding_after_branches"])
     targets = {t["branch"]: t for t in c["targets"]}
@@ -65,7 +65,7 @@ def main():
                 pa, pb = proj(a), proj(b)
                 ax.plot([pa[0], pb[0]], [pa[1], pb[1]], color="#8a5a00", lw=2.0)
             ax.plot([], [], color="#8a5a00", lw=2.0, label="power line")
-            ax.add_patch(plt.Rectangle((0, 0), 0, 0, color="#f4c542", alpha=0.5, label=f"clearance {c['clearance_m']} m"))
+            ax.add_patch(plt.Rectangle((0, 0), 0, 0, color="#f4c542", alpha=0.5, label=f"clearance {c['clearance_m']} m (projected)"))
             # The trunk.
             tb, tt = proj(trunk), proj([trunk[0], trunk[1], max(b["tip_m"][2] for b in c["tree"])])
             ax.plot([tb[0], tt[0]], [tb[1], tt[1]], color="#6b4a2b", lw=4, zorder=3)
@@ -94,8 +94,8 @@ def main():
                 for r in c["routes"]:
                     s = r["sortie"]
                     pts = [proj(p) for p in r["points_m"]]
-                    ax.plot([p[0] for p in pts], [p[1] for p in pts], color=colours[(s - 1) % len(colours)], lw=1.0,
-                            alpha=0.8, label=None if s in seen else f"routes, sortie {s}", zorder=4)
+                    ax.plot([p[0] for p in pts], [p[1] for p in pts], color=colours[(s - 1) % len(colours)],
+                            lw=2.2 - 0.5 * (s - 1), ls=("-", "--", ":", "-.")[(s - 1) % 4], alpha=0.8, label=None if s in seen else f"routes, sortie {s}", zorder=4)
                     seen.add(s)
                 landed = [proj(t["piece_final_position_m"]) for t in c["targets"] if t["piece_final_position_m"]]
                 if landed:
@@ -113,16 +113,25 @@ def main():
             ax.set_ylabel(yl)
             ax.set_aspect("equal")
             ax.grid(alpha=0.3)
-            ax.legend(fontsize=7, loc="lower right")
-    # The same limits before and after, from the tree and a margin round it.
+            ax.legend(fontsize=7, loc="best", framealpha=0.85)
+    # The same limits before and after: the tree, the start, the ground and the clearance near the tree.
     pts = [b["base_m"] for b in c["tree"]] + [b["tip_m"] for b in c["tree"]] + [scenario["initial"]["position_m"]]
+    pts += [t["piece_final_position_m"] for t in c["targets"] if t["piece_final_position_m"]]
+    pts += [p for r in c["routes"] for p in r["points_m"]]
+    near = [p for p in line if math.dist(p[:2], trunk[:2]) < 6.0] or [line[0]]
+    pad = 0.5
+    r = c["clearance_m"]
     for row, (_, proj, _, _) in enumerate(views):
         xs = [proj(p)[0] for p in pts]
-        ys = [proj(p)[1] for p in pts] + ([proj(p)[1] for p in line] if row == 1 else [])
-        pad = c["clearance_m"] + 0.5
+        ys = [proj(p)[1] for p in pts]
+        if row == 1:  # the line's discs from the side, and the ground
+            xs += [proj(p)[0] + k * r for p in near for k in (-1, 1)]
+            ys += [proj(p)[1] + k * r for p in near for k in (-1, 1)] + [0.0]
+        else:
+            ys += [proj(p)[1] + k * r for p in near for k in (-1, 1)]
         for col in range(2):
             axes[row][col].set_xlim(min(xs) - pad, max(xs) + pad)
-            axes[row][col].set_ylim(min(ys) - (pad if row == 0 else 0.5), max(ys) + pad)
+            axes[row][col].set_ylim(min(ys) - pad, max(ys) + pad)
     fig.suptitle(f"{summary['scenario']}: {c['intruding_before']} intruding before, {c['intruding_after']} after; "
                  f"{c['batteries_used']} battery(ies), {c['time_s']} s, {c['energy_Wh']:.1f} Wh; "
                  f"residual {c['residual_encroachment_m']:.2f} m", fontsize=11)

@@ -110,10 +110,14 @@ foreach(scn ${shipped_scenarios})
   set_tests_properties(scenario.${scn_name} PROPERTIES LABELS scenario TIMEOUT 300)
 endforeach()
 # The ends of physics.rate_hz's range: every shipped scenario passes its checks at 500 Hz and at
-# 10 kHz as it does at 1 kHz (label scenario).
+# 10 kHz as it does at 1 kHz (label scenario). The corridor scenarios are left out: five minutes of
+# flight each, at 10 kHz about five minutes of CPU each; their transits and cuts are the pruning
+# job's, which the job scenarios cover at both rates.
+set(rate_scenarios ${shipped_scenarios})
+list(FILTER rate_scenarios EXCLUDE REGEX "/corridor_[^/]*\\.yaml$")
 foreach(rate 500 10000)
   add_test(NAME scenario.all_at_physics_${rate}Hz
-           COMMAND $<TARGET_FILE:skyprune> check ${shipped_scenarios} --set physics.rate_hz=${rate} -j 2
+           COMMAND $<TARGET_FILE:skyprune> check ${rate_scenarios} --set physics.rate_hz=${rate} -j 2
                    --out ${CMAKE_CURRENT_BINARY_DIR}/scenario_runs_${rate}Hz)
   set_tests_properties(scenario.all_at_physics_${rate}Hz PROPERTIES LABELS scenario TIMEOUT 900)
 endforeach()
