@@ -1,12 +1,16 @@
 // Clearing a corridor's pure pieces: the tree generator (determinism, Leonardo's rule), the
 // intrusion of a branch into a line's clearance against hand-computed cases, the cut point's
 // rules, the outside-in order and the fall path.
+#include "sim/config_io.h"
 #include "sim/corridor_plan.h"
+#include "sim/missions/clear_corridor.h"
 #include "sim/tree_generator.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <string>
 
 using namespace skyprune::sim;
 using Eigen::Vector3d;
@@ -18,6 +22,26 @@ constexpr double kTol_m = 1e-8;
 /// An upright branch of constant diameter d at the origin, 9 m long, under a line along x 10 m up.
 BranchAxis upright(double d_m) { return {Vector3d(0, 0, 0), Vector3d(0, 0, 9), d_m, d_m}; }
 const std::vector<Vector3d> kLineAbove{{-20, 0, 10}, {20, 0, 10}};
+
+const std::filesystem::path kRoot = SKYPRUNE_SOURCE_DIR;
+Scenario parse(const std::string& body, const std::vector<std::string>& sets = {}) {
+  return parseScenario("robot: " + (kRoot / "assets/robots/pruner.yaml").string() + "\n" + body, "inline.yaml",
+                       kRoot / "scenarios", sets);
+}
+std::string errorOf(const std::string& body, const std::vector<std::string>& sets = {}) {
+  try {
+    parse(body, sets);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+const std::string kCorridor = R"(
+mission: {type: clear_corridor, battery_swaps: 1}
+cutting: {species_file: ../assets/wood_species.yaml}
+power_line: {points_m: [[-5, 1.5, 9], [5, 1.5, 9]], clearance_m: 0.5}
+corridor: {clearance_m: 2.8}
+)";
 }  // namespace
 
 TEST(TreeGeneratorTest, SameSeedSameBitsOtherSeedOtherTree) {
@@ -151,4 +175,40 @@ TEST(CorridorFallTest, ClearWhenTheLineIsAboveThroughWhenBelow) {
   // Beside the drop, 3 m off in y at 2 m up.
   const FallPath beside = fallPath(b, 1.0, {{-5, 3, 2}, {5, 3, 2}}, 0.0);
   EXPECT_NEAR(beside.line_gap_m, 3.0 - 0.51, 1e-12);
+}
+
+TEST(CorridorKeysTest, BadInputNamesFileAndKey) {
+  const std::string gen = "tree: {generator: {branches: 6, trunk_height_m: 9.0}}\n";
+  EXPECT_EQ(errorOf(kCorridor + gen), "");
+  std::string e = errorOf(kCorridor + gen, {"tree.generator.height_range_m=[5, 2]"});
+  EXPECT_NE(e.find("inline.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("tree.generator.height_range_m"), std::string::npos) << e;
+  e = errorOf(kCorridor + gen, {"tree.generator.elevations_deg=[30, 80]"});
+  EXPECT_NE(e.find("tree.generator.elevations_deg"), std::string::npos) << e;
+  e = errorOf(kCorridor + gen, {"corridor.clearance_m=0.3"});
+  EXPECT_NE(e.find("corridor.clearance_m"), std::string::npos) << e;
+  e = errorOf(kCorridor + gen, {"mission.swap_time_s=-1"});
+  EXPECT_NE(e.find("mission.swap_time_s"), std::string::npos) << e;
+  e = errorOf(kCorridor);  // neither generated nor listed branches
+  EXPECT_NE(e.find("tree.generator.branches"), std::string::npos) << e;
+  e = errorOf("mission: {type: hover}\n" + gen);
+  EXPECT_NE(e.find("only read with mission.type clear_corridor"), std::string::npos) << e;
+}
+
+TEST(CorridorKeysTest, GeneratedBranchesFollowTheListedOnes) {
+  const Scenario s = parse(kCorridor + R"(
+tree:
+  trunk_diameter_m: 0.3
+  branches: [{diameter_m: 0.02, azimuth_deg: 90, height_m: 3.0}]
+  generator: {branches: 5, trunk_diameter_m: 0.1, trunk_height_m: 9.0, seed: 4}
+)");
+  const Scenario j = corridorJobScenario(s);
+  ASSERT_EQ(j.tree.branches.size(), 6u);
+  EXPECT_EQ(j.tree.branches[0].diameter_m, 0.02);
+  EXPECT_EQ(j.tree.trunk_diameter_m, 0.1);  // the generator's trunk
+  const auto gen = generateBranches(s.tree.generator);
+  for (std::size_t i = 0; i < gen.size(); ++i) {
+    EXPECT_EQ(j.tree.branches[i + 1].diameter_m, gen[i].diameter_m);
+    EXPECT_EQ(j.tree.branches[i + 1].height_m, gen[i].height_m);
+  }
 }
