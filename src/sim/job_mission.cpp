@@ -158,6 +158,17 @@ void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
           return;
         }
       }
+      if (fresh_battery_ && plan_.battery_swaps > 0) {
+        // Not even a fresh battery takes it: this one is skipped, the others may fit.
+        Visit v;
+        v.branch = g_.targets[static_cast<std::size_t>(chosen)].branch;
+        v.battery_reserve = true;
+        v.estimate_Wh = estimate_Wh;
+        v.sortie = sortie_;
+        visits_.push_back(v);
+        remaining_.erase(std::find(remaining_.begin(), remaining_.end(), chosen));
+        continue;
+      }
       // Not enough left to take it and come home with the reserve: this and the rest are skipped.
       for (int c : remaining_) {
         Visit v;
