@@ -79,11 +79,11 @@ def main():
                     t = targets.get(i)
                     if t is not None:
                         cp = proj(t["cut_point_m"])
-                        flown = t["result"] != "not_attempted" or t["reason"] == "run_ended"
-                        ax.plot(*cp, "kx" if flown else "rx", ms=7, mew=1.6, zorder=6)
-                        if not flown or t["result"] not in ("cut",):
+                        cut = t["result"] == "cut"
+                        ax.plot(*cp, "kx" if cut else "rx", ms=7, mew=1.6, zorder=6)
+                        if not cut and row == 0:  # the reasons once, from above
                             ax.annotate(f"{i}: {t['reason'] or t['result']}", cp, fontsize=7, color="r",
-                                        xytext=(4, 4), textcoords="offset points", zorder=7)
+                                        xytext=(4, 4 + 8 * (i % 3)), textcoords="offset points", zorder=7)
                 else:
                     colour = "#e65100" if i in remaining else "#2e7d32"
                     for p0, p1 in b["standing_m"]:
@@ -105,8 +105,8 @@ def main():
             else:
                 ax.plot([], [], color="#e65100", lw=2, label="intruding")
                 ax.plot([], [], color="#2e7d32", lw=2, label="clear of the clearance")
-                ax.plot([], [], "kx", label="cut point (flown)")
-                ax.plot([], [], "rx", label="not attempted (reason)")
+                ax.plot([], [], "kx", label="cut point (cut)")
+                ax.plot([], [], "rx", label="not cut (reason)")
             n_in = len(intruding) if when == "before" else len(remaining)
             ax.set_title(f"{when}: {title}\n{n_in} branch(es) inside the clearance", fontsize=10)
             ax.set_xlabel(xl)
