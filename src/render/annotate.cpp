@@ -40,7 +40,8 @@ Metrics metrics(int height) {
   return m;
 }
 
-constexpr int kInfoLines = 6;
+// Rows of the info panel: time and controller, phase, attitude, its reference, saw, cut; then the bar.
+constexpr int kInfoLines = 7;
 
 std::string fmt(const char* f, double a) {
   char buf[96];
@@ -68,9 +69,61 @@ void darken(cv::Mat& frame, const cv::Rect& r) {
   cv::addWeighted(roi, 0.4, cv::Mat(roi.size(), roi.type(), cv::Scalar(20, 20, 24)), 0.6, 0.0, roi);
 }
 
+int textWidth(const std::string& s, const Metrics& m, double scale = 1.0) {
+  int baseline = 0;
+  return cv::getTextSize(s, kFont, m.font * scale, m.thick, &baseline).width;
+}
+
 void text(cv::Mat& frame, const std::string& s, cv::Point org, const Metrics& m, const cv::Scalar& color,
           double scale = 1.0) {
   cv::putText(frame, s, org, kFont, m.font * scale, color, m.thick, cv::LINE_AA);
+}
+
+// Text that fits max_w pixels: drawn smaller when it would not, so that nothing is clipped.
+void fittedText(cv::Mat& frame, const std::string& s, cv::Point org, int max_w, const Metrics& m,
+                const cv::Scalar& color, double scale = 1.0) {
+  const int w = textWidth(s, m, scale);
+  if (w > max_w && w > 0) scale *= static_cast<double>(std::max(max_w, 1)) / w;
+  text(frame, s, org, m, color, scale);
+}
+
+cv::Scalar eventColour(HudEvent::Kind k) {
+  switch (k) {
+    case HudEvent::Kind::Contact: return {60, 210, 240};     // yellow (BGR)
+    case HudEvent::Kind::Separation: return {120, 230, 120};  // green
+    case HudEvent::Kind::Snap: return {40, 150, 255};        // orange
+    case HudEvent::Kind::Failure: return {90, 90, 255};      // red
+    case HudEvent::Kind::Impact: return {230, 120, 230};     // magenta
+  }
+  return kText;
+}
+
+const char* eventLetter(HudEvent::Kind k) {
+  switch (k) {
+    case HudEvent::Kind::Contact: return "C";
+    case HudEvent::Kind::Separation: return "S";
+    case HudEvent::Kind::Snap: return "S";
+    case HudEvent::Kind::Failure: return "F";
+    case HudEvent::Kind::Impact: return "I";
+  }
+  return "?";
+}
+
+std::string bannerText(const HudEvent& e) { return e.text + fmt("  (%.2f s)", e.t_s); }
+
+// The info panel's text rows, top first, with their colours.
+std::vector<std::pair<std::string, cv::Scalar>> infoRows(const Overlay& o) {
+  const Eigen::Vector3d e = o.euler_rad * kRadToDeg, ref = o.euler_ref_rad * kRadToDeg;
+  return {
+      {fmt("t = %6.2f s", o.t_s) + "   controller: " + o.controller + "   alloc: " + o.allocation_mode, kText},
+      {"phase: " + o.phase, kText},
+      {fmt3("roll %+6.1f  pitch %+6.1f  yaw %+6.1f deg", e[0], e[1], e[2]), kText},
+      {fmt3(" ref %+6.1f        %+6.1f      %+6.1f", ref[0], ref[1], ref[2]), kDim},
+      {"saw: " + o.saw_state + fmt("   blade %5.0f rad/s", o.blade_speed_radps), kText},
+      {fmt("cut force %6.1f N", o.cutting_force_N) +
+           fmt2("   cut %4.1f / %4.1f mm", o.cut_depth_m * 1e3, o.cut_diameter_m * 1e3),
+       kText},
+  };
 }
 
 // Cut-progress bar, depth over diameter, with its percentage; y is the baseline of the row it takes.
@@ -87,92 +140,18 @@ void cutProgressBar(cv::Mat& panel, const Overlay& o, int x, int y, const Metric
   text(panel, pct, {bar.x + (bar.width - ts.width) / 2, bar.y + (bar.height + ts.height) / 2}, m, kText, 0.7);
 }
 
-// Time, phase, controller, attitude against its reference, saw and cut, then the cut-progress bar.
-// Text is clipped to the panel so nothing spills outside the layout.
+// Time and controller, phase, attitude against its reference, saw and cut, then the cut-progress
+// bar. A row wider than the panel is drawn smaller, never clipped.
 void infoPanel(cv::Mat& frame, const cv::Rect& r, const Overlay& o, const Metrics& m) {
   darken(frame, r);
   cv::Mat panel = frame(r & cv::Rect(0, 0, frame.cols, frame.rows));
   int y = m.pad + m.line - m.line / 4;
   const int x = m.pad;
-  auto row = [&](const std::string& s, const cv::Scalar& c) {
-    text(panel, s, {x, y}, m, c);
+  for (const auto& [s, c] : infoRows(o)) {
+    fittedText(panel, s, {x, y}, panel.cols - 2 * m.pad, m, c);
     y += m.line;
-  };
-  row(fmt("t = %7.2f s", o.t_s) + "   phase: " + o.phase, kText);
-  row("controller: " + o.controller + "   alloc: " + o.allocation_mode, kText);
-  const Eigen::Vector3d e = o.euler_rad * kRadToDeg, ref = o.euler_ref_rad * kRadToDeg;
-  row(fmt3("roll %+6.1f  pitch %+6.1f  yaw %+6.1f deg", e[0], e[1], e[2]), kText);
-  row(fmt3(" ref %+6.1f        %+6.1f      %+6.1f", ref[0], ref[1], ref[2]), kDim);
-  row("saw: " + o.saw_state + fmt("   blade %5.0f rad/s", o.blade_speed_radps), kText);
-  row(fmt("cut force %6.1f N", o.cutting_force_N) +
-          fmt2("   cut %4.1f / %4.1f mm", o.cut_depth_m * 1e3, o.cut_diameter_m * 1e3),
-      kText);
+  }
   cutProgressBar(panel, o, x, y, m);
-}
-
-// The chart's value range over samples [first, end): finite values only, never empty, 8 % margins.
-std::pair<double, double> chartRange(const std::vector<std::pair<double, double>>& h, size_t first) {
-  double lo = 1e300, hi = -1e300;
-  for (size_t i = first; i < h.size(); ++i) {
-    for (double v : {h[i].first, h[i].second}) {
-      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-    }
-  }
-  if (lo > hi) lo = -1, hi = 1;
-  if (hi - lo < 1e-9) lo -= 0.5, hi += 0.5;
-  const double margin = 0.08 * (hi - lo);
-  lo -= margin;
-  hi += margin;
-  return {lo, hi};
-}
-
-// The newest samples that fit the plot, as its two traces (truth under the estimate), with the
-// range's ends labelled.
-void chartTraces(cv::Mat& panel, const cv::Rect& plot, const std::vector<std::pair<double, double>>& h,
-                 const Metrics& m) {
-  const size_t n_max = static_cast<size_t>(plot.width);
-  const size_t first = h.size() > n_max ? h.size() - n_max : 0;
-  const auto [lo, hi] = chartRange(h, first);
-  text(panel, fmt("%+.3g", hi), {plot.x + 3, plot.y + m.line * 2 / 3}, m, kDim, 0.65);
-  text(panel, fmt("%+.3g", lo), {plot.x + 3, plot.br().y - 4}, m, kDim, 0.65);
-  const size_t count = h.size() - first;
-  auto toPoint = [&](size_t k, double v) {
-    const double fx = count > 1 ? static_cast<double>(k) / static_cast<double>(count - 1) : 1.0;
-    const double fy = (v - lo) / (hi - lo);
-    return cv::Point(plot.x + static_cast<int>(std::lround(fx * (plot.width - 1))),
-                     plot.br().y - 1 - static_cast<int>(std::lround(fy * (plot.height - 1))));
-  };
-  std::vector<cv::Point> est, tru;
-  for (size_t k = 0; k < count; ++k) {
-    const auto& [e, t] = h[first + k];
-    if (std::isfinite(t)) tru.push_back(toPoint(k, t));
-    if (std::isfinite(e)) est.push_back(toPoint(k, e));
-  }
-  cv::Mat inner = panel(plot);
-  for (auto* pts : {&tru, &est}) {
-    for (cv::Point& p : *pts) p -= plot.tl();
-  }
-  const int lw = std::max(1, static_cast<int>(std::lround(1.5 * m.s)));
-  if (tru.size() > 1) cv::polylines(inner, tru, false, kTruth, lw, cv::LINE_AA);
-  if (est.size() > 1) cv::polylines(inner, est, false, kEstimate, lw, cv::LINE_AA);
-}
-
-// Strip chart of the ESO estimate against the truth: legend, frame, traces.
-void chartPanel(cv::Mat& frame, const cv::Rect& r, const Overlay& o, const Metrics& m) {
-  darken(frame, r);
-  cv::Mat panel = frame(r & cv::Rect(0, 0, frame.cols, frame.rows));
-  const double fs = 0.8;
-  text(panel, "ESO est", {m.pad, m.pad + m.line / 2}, m, kEstimate, fs);
-  text(panel, "truth", {m.pad + static_cast<int>(std::lround(100 * m.font / 0.55)), m.pad + m.line / 2}, m, kTruth,
-       fs);
-  // What is plotted and its unit: the pitch-axis disturbance (angular acceleration), over the last frames.
-  text(panel, "pitch dist. rad/s^2", {m.pad + static_cast<int>(std::lround(175 * m.font / 0.55)), m.pad + m.line / 2}, m,
-       kDim, 0.7);
-  const cv::Rect plot(m.pad, m.pad + m.line, panel.cols - 2 * m.pad, panel.rows - 2 * m.pad - m.line);
-  if (plot.width > 2 && plot.height > 2) {
-    cv::rectangle(panel, plot, cv::Scalar(90, 90, 90), 1);
-    chartTraces(panel, plot, o.eso_history, m);
-  }
 }
 
 // The checks' status line, red when any failed.
@@ -182,7 +161,21 @@ void statusPanel(cv::Mat& frame, const cv::Rect& r, const Overlay& o, const Metr
   int baseline = 0;
   const cv::Size ts = cv::getTextSize(o.checks_status, kFont, m.font, m.thick, &baseline);
   const bool fail = o.checks_status.find("FAIL") != std::string::npos;
-  text(panel, o.checks_status, {m.pad, m.pad + ts.height}, m, fail ? cv::Scalar(90, 90, 255) : cv::Scalar(120, 230, 120));
+  fittedText(panel, o.checks_status, {m.pad, m.pad + ts.height}, panel.cols - 2 * m.pad, m,
+             fail ? cv::Scalar(90, 90, 255) : cv::Scalar(120, 230, 120));
+}
+
+// The banners that are up, one row each, newest first, in the event's colour.
+void bannerPanel(cv::Mat& frame, const cv::Rect& r, const std::vector<HudEvent>& up, const Metrics& m) {
+  darken(frame, r);
+  cv::Mat panel = frame(r & cv::Rect(0, 0, frame.cols, frame.rows));
+  int y = m.pad + m.line - m.line / 4;
+  for (const HudEvent& e : up) {
+    cv::rectangle(panel, cv::Rect(m.pad / 2, y - m.line + m.line / 4 + 2, std::max(3, m.pad / 2), m.line - 4),
+                  eventColour(e.kind), cv::FILLED);
+    fittedText(panel, bannerText(e), {m.pad + m.pad / 2, y}, panel.cols - 2 * m.pad, m, eventColour(e.kind));
+    y += m.line;
+  }
 }
 
 // One quantity of a strip chart: its name in the legend, its colour, its samples (index-aligned
@@ -193,77 +186,113 @@ struct Series {
   std::vector<double> values;
 };
 
-// A strip chart in r: its title (quantity and unit) and legend on the top row, the value axis's ends
-// and zero on the left, the time axis (simulated seconds) under the plot; the newest samples that fit.
+// What a strip chart shows: its time window (ending at t_end_s), how robust its value scale is
+// (robustRange's tail fraction: 0 for the plain extremes) and the events marked on it.
+struct ChartSpan {
+  double t_end_s = 0.0, window_s = 8.0, tail_fraction = 0.0;
+  const std::vector<HudEvent>* events = nullptr;
+};
+
+// A strip chart in r: its title (quantity and unit) and legend on the top row, round values of the
+// data's range on the left (never the drawing's padding), the time axis (simulated seconds) under
+// the plot. Samples are placed by time in the window, so a short history leaves the window's start
+// empty; a sample outside the robust range is clipped at the plot's edge. Events in the window are
+// vertical lines with their letter (C contact, S separation or snap, F failure, I impact).
 void stripChart(cv::Mat& frame, const cv::Rect& r, const std::string& title, const std::vector<double>& t_s,
-                const std::vector<Series>& series, const Metrics& m) {
+                const std::vector<Series>& series, const Metrics& m, const ChartSpan& span) {
   darken(frame, r);
   cv::Mat panel = frame(r & cv::Rect(0, 0, frame.cols, frame.rows));
   const double fs = 0.8, small = 0.65;
-  int baseline = 0;
   const int top = m.pad / 2 + m.line * 2 / 3;
-  text(panel, title, {m.pad, top}, m, kText, fs);
-  int x = m.pad + cv::getTextSize(title, kFont, m.font * fs, m.thick, &baseline).width + m.pad;
+  int legend_w = 0;
+  for (const Series& s : series) legend_w += textWidth(s.name, m, fs) + m.pad;
+  fittedText(panel, title, {m.pad, top}, panel.cols - 2 * m.pad - legend_w, m, kText, fs);
+  int x = m.pad + std::min(textWidth(title, m, fs), panel.cols - 2 * m.pad - legend_w) + m.pad;
   for (const Series& s : series) {
     text(panel, s.name, {x, top}, m, s.colour, fs);
-    x += cv::getTextSize(s.name, kFont, m.font * fs, m.thick, &baseline).width + m.pad;
+    x += textWidth(s.name, m, fs) + m.pad;
   }
-  const int label_w = cv::getTextSize("-0000", kFont, m.font * small, m.thick, &baseline).width + m.pad / 2;
-  const cv::Rect plot(m.pad + label_w, m.line, panel.cols - 2 * m.pad - label_w, panel.rows - m.line - m.line * 3 / 4 - m.pad / 2);
-  if (plot.width < 3 || plot.height < 3) return;
-  cv::rectangle(panel, plot, cv::Scalar(90, 90, 90), 1);
+  const double t1 = span.t_end_s, t0 = span.t_end_s - span.window_s;
   std::size_t n = t_s.size();
   for (const Series& s : series) n = std::min(n, s.values.size());
-  const std::size_t first = n > static_cast<std::size_t>(plot.width) ? n - static_cast<std::size_t>(plot.width) : 0;
-  double lo = 1e300, hi = -1e300;
+  std::vector<double> in_window;
   for (const Series& s : series) {
-    for (std::size_t i = first; i < n; ++i) {
-      if (std::isfinite(s.values[i])) lo = std::min(lo, s.values[i]), hi = std::max(hi, s.values[i]);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (t_s[i] >= t0 && t_s[i] <= t1) in_window.push_back(s.values[i]);
     }
   }
-  if (lo > hi) lo = -1, hi = 1;
-  if (hi - lo < 1e-9) lo -= 0.5, hi += 0.5;
-  const double margin = 0.08 * (hi - lo);
-  lo -= margin;
-  hi += margin;
+  const auto [lo_data, hi_data] = robustRange(in_window, span.tail_fraction);
+  const double margin = 0.08 * (hi_data - lo_data);
+  const double lo = lo_data - margin, hi = hi_data + margin;
+  std::vector<double> ticks = niceTicks(lo_data, hi_data, 3);
+  if (ticks.size() < 2) ticks = {lo_data, hi_data};
+  const auto label = [](double v) { return fmt(std::abs(v) >= 100.0 ? "%.0f" : "%.3g", v); };
+  int label_w = 0;
+  for (double v : ticks) label_w = std::max(label_w, textWidth(label(v), m, small));
+  label_w = std::max(label_w, textWidth("t [s]", m, small)) + m.pad / 2;
+  const cv::Rect plot(m.pad + label_w, m.line, panel.cols - 2 * m.pad - label_w,
+                      panel.rows - m.line - m.line * 3 / 4 - m.pad / 2);
+  if (plot.width < 3 || plot.height < 3) return;
+  cv::rectangle(panel, plot, cv::Scalar(90, 90, 90), 1);
   const auto yOf = [&](double v) {
     return plot.br().y - 1 - static_cast<int>(std::lround((v - lo) / (hi - lo) * (plot.height - 1)));
   };
-  // Value axis: its ends, and zero where it is inside.
-  const auto valueLabel = [&](double v, int y) {
-    const std::string s = fmt(std::abs(v) >= 100.0 ? "%.0f" : "%.3g", v);
-    const int w = cv::getTextSize(s, kFont, m.font * small, m.thick, &baseline).width;
-    text(panel, s, {plot.x - w - m.pad / 3, y}, m, kDim, small);
+  const auto xOf = [&](double t) {
+    return plot.x + static_cast<int>(std::lround((t - t0) / (t1 - t0) * (plot.width - 1)));
   };
-  valueLabel(hi, plot.y + m.line / 2);
-  valueLabel(lo, plot.br().y);
-  if (lo < 0 && hi > 0) {
-    cv::line(panel, {plot.x + 1, yOf(0)}, {plot.br().x - 2, yOf(0)}, cv::Scalar(70, 70, 70), 1);
-    if (yOf(0) > plot.y + m.line && yOf(0) < plot.br().y - m.line) valueLabel(0.0, yOf(0) + m.line / 4);
+  // Value axis: round values inside the data's range, zero's grid line where it is inside.
+  for (double v : ticks) {
+    const int y = yOf(v);
+    if (v == 0.0) cv::line(panel, {plot.x + 1, y}, {plot.br().x - 2, y}, cv::Scalar(70, 70, 70), 1);
+    const std::string s = label(v);
+    text(panel, s, {plot.x - textWidth(s, m, small) - m.pad / 3, std::clamp(y + m.line / 4, plot.y + m.line / 2, plot.br().y)},
+         m, kDim, small);
   }
-  // Time axis: the first and last sample's times and the axis's name and unit.
+  // Time axis: round times in the window, and its name under the value labels.
   const int ty = plot.br().y + m.line * 3 / 4;
-  if (n > 0) {
-    text(panel, fmt("%.1f", t_s[first]), {plot.x, ty}, m, kDim, small);
-    const std::string last = fmt("%.1f", t_s[n - 1]);
-    text(panel, last, {plot.br().x - cv::getTextSize(last, kFont, m.font * small, m.thick, &baseline).width, ty}, m,
-         kDim, small);
+  text(panel, "t [s]", {m.pad, ty}, m, kDim, small);
+  for (double t : niceTicks(std::max(t0, 0.0), t1, 4)) {
+    const std::string s = fmt(std::abs(t) < 10 ? "%.1f" : "%.0f", t);
+    const int w = textWidth(s, m, small);
+    const int tx = std::clamp(xOf(t) - w / 2, plot.x, plot.br().x - w);
+    cv::line(panel, {xOf(t), plot.br().y - 1}, {xOf(t), plot.br().y - 1 - std::max(2, m.pad / 2)}, cv::Scalar(110, 110, 110), 1);
+    text(panel, s, {tx, ty}, m, kDim, small);
   }
-  const std::string axis = "time [s]";
-  text(panel, axis, {plot.x + (plot.width - cv::getTextSize(axis, kFont, m.font * small, m.thick, &baseline).width) / 2, ty},
-       m, kDim, small);
-  if (n - first < 2) return;
   cv::Mat inner = panel(plot);
+  // The events in the window, under the traces.
+  if (span.events != nullptr) {
+    for (const HudEvent& e : *span.events) {
+      if (e.t_s < t0 || e.t_s > t1) continue;
+      const int ex = xOf(e.t_s) - plot.x;
+      const cv::Scalar c = eventColour(e.kind);
+      for (int y = 0; y < plot.height; y += 6) cv::line(inner, {ex, y}, {ex, std::min(y + 3, plot.height - 1)}, c, 1);
+      text(inner, eventLetter(e.kind), {std::min(ex + 2, plot.width - textWidth("I", m, small) - 1), m.line / 2}, m, c, small);
+    }
+  }
   const int lw = std::max(1, static_cast<int>(std::lround(1.5 * m.s)));
   for (const Series& s : series) {
     std::vector<cv::Point> pts;
-    for (std::size_t i = first; i < n; ++i) {
-      if (!std::isfinite(s.values[i])) continue;
-      const double fx = static_cast<double>(i - first) / static_cast<double>(n - 1 - first);
-      pts.emplace_back(static_cast<int>(std::lround(fx * (plot.width - 1))), yOf(s.values[i]) - plot.y);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(s.values[i]) || t_s[i] < t0 || t_s[i] > t1) continue;
+      pts.emplace_back(xOf(t_s[i]) - plot.x, yOf(s.values[i]) - plot.y);
     }
     if (pts.size() > 1) cv::polylines(inner, pts, false, s.colour, lw, cv::LINE_AA);
   }
+}
+
+// The ESO's tail fraction: a one-frame spike of the estimate does not set its scale.
+constexpr double kEsoTailFraction = 0.02;
+
+Series esoEstimate(const Overlay& o) {
+  Series est{"ESO est", kEstimate, {}};
+  for (const auto& p : o.eso_history) est.values.push_back(p.first);
+  return est;
+}
+
+Series esoTruth(const Overlay& o) {
+  Series truth{"truth", kTruth, {}};
+  for (const auto& p : o.eso_history) truth.values.push_back(p.second);
+  return truth;
 }
 
 }  // namespace
@@ -292,11 +321,22 @@ void annotateComposite(cv::Mat& frame, const cv::Rect& tile, const Overlay& o) {
   const Metrics m = metrics(tile.height);
   const CompositeLayout L = compositeLayout(tile);
   infoPanel(frame, L.hud, o, m);
+  cv::Mat hud = frame(L.hud);
   if (!o.checks_status.empty()) {
-    cv::Mat hud = frame(L.hud);
     const bool fail = o.checks_status.find("FAIL") != std::string::npos;
-    text(hud, o.checks_status, {m.pad, m.pad + m.line * (kInfoLines + 1) + m.line - m.line / 4}, m,
-         fail ? cv::Scalar(90, 90, 255) : cv::Scalar(120, 230, 120));
+    fittedText(hud, o.checks_status, {m.pad, m.pad + m.line * (kInfoLines + 1) + m.line - m.line / 4},
+               hud.cols / 2 - m.pad, m, fail ? cv::Scalar(90, 90, 255) : cv::Scalar(120, 230, 120));
+  }
+  // The banners that are up, right-aligned on the status row and the rows above it.
+  int row = kInfoLines + 1;
+  for (const HudEvent& e : activeBanners(o.events, o.t_s)) {
+    if (row < kInfoLines - 1) break;
+    const std::string s = bannerText(e);
+    const int max_w = hud.cols / 2 - m.pad;
+    const double scale = std::min(1.0, static_cast<double>(max_w) / std::max(1, textWidth(s, m)));
+    text(hud, s, {hud.cols - m.pad - static_cast<int>(textWidth(s, m) * scale), m.pad + m.line * row + m.line - m.line / 4},
+         m, eventColour(e.kind), scale);
+    --row;
   }
   Series roll{"roll", cv::Scalar(90, 90, 255), {}}, pitch{"pitch", cv::Scalar(90, 220, 90), {}},
       yaw{"yaw", cv::Scalar(255, 180, 90), {}};
@@ -305,32 +345,46 @@ void annotateComposite(cv::Mat& frame, const cv::Rect& tile, const Overlay& o) {
     pitch.values.push_back(e[1] * kRadToDeg);
     yaw.values.push_back(e[2] * kRadToDeg);
   }
-  Series est{"ESO est", kEstimate, {}}, truth{"truth", kTruth, {}};
-  for (const auto& [e, t] : o.eso_history) {
-    est.values.push_back(e);
-    truth.values.push_back(t);
-  }
-  stripChart(frame, L.chart[0], "attitude error [deg]", o.history_t_s, {roll, pitch, yaw}, m);
-  stripChart(frame, L.chart[1], "cutting force [N]", o.history_t_s, {{"Fc", kEstimate, o.cutting_force_history_N}}, m);
-  stripChart(frame, L.chart[2], "blade speed [rad/s]", o.history_t_s, {{"w", kTruth, o.blade_speed_history_radps}}, m);
-  stripChart(frame, L.chart[3], "pitch dist. [rad/s^2]", o.history_t_s, {est, truth}, m);
+  const ChartSpan exact{o.t_s, o.chart_window_s, 0.0, &o.events};
+  ChartSpan robust = exact;
+  robust.tail_fraction = kEsoTailFraction;
+  stripChart(frame, L.chart[0], "attitude error [deg]", o.history_t_s, {roll, pitch, yaw}, m, exact);
+  stripChart(frame, L.chart[1], "cutting force [N]", o.history_t_s, {{"Fc", kEstimate, o.cutting_force_history_N}}, m,
+             exact);
+  stripChart(frame, L.chart[2], "blade speed [rad/s]", o.history_t_s, {{"w", kTruth, o.blade_speed_history_radps}}, m,
+             exact);
+  stripChart(frame, L.chart[3], "pitch dist. [rad/s^2]", o.history_t_s, {esoEstimate(o), esoTruth(o)}, m, robust);
 }
 
 OverlayLayout overlayLayout(int width, int height, const Overlay& overlay) {
   const Metrics m = metrics(height);
   OverlayLayout L;
-  const int info_w = std::min(width - 2 * m.pad, static_cast<int>(std::lround(430 * m.font / 0.55)));
-  const int info_h = std::min(height - 2 * m.pad, m.pad * 3 + m.line * kInfoLines + m.line);  // + bar
+  // As wide as its widest row (at least the design width), never wider than the frame.
+  int rows_w = static_cast<int>(std::lround(430 * m.font / 0.55)) - 2 * m.pad;
+  for (const auto& [s, c] : infoRows(overlay)) rows_w = std::max(rows_w, textWidth(s, m));
+  const int info_w = std::min(width - 2 * m.pad, rows_w + 2 * m.pad);
+  const int info_h = std::min(height - 2 * m.pad, m.pad * 3 + m.line * kInfoLines);  // the rows, then the bar
   L.info_panel = cv::Rect(m.pad, m.pad, std::max(info_w, 0), std::max(info_h, 0));
-  const int chart_w = std::min(width / 2, static_cast<int>(std::lround(380 * m.s)));
+  // The ESO chart at the bottom left: the default camera has the robot left of the centre, above it,
+  // and the tree, its limb and the falling piece on the right.
+  const int chart_w = std::min(width / 2, static_cast<int>(std::lround(400 * m.s)));
   const int chart_h = std::min(height / 3, static_cast<int>(std::lround(170 * m.s)));
-  L.chart_panel = cv::Rect(width - chart_w - m.pad, height - chart_h - m.pad, chart_w, chart_h);
+  L.chart_panel = cv::Rect(m.pad, height - chart_h - m.pad, chart_w, chart_h);
   if (!overlay.checks_status.empty()) {
     int baseline = 0;
     const cv::Size ts = cv::getTextSize(overlay.checks_status, kFont, m.font, m.thick, &baseline);
-    const int w = std::min(ts.width + 2 * m.pad, std::max(width - chart_w - 3 * m.pad, 0));
+    const int w = std::min(ts.width + 2 * m.pad, std::max(width - 2 * m.pad, 0));
     const int h = ts.height + baseline + 2 * m.pad;
-    L.status_panel = cv::Rect(m.pad, height - h - m.pad, w, h);
+    L.status_panel = cv::Rect(m.pad, L.info_panel.br().y + m.pad / 2, w, h);
+  }
+  const std::vector<HudEvent> up = activeBanners(overlay.events, overlay.t_s);
+  if (!up.empty()) {
+    int w = 0;
+    for (const HudEvent& e : up) w = std::max(w, textWidth(bannerText(e), m));
+    // Beside the info panel, over the sky of the default view: the tree stands at the right edge.
+    w = std::min(w + 3 * m.pad, std::max(width - L.info_panel.br().x - 2 * m.pad, 0));
+    const int h = std::min(m.pad * 2 + m.line * static_cast<int>(up.size()), height / 3);
+    L.banner_panel = cv::Rect(L.info_panel.br().x + m.pad, m.pad, w, h);
   }
   return L;
 }
@@ -340,8 +394,10 @@ void annotate(cv::Mat& frame, const Overlay& o) {
   const Metrics m = metrics(frame.rows);
   const OverlayLayout L = overlayLayout(frame.cols, frame.rows, o);
   infoPanel(frame, L.info_panel, o, m);
-  chartPanel(frame, L.chart_panel, o, m);
+  stripChart(frame, L.chart_panel, "pitch dist. [rad/s^2]", o.history_t_s, {esoEstimate(o), esoTruth(o)}, m,
+             ChartSpan{o.t_s, o.chart_window_s, kEsoTailFraction, &o.events});
   if (!L.status_panel.empty()) statusPanel(frame, L.status_panel, o, m);
+  if (!L.banner_panel.empty()) bannerPanel(frame, L.banner_panel, activeBanners(o.events, o.t_s), m);
 }
 
 }  // namespace skyprune::render

@@ -12,13 +12,12 @@
 
 namespace skyprune::render {
 
-
-
 /// Where annotate draws, for a frame of the given size; annotate leaves every other pixel untouched.
 struct OverlayLayout {
-  cv::Rect info_panel;   ///< top left: time, phase, controller, attitude, saw, cut-progress bar
-  cv::Rect chart_panel;  ///< bottom right: ESO estimate vs truth strip chart
-  cv::Rect status_panel; ///< bottom left: checks status (empty rect when the status text is empty)
+  cv::Rect info_panel;    ///< top left: time, controller, phase, attitude, saw, cut-progress bar
+  cv::Rect chart_panel;   ///< bottom left: the ESO's estimate against the truth, with a time axis
+  cv::Rect status_panel;  ///< under the info panel: the status line (empty when its text is empty)
+  cv::Rect banner_panel;  ///< top, right of the info panel: the events of the last kBannerSeconds (empty when none)
 };
 OverlayLayout overlayLayout(int width, int height, const Overlay& overlay);
 

@@ -1,6 +1,8 @@
 // What the annotation draws on a frame: plain values, no OpenCV (the loop fills it in).
 #pragma once
 
+#include "render/hud.h"
+
 #include <Eigen/Core>
 
 #include <string>
@@ -24,7 +26,14 @@ struct Overlay {
   std::vector<double> history_t_s;
   std::vector<Eigen::Vector3d> attitude_error_history_rad;
   std::vector<double> cutting_force_history_N, blade_speed_history_radps;
+  /// The status line (the cut's, or the run's exit): "" draws none.
   std::string checks_status;
+  /// What happened so far (contact, separation or snap, failure, impacts), oldest first: each is a
+  /// banner for kBannerSeconds after it and a mark on the charts while it is in their window.
+  std::vector<HudEvent> events;
+  /// The charts' time window in simulated seconds, ending at t_s: samples are placed by their time,
+  /// so that a chart with less history than the window leaves its start empty.
+  double chart_window_s = 8.0;
 };
 
 }  // namespace skyprune::render

@@ -7,6 +7,7 @@
 #include "sim/simulation.h"
 
 #include <array>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -106,12 +107,18 @@ class VideoObserver final : public Observer {
 
  private:
   render::Overlay overlay(const Simulation& sim) const;
+  /// Every tick: the live cut's contact, separation (or snap), failure and impacts on the blade
+  /// after the separation, as the HUD's events.
+  void watchEvents(const Simulation& sim);
+
+  static constexpr std::size_t kHistoryFrames = 240;  ///< the charts' frames (8 s at 30 frames/s)
 
   /// The tick of frame k.
   std::int64_t frameTick(std::int64_t k) const;
 
   std::unique_ptr<render::FrameSink> sink_;
   double ticks_per_frame_;          ///< physics_rate / fps, not rounded
+  double fps_;
   std::int64_t next_frame_ = 0;     ///< k of the next frame due
   std::function<void(const render::Snapshot&)> on_frame_;
   std::vector<std::string> airframe_parts_;
@@ -123,6 +130,11 @@ class VideoObserver final : public Observer {
   std::vector<double> history_t_s_, cutting_force_history_N_, blade_speed_history_radps_;
   std::vector<Eigen::Vector3d> attitude_error_history_rad_;
   double depth_reached_m_ = 0.0;                        ///< the deepest cut so far (the HUD keeps it after separation)
+  double separation_depth_fraction_ = 0.0;              ///< depth over diameter when the live cut separated
+  int last_target_ = -1;                                ///< a job's target when last looked at
+  std::vector<render::HudEvent> events_;                ///< the charts' window and the banners up
+  std::optional<double> seen_contact_s_, seen_separation_s_, seen_failure_s_, last_impact_s_;
+  std::deque<std::pair<double, double>> blade_window_;  ///< (t, blade speed) over the impact window, after separation
 };
 
 }  // namespace skyprune::sim

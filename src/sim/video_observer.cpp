@@ -1,11 +1,13 @@
 // The video observer and the scene's render objects with their colours.
 #include "assets/mesh.h"
 #include "common/frames.h"
+#include "sim/hud_text.h"
 #include "sim/observers.h"
 #include "sim/plant.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace skyprune::sim {
 
@@ -13,6 +15,7 @@ VideoObserver::VideoObserver(Simulation& sim, std::unique_ptr<render::FrameSink>
                              std::function<void(const render::Snapshot&)> on_frame)
     : sink_(std::move(sink)),
       ticks_per_frame_(sim.scenario().physics.rate_hz / fps),
+      fps_(fps),
       on_frame_(std::move(on_frame)),
       propeller_hub_B_m_(rotorPositions_B(sim.scenario().robot.rotors.rotors())) {
   for (const RotorSpec& r : sim.scenario().robot.rotors.rotors()) rotor_spin_.push_back(r.spinSign());
@@ -40,7 +43,59 @@ std::int64_t VideoObserver::frameTick(std::int64_t k) const {
   return std::llround(static_cast<double>(k) * ticks_per_frame_);
 }
 
+void VideoObserver::watchEvents(const Simulation& sim) {
+  const int target = sim.state().target;
+  if (target != last_target_) {
+    // A job's next branch: its own cut, its own depth.
+    last_target_ = target;
+    depth_reached_m_ = 0.0;
+    blade_window_.clear();
+  }
+  const cutting::CutStatus* cs = sim.cutStatus();
+  if (cs == nullptr) return;
+  if (!cs->separated()) depth_reached_m_ = std::max(depth_reached_m_, cs->depth_m);
+  const std::string where = target >= 0 ? " (branch " + std::to_string(target) + ")" : "";
+  using Kind = render::HudEvent::Kind;
+  if (cs->first_contact_s && cs->first_contact_s != seen_contact_s_) {
+    seen_contact_s_ = cs->first_contact_s;
+    events_.push_back({Kind::Contact, *cs->first_contact_s, "contact" + where});
+  }
+  if (cs->separation_s && cs->separation_s != seen_separation_s_) {
+    seen_separation_s_ = cs->separation_s;
+    separation_depth_fraction_ = cs->diameter_m > 0 ? std::max(depth_reached_m_, cs->depth_m) / cs->diameter_m : 0.0;
+    if (cs->separation == cutting::Separation::Snapped) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "snap at %.0f %% depth", 100.0 * separation_depth_fraction_);
+      events_.push_back({Kind::Snap, *cs->separation_s, buf + where});
+    } else {
+      events_.push_back({Kind::Separation, *cs->separation_s, "cut through" + where});
+    }
+  }
+  if (cs->failure_s && cs->failure_s != seen_failure_s_) {
+    seen_failure_s_ = cs->failure_s;
+    events_.push_back({Kind::Failure, *cs->failure_s, std::string("FAIL ") + cutting::toString(cs->failure) + where});
+  }
+  // An impact on the blade after the separation: the blade loses more than kImpactDrop_radps in
+  // kImpactWindow_s. Free, it coasts down at about 100 rad/s^2 (a few rad/s in such a window), so a
+  // drop that fast is the piece (or the stump) striking it.
+  constexpr double kImpactWindow_s = 0.010, kImpactDrop_radps = 10.0, kImpactDebounce_s = 0.2;
+  const double t_s = sim.state().t_s;
+  if (!cs->separated()) return;
+  blade_window_.emplace_back(t_s, cs->blade_speed_radps);
+  while (!blade_window_.empty() && blade_window_.front().first < t_s - kImpactWindow_s - 1e-9) blade_window_.pop_front();
+  double w_max = -1e300;
+  for (const auto& [t, w] : blade_window_) w_max = std::max(w_max, w);
+  const double drop = w_max - cs->blade_speed_radps;
+  if (drop > kImpactDrop_radps && (!last_impact_s_ || t_s - *last_impact_s_ > kImpactDebounce_s)) {
+    last_impact_s_ = t_s;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "impact on the blade: -%.0f rad/s in %.0f ms", drop, kImpactWindow_s * 1e3);
+    events_.push_back({Kind::Impact, t_s, buf + where});
+  }
+}
+
 void VideoObserver::onSample(const Simulation& sim) {
+  watchEvents(sim);
   // A frame is due at the tick nearest k / fps; above the physics rate several k share a tick and
   // the frame is repeated, so that the video time stays the simulated time.
   int due = 0;
@@ -58,12 +113,17 @@ void VideoObserver::onSample(const Simulation& sim) {
   cutting_force_history_N_.push_back(row.cutting_force_N);
   blade_speed_history_radps_.push_back(row.blade_speed_radps);
   depth_reached_m_ = std::max(depth_reached_m_, row.cut_depth_m);
-  if (eso_history_.size() > 240) {
+  if (eso_history_.size() > kHistoryFrames) {
     eso_history_.erase(eso_history_.begin());
     history_t_s_.erase(history_t_s_.begin());
     attitude_error_history_rad_.erase(attitude_error_history_rad_.begin());
     cutting_force_history_N_.erase(cutting_force_history_N_.begin());
     blade_speed_history_radps_.erase(blade_speed_history_radps_.begin());
+  }
+  // Events older than the charts' window and their banners are of no more use.
+  const double window_s = static_cast<double>(kHistoryFrames) / fps_;
+  while (!events_.empty() && events_.front().t_s < sim.state().t_s - window_s - render::kBannerSeconds) {
+    events_.erase(events_.begin());
   }
   const render::Snapshot snap = sim.snapshot(airframe_parts_, rotor_angle_rad_, propeller_hub_B_m_);
   const render::Overlay ov = overlay(sim);
@@ -82,12 +142,9 @@ render::Overlay VideoObserver::overlay(const Simulation& sim) const {
   const TelemetryRow& row = sim.state().sample;
   render::Overlay ov;
   ov.t_s = sim.state().t_s;
-  ov.phase = row.phase;
-  if (sim.state().target >= 0) {
-    // A pruning job's HUD names the branch flown to or cut (tree.branches index, counted from 1).
-    ov.phase += "  (branch " + std::to_string(sim.state().target + 1) + " of " +
-                std::to_string(sim.scenario().tree.branches.size()) + ")";
-  }
+  // A pruning job's HUD names the branch flown to or cut by its tree.branches index, from 0, as
+  // summary.json and the job's top view do.
+  ov.phase = phaseText(row.phase, sim.state().target, static_cast<int>(sim.scenario().tree.branches.size()));
   ov.controller = sim.flightStack().law().name();
   ov.saw_state = nameOf(cutting::kSawStateNames, row.saw_state);
   ov.allocation_mode = control::toString(row.allocation_mode);
@@ -101,12 +158,19 @@ render::Overlay VideoObserver::overlay(const Simulation& sim) const {
   ov.attitude_error_history_rad = attitude_error_history_rad_;
   ov.cutting_force_history_N = cutting_force_history_N_;
   ov.blade_speed_history_radps = blade_speed_history_radps_;
+  ov.events = events_;
+  ov.chart_window_s = static_cast<double>(kHistoryFrames) / fps_;
   if (const cutting::CutStatus* cs = sim.cutStatus()) {
     ov.cut_diameter_m = cs->diameter_m;
     if (cs->separated()) ov.cut_depth_m = std::max(ov.cut_depth_m, depth_reached_m_);  // the depth reached stays
-    ov.checks_status = cs->separated() ? std::string("cut: ") + nameOf(cutting::kSeparationNames, cs->separation)
-                       : cs->failure != cutting::CutFailure::None ? std::string("cut: FAIL ") + cutting::toString(cs->failure)
-                                                                  : "cut: in progress";
+    CutHudState hud;
+    hud.phase = row.phase;
+    hud.engaged = cs->engaged;
+    hud.separated = cs->separated();
+    if (hud.separated) hud.separation = nameOf(cutting::kSeparationNames, cs->separation);
+    hud.separation_depth_fraction = separation_depth_fraction_;
+    if (cs->failure != cutting::CutFailure::None) hud.failure = cutting::toString(cs->failure);
+    ov.checks_status = cutStatusText(hud);
   } else {
     ov.checks_status = std::string("exit: ") + toString(sim.state().exit_status);
   }
