@@ -356,6 +356,13 @@ void annotateComposite(cv::Mat& frame, const cv::Rect& tile, const Overlay& o) {
   stripChart(frame, L.chart[3], "pitch dist. [rad/s^2]", o.history_t_s, {esoEstimate(o), esoTruth(o)}, m, robust);
 }
 
+cv::Rect insetRect(int width, int height) {
+  const Metrics m = metrics(height);
+  const int chart_w = std::min(width / 2, static_cast<int>(std::lround(400 * m.s)));
+  const int w = 2 * static_cast<int>(std::lround(0.15 * width)), h = 2 * static_cast<int>(std::lround(0.15 * height));
+  return {std::min(2 * m.pad + chart_w, std::max(width - w - m.pad, 0)), height - h - m.pad, w, h};
+}
+
 OverlayLayout overlayLayout(int width, int height, const Overlay& overlay) {
   const Metrics m = metrics(height);
   OverlayLayout L;
@@ -377,6 +384,7 @@ OverlayLayout overlayLayout(int width, int height, const Overlay& overlay) {
     const int h = ts.height + baseline + 2 * m.pad;
     L.status_panel = cv::Rect(m.pad, L.info_panel.br().y + m.pad / 2, w, h);
   }
+  if (!overlay.inset_label.empty()) L.inset_panel = insetRect(width, height);
   const std::vector<HudEvent> up = activeBanners(overlay.events, overlay.t_s);
   if (!up.empty()) {
     int w = 0;
@@ -398,6 +406,15 @@ void annotate(cv::Mat& frame, const Overlay& o) {
              ChartSpan{o.t_s, o.chart_window_s, kEsoTailFraction, &o.events});
   if (!L.status_panel.empty()) statusPanel(frame, L.status_panel, o, m);
   if (!L.banner_panel.empty()) bannerPanel(frame, L.banner_panel, activeBanners(o.events, o.t_s), m);
+  if (!L.inset_panel.empty()) {
+    // The inset's frame and its name on a dark strip along its top.
+    const cv::Rect r = L.inset_panel & cv::Rect(0, 0, frame.cols, frame.rows);
+    const double small = 0.7;
+    const cv::Rect strip(r.x, r.y, std::min(r.width, textWidth(o.inset_label, m, small) + 2 * m.pad), m.line * 3 / 4 + m.pad / 2);
+    darken(frame, strip & r);
+    text(frame, o.inset_label, {r.x + m.pad, r.y + m.line * 3 / 4 - m.pad / 4}, m, kText, small);
+    cv::rectangle(frame, r, cv::Scalar(200, 200, 200), 1);
+  }
 }
 
 }  // namespace skyprune::render

@@ -17,9 +17,14 @@ struct OverlayLayout {
   cv::Rect info_panel;    ///< top left: time, controller, phase, attitude, saw, cut-progress bar
   cv::Rect chart_panel;   ///< bottom left: the ESO's estimate against the truth, with a time axis
   cv::Rect status_panel;  ///< under the info panel: the status line (empty when its text is empty)
+  cv::Rect inset_panel;   ///< bottom, right of the chart: the inset view's frame (empty without an inset)
   cv::Rect banner_panel;  ///< top, right of the info panel: the events of the last kBannerSeconds (empty when none)
 };
 OverlayLayout overlayLayout(int width, int height, const Overlay& overlay);
+
+/// Where the default camera's inset view goes in a width x height frame: right of the ESO chart at
+/// the bottom, 30 % of the frame's width and height (even sides), over the ground under the robot.
+cv::Rect insetRect(int width, int height);
 
 /// Draws the overlay onto frame (CV_8UC3 BGR) in place; sizes scale with the frame height, so the text
 /// stays legible from 640x360 to 1920x1080.

@@ -36,13 +36,26 @@ struct CameraPose {
 /// Names cameraFor accepts, in the order a help text would list them.
 const std::vector<std::string>& cameraNames();
 
-/// cut:   the default: a three-quarter view from the saw's side, a little ahead and just above the
-///        blade's plane, aimed between the cut point and the robot: blade, cut point and airframe
-///        in view and in the clear through approach, cut, separation and the falling piece;
+/// cut:   the default: near the work, a three-quarter view from the saw's side, a little ahead and
+///        just above the blade's plane, aimed between the cut point and the robot: blade, cut point
+///        and airframe in view and in the clear through approach, cut, separation and the falling
+///        piece; away from it (workBlend) it follows the robot from the same side, farther back;
 /// chase: behind and above the robot along its yaw, looking at its CoM;
-/// side:  from the robot's side, looking along +y of W at the cut point;
-/// saw:   close-up of the blade region around the cut point.
+/// side:  from the robot's side, looking along +y of W between the robot and the work;
+/// saw:   close-up of the blade region around the cut point (the robot's own saw away from the work).
 /// Throws std::invalid_argument for another name (the message lists the names).
 CameraPose cameraFor(const std::string& name, const Snapshot& snapshot);
+
+/// How far the robot is from its work, for the cameras: 0 with its tool within 1.2 m of the cut
+/// point, 1 from 2.5 m, smooth (smoothstep) between.
+double workBlend(const Snapshot& snapshot);
+
+/// The default camera's inset near the work: the saw close up, 0.33 m off the cut and a little
+/// above the blade's plane, so that the kerf reads.
+CameraPose sawInsetCamera(const Snapshot& snapshot);
+
+/// The view that follows a falling piece (the default camera's inset after a separation): from the
+/// default camera's side, 1.3 m back from the piece and 1.4 m above it, aimed at it.
+CameraPose pieceCamera(const Snapshot& snapshot, const Eigen::Vector3d& piece_W_m);
 
 }  // namespace skyprune::render

@@ -34,6 +34,8 @@ struct Overlay {
   /// The charts' time window in simulated seconds, ending at t_s: samples are placed by their time,
   /// so that a chart with less history than the window leaves its start empty.
   double chart_window_s = 8.0;
+  /// What the inset view (insetRect) shows, e.g. "saw close-up"; "": no inset.
+  std::string inset_label;
 };
 
 }  // namespace skyprune::render

@@ -44,7 +44,13 @@ struct Snapshot {
   std::vector<MeshInstance> objects;
   Eigen::Vector3d focus_W_m = Eigen::Vector3d::Zero();  ///< robot CoM, for the cameras
   double robot_yaw_rad = 0;                             ///< robot heading about W z
+  /// Where the work is: the cut point of the branch flown to or cut; without one, the robot's own
+  /// tool point.
   Eigen::Vector3d cut_point_W_m = Eigen::Vector3d::Zero();
+  /// The robot's own tool point (the saw's contact point), wherever the robot is.
+  Eigen::Vector3d tool_W_m = Eigen::Vector3d::Zero();
+  /// The centres of the pieces cut free so far, the latest last (the video follows it as it falls).
+  std::vector<Eigen::Vector3d> free_pieces_W_m;
 };
 
 }  // namespace skyprune::render

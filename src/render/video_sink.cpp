@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
 namespace skyprune::render {
@@ -39,6 +40,13 @@ class VideoSink final : public FrameSink {
     const int msaa = full ? 4 : 0, shadow_px = full ? 2048 : 0;
     renderer_ = composite_ ? std::make_unique<Renderer>(o.width / 2, o.height / 2, msaa, shadow_px)
                            : std::make_unique<Renderer>(o.width, o.height, msaa, shadow_px);
+    // The default camera carries an inset: the saw close up, so that the kerf reads, and after a
+    // separation the falling piece until it lies still. Without shadows: at 9 % of the frame's
+    // pixels a shadow map of its own would cost more than the view.
+    if (o.camera == "cut") {
+      inset_rect_ = insetRect(o.width, o.height);
+      inset_ = std::make_unique<Renderer>(inset_rect_.width, inset_rect_.height, msaa, 0);
+    }
     if (!o.file.empty()) {
       writer_ = std::make_unique<VideoWriter>(o.file.string(), o.width, o.height, frame_rate_hz,
                                               EncoderSettings{o.crf, o.preset});
@@ -62,9 +70,16 @@ class VideoSink final : public FrameSink {
     } else {
       renderer_->render(snapshot, cameraFor(o_.camera, snapshot), image);
     }
+    Overlay annotated = overlay;
+    if (inset_) {
+      const std::optional<Eigen::Vector3d> piece = followedPiece(snapshot);
+      inset_->render(snapshot, piece ? pieceCamera(snapshot, *piece) : sawInsetCamera(snapshot), inset_image_);
+      inset_image_.copyTo(image(inset_rect_));
+      annotated.inset_label = piece ? "falling piece" : "saw close-up";
+    }
     // Annotation and the PNG go with the frame to the encoder's thread, which does them while the
     // next frame renders; without an MP4 they are done here.
-    VideoWriter::Finish finish = [frames_dir = o_.frames_dir, overlay, index = frames_, composite = composite_](cv::Mat& f) {
+    VideoWriter::Finish finish = [frames_dir = o_.frames_dir, overlay = std::move(annotated), index = frames_, composite = composite_](cv::Mat& f) {
       if (composite) {
         annotateComposite(f, cv::Rect(f.cols / 2, f.rows / 2, f.cols / 2, f.rows / 2), overlay);
       } else {
@@ -89,6 +104,24 @@ class VideoSink final : public FrameSink {
     if (writer_) writer_->close();
   }
   int frames() const override { return frames_; }
+
+  /// The piece the inset follows: the one cut free that moved last, while it moves and for
+  /// kRestSeconds after it came to rest (moved under 2 mm between frames); none otherwise.
+  std::optional<Eigen::Vector3d> followedPiece(const Snapshot& snapshot) {
+    constexpr double kRestSeconds = 1.0, kStill_m = 0.002;
+    const std::vector<Eigen::Vector3d>& p = snapshot.free_pieces_W_m;
+    moved_s_.resize(p.size(), snapshot.t_s);  // a new piece has just come free
+    for (std::size_t i = 0; i < p.size() && i < last_piece_W_m_.size(); ++i) {
+      if ((p[i] - last_piece_W_m_[i]).norm() > kStill_m) moved_s_[i] = snapshot.t_s;
+    }
+    last_piece_W_m_ = p;
+    std::optional<std::size_t> best;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (snapshot.t_s - moved_s_[i] <= kRestSeconds && (!best || moved_s_[i] >= moved_s_[*best])) best = i;
+    }
+    if (!best) return std::nullopt;
+    return p[*best];
+  }
   std::string device() const override { return renderer_->description(); }
 
  private:
@@ -97,6 +130,11 @@ class VideoSink final : public FrameSink {
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<VideoWriter> writer_;
   cv::Mat tile_;  ///< the composite's views, one after the other
+  std::unique_ptr<Renderer> inset_;  ///< the default camera's inset view
+  cv::Rect inset_rect_;
+  cv::Mat inset_image_;
+  std::vector<Eigen::Vector3d> last_piece_W_m_;  ///< the free pieces at the last frame
+  std::vector<double> moved_s_;                 ///< when each last moved
   int frames_ = 0;
 };
 

@@ -12,7 +12,7 @@ std::string phaseText(const std::string& phase, int target, int target_count) {
 }
 
 std::string cutStatusText(const CutHudState& s) {
-  const bool after_cut = s.phase == "cut" || s.phase == "back_off" || s.phase == "hover" || s.phase == "return";
+  const bool after_cut = s.phase == "cut" || s.phase == "back_off" || s.phase == "hover";
   if (!s.failure.empty()) return after_cut || s.engaged ? "cut: FAIL " + s.failure : "";
   if (s.separated) {
     if (!after_cut) return "";

@@ -23,8 +23,8 @@ struct CutHudState {
 
 /// The status line of a cut: "cut: in progress" only while the blade is in the wood or the mission
 /// is in its cut phase; the outcome ("cut: snapped at 84 % depth", "cut: cut through", "cut: FAIL
-/// stall") in the phases that follow a cut (back_off, hover, return) and in the cut phase itself;
-/// nothing before the blade reaches the wood (settle, spin_up, advance, transit): "".
+/// stall") in the cut phase and the phases that end a cut (back_off, hover); nothing before the
+/// blade reaches the wood (settle, spin_up, advance, transit) nor on a job's way home (return): "".
 std::string cutStatusText(const CutHudState& s);
 
 }  // namespace skyprune::sim

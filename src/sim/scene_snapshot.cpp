@@ -22,6 +22,43 @@ void addTree(render::Snapshot& snap, const physics::Tree& tree) {
   snap.objects.push_back({tree.staticMeshPath(), "", Eigen::Isometry3d::Identity(), {0.40f, 0.28f, 0.18f}, 1.0f, true});
   for (const physics::BranchPiece& piece : tree.pieces()) {
     snap.objects.push_back({piece.mesh_path, "", piece.mesh_pose_W, {0.45f, 0.33f, 0.20f}});
+    if (piece.name == "free") snap.free_pieces_W_m.push_back(piece.p_W_m);
+  }
+}
+
+namespace {
+
+// The unit disc slab (the kerf mesh cut full depth) as a cylinder of `radius_m` from a to b.
+render::MeshInstance cylinder(const Eigen::Vector3d& a_W, const Eigen::Vector3d& b_W, double radius_m,
+                              const Eigen::Vector3f& rgb, float alpha) {
+  const Eigen::Vector3d axis = b_W - a_W;
+  const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis.normalized()).toRotationMatrix();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R * Eigen::Vector3d(radius_m, radius_m, axis.norm()).asDiagonal();
+  T.translation() = 0.5 * (a_W + b_W);
+  render::MeshInstance m{render::kerfMeshPath(1.0), "kerf", T, rgb, alpha, true};
+  return m;
+}
+
+}  // namespace
+
+void addPowerLine(render::Snapshot& snap, const PowerLineConfig& line) {
+  const std::vector<Eigen::Vector3d>& p = line.points_m;
+  if (p.size() < 2) return;
+  constexpr double kConductorDrawn_m = 0.02, kPoleHalfWidth_m = 0.12;
+  for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+    if ((p[i + 1] - p[i]).norm() < 1e-6) continue;
+    snap.objects.push_back(cylinder(p[i], p[i + 1], kConductorDrawn_m, {0.12f, 0.12f, 0.13f}, 1.0f));
+    if (line.clearance_m > 0) {
+      snap.objects.push_back(cylinder(p[i], p[i + 1], line.clearance_m, {0.95f, 0.75f, 0.15f}, 0.16f));
+    }
+  }
+  for (const Eigen::Vector3d& q : p) {
+    if (q.z() <= 0) continue;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::Vector3d(2 * kPoleHalfWidth_m, 2 * kPoleHalfWidth_m, q.z()).asDiagonal();
+    T.translation() = Eigen::Vector3d(q.x(), q.y(), 0.5 * q.z());
+    snap.objects.push_back({render::kUnitBoxMesh, "box", T, {0.35f, 0.26f, 0.18f}, 1.0f, true});
   }
 }
 

@@ -13,8 +13,14 @@ namespace skyprune::sim {
 /// The blade and its marks at the hinge's angle (Bullet integrates the spin); returns the blade's pose.
 Eigen::Isometry3d addSaw(render::Snapshot& snap, const SawConfig& saw, const physics::SawBody& body);
 
-/// A tree's fixed part (trunk and limb) and its branch pieces where Bullet has them.
+/// A tree's fixed part (trunk and limb) and its branch pieces where Bullet has them; the pieces cut
+/// free go to snap.free_pieces_W_m too.
 void addTree(render::Snapshot& snap, const physics::Tree& tree);
+
+/// The power line as drawn: each span's conductor (drawn 4 cm thick so that it reads from a few
+/// metres; the physics' line is the polyline itself), its clearance as a translucent tube of that
+/// radius round it, and a pole under each point. Nothing for a line of fewer than two points.
+void addPowerLine(render::Snapshot& snap, const PowerLineConfig& line);
 
 /// The kerf while the blade is in the wood (nothing otherwise).
 void addKerf(render::Snapshot& snap, const cutting::CutStatus& cs, const physics::Tree& tree,

@@ -45,8 +45,8 @@ std::int64_t VideoObserver::frameTick(std::int64_t k) const {
 
 void VideoObserver::watchEvents(const Simulation& sim) {
   const int target = sim.state().target;
-  if (target != last_target_) {
-    // A job's next branch: its own cut, its own depth.
+  if (target != last_target_ && target >= 0) {
+    // A job's next branch: its own cut, its own depth (the way home keeps the last one's).
     last_target_ = target;
     depth_reached_m_ = 0.0;
     blade_window_.clear();
@@ -213,6 +213,7 @@ render::Snapshot Simulation::snapshot(const std::vector<std::string>& airframe_p
   }
   // The robot's own contact point, unless the mission's scene has a cut point of its own.
   snap.cut_point_W_m = truth.p_WB_m + truth.q_WB * sc.robot.contact_point_m;
+  snap.tool_W_m = snap.cut_point_W_m;
   mission_->addToSnapshot(snap);
   snap.focus_W_m = truth.p_WB_m;
   snap.robot_yaw_rad = eulerZyxFromQuaternion(truth.q_WB)[2];

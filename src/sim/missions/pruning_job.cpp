@@ -132,6 +132,7 @@ class PruningJob final : public Mission {
     // (the robot's own contact point between targets).
     addSaw(snap, s_.robot.saw(), *scene_->saw);
     for (const std::unique_ptr<physics::Tree>& tree : scene_->trees) addTree(snap, *tree);
+    addPowerLine(snap, s_.power_line);
     for (const JobTarget& t : scene_->geometry.targets) {
       if (t.branch == target_) snap.cut_point_W_m = t.cut_point_W_m;
     }
