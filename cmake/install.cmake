@@ -82,6 +82,7 @@ install(DIRECTORY ${SKYPRUNE_SOURCE_ROOT}/scenarios ${SKYPRUNE_SOURCE_ROOT}/asse
 # ../share/skyprune/scripts from bin/); the others draw a run folder's figures by hand.
 install(PROGRAMS ${SKYPRUNE_SOURCE_ROOT}/scripts/plot_envelope.py ${SKYPRUNE_SOURCE_ROOT}/scripts/plot_runs.py
                  ${SKYPRUNE_SOURCE_ROOT}/scripts/plot_entry.py ${SKYPRUNE_SOURCE_ROOT}/scripts/plot_job.py
+                 ${SKYPRUNE_SOURCE_ROOT}/scripts/plot_common.py
         DESTINATION ${SKYPRUNE_DATA_INSTALL_DIR}/scripts)
 if(TARGET skyprune_python_module)
   # The installed package finds share/skyprune relative to itself, so the prefix can move.

@@ -11,7 +11,7 @@ that of the axis whose first-second peak stands highest above its background.
 
 Uses Debian's python3-matplotlib (hence /usr/bin/python3).
 
-Usage: scripts/plot_entry.py RUN_DIR --out FILE.png [--before S] [--after S]
+Usage: scripts/plot_entry.py RUN_DIR --out FILE.png|FILE.svg|FILE.pdf [--format png|svg|pdf] [--before S] [--after S]
 """
 import argparse
 import csv
@@ -24,6 +24,9 @@ import matplotlib
 
 matplotlib.use("Agg")  # files only, no window system
 import matplotlib.pyplot as plt  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_common as pc  # noqa: E402
 
 AXES = ["roll", "pitch", "yaw"]
 DEG = 180.0 / math.pi
@@ -66,6 +69,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run")
     ap.add_argument("--out", required=True)
+    pc.add_format_argument(ap)
     ap.add_argument("--before", type=float, default=2.2, help="seconds shown before contact (the paper's 2.2)")
     ap.add_argument("--after", type=float, default=2.8, help="seconds shown after contact (the paper's to 5 s)")
     args = ap.parse_args()
@@ -116,8 +120,7 @@ def main():
                      f"(contact at {t_contact - t0:.2f} s, separation at {t_sep - t0:.2f} s)")
     axs[-1].set_xlabel(f"time (s), from {t0:.2f} s of the run")
     fig.tight_layout()
-    fig.savefig(args.out + ".tmp.png", dpi=110)
-    os.replace(args.out + ".tmp.png", args.out)
+    pc.save(fig, pc.output_path(args.out, args.format))
     plt.close(fig)
     fmt = lambda key: " / ".join(f"{tr[a][key]:.2f}" for a in AXES)  # noqa: E731
     print(f"contact {t_contact:.3f} s, separation {t_sep:.3f} s (cut {t_sep - t_contact:.3f} s)")

@@ -3,8 +3,12 @@
 approach speed, one panel per controller and feed mode (when the sweep varies controller.type or
 mission.feed.mode); each square carries the feed achieved in the cut (cm/s, summary.cut.feed_speed_mps).
 
+Speed and diameter are numeric axes (the speed's logarithmic, as sweeps space it); each outcome
+has a colour of Okabe and Ito's colour-blind-safe set and a marker shape of its own, so that it
+reads in grey too.
+
 Uses Debian's python3-matplotlib (hence /usr/bin/python3).
-Usage: scripts/plot_envelope.py RESULTS.csv OUT.png
+Usage: scripts/plot_envelope.py RESULTS.csv OUT.png|OUT.svg|OUT.pdf [--format png|svg|pdf]
 """
 import csv
 import os
@@ -19,11 +23,25 @@ except ImportError:  # exit 3 tells skyprune sweep that matplotlib is what is mi
     print("plot_envelope: needs matplotlib (Debian: python3-matplotlib)", file=sys.stderr)
     sys.exit(3)
 
-COLOURS = {"cut_through": "#2e7d32", "snapped": "#66bb6a", "stall": "#c62828", "bind": "#ef6c00",
-           "pinch": "#6a1b9a", "gullet_overload": "#ad1457", "missed": "#546e7a", "depth_limit": "#00838f", "error": "#000000"}
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_common as pc  # noqa: E402
+
+_C = pc.OKABE_ITO
+# outcome -> (colour, marker): the two successes filled squares, each failure a shape of its own.
+STYLES = {"cut_through": (_C["bluish_green"], "s"), "snapped": (_C["sky_blue"], "s"), "stall": (_C["vermillion"], "X"),
+          "bind": (_C["orange"], "^"), "pinch": (_C["reddish_purple"], "v"), "gullet_overload": (_C["yellow"], "D"),
+          "missed": ("#999999", "o"), "depth_limit": (_C["blue"], "P"), "error": (_C["black"], "x")}
 
 
 def main(argv):
+    fmt = None
+    if "--format" in argv:
+        i = argv.index("--format")
+        if i + 1 >= len(argv) or argv[i + 1] not in pc.FORMATS:
+            print("plot_envelope: --format expects png, svg or pdf", file=sys.stderr)
+            return 2
+        fmt = argv[i + 1]
+        argv = argv[:i] + argv[i + 2:]
     if len(argv) != 3:
         print(__doc__.strip())
         return 2
@@ -38,32 +56,45 @@ def main(argv):
     show_mode = len({p[1] for p in panels}) > 1
     diameters = sorted({float(r["branch.diameter_m"]) for r in rows})
     speeds = sorted({float(r["mission.approach_speed_mps"]) for r in rows})
-    fig, axs = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 4.4), squeeze=False)
+    fig, axs = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 6.4), squeeze=False)
     for ax, panel in zip(axs[0], panels):
         seen = set()
         for r in rows:
             if panel_of(r) != panel:
                 continue
             outcome = r["cut.separation"] or r["cut.failure"] or ("error" if r["exit_status"] != "completed" else "missed")
-            x = speeds.index(float(r["mission.approach_speed_mps"]))
-            y = diameters.index(float(r["branch.diameter_m"]))
-            ax.scatter(x, y, s=420, marker="s", color=COLOURS.get(outcome, "#9e9e9e"),
-                       label=outcome if outcome not in seen else None)
+            x = float(r["mission.approach_speed_mps"]) * 100
+            y = float(r["branch.diameter_m"]) * 100
+            colour, marker = STYLES.get(outcome, ("#bbbbbb", "o"))
+            ax.scatter(x, y, s=120, marker=marker, color=colour, edgecolors="k", linewidths=0.5,
+                       label=outcome if outcome not in seen else None, zorder=3)
             feed = r.get("cut.feed_speed_mps")
             if feed:
-                ax.annotate(f"{float(feed) * 100:.1f}", (x, y), ha="center", va="center", fontsize=6.5, color="white")
+                ax.annotate(f"{float(feed) * 100:.1f}", (x, y), xytext=(0, -7), textcoords="offset points",
+                            ha="center", va="top", fontsize=6, color="0.2")
             seen.add(outcome)
-        ax.set_xticks(range(len(speeds)), [f"{u * 100:g}" for u in speeds])
-        ax.set_yticks(range(len(diameters)), [f"{d * 100:g}" for d in diameters])
-        ax.set_xlabel("approach speed asked (cm/s; one column per value)")
+        xs = [u * 100 for u in speeds]
+        ax.set_xscale("log" if len(xs) > 1 and max(xs) / min(xs) > 4 else "linear")
+        ax.set_xticks(xs, [f"{u:g}" for u in xs])
+        ax.minorticks_off()
+        ax.set_yticks([d * 100 for d in diameters], [f"{d * 100:g}" for d in diameters])
+        scale = " (log scale)" if ax.get_xscale() == "log" else ""
+        ax.set_xlabel(f"approach speed asked (cm/s{scale.replace(' (', ', ').rstrip(')')})")
         ax.set_ylabel("branch diameter (cm)")
         ax.set_title(f"{panel[0]}, feed {panel[1]}: outcome" if show_mode else f"{panel[0]}: outcome of the cut")
-        ax.set_xlim(-0.6, len(speeds) - 0.4)
-        ax.set_ylim(-0.6, len(diameters) - 0.4)
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=4, fontsize=8, frameon=False)
+        if len(xs) > 1 and ax.get_xscale() == "log":
+            ax.set_xlim(min(xs) / 1.35, max(xs) * 1.35)
+        else:
+            span = (max(xs) - min(xs)) or 1.0
+            ax.set_xlim(min(xs) - 0.12 * span, max(xs) + 0.12 * span)
+        ys = [d * 100 for d in diameters]
+        yspan = (max(ys) - min(ys)) or 1.0
+        ax.set_ylim(min(ys) - 0.12 * yspan, max(ys) + 0.12 * yspan)
+        ax.grid(alpha=0.3, zorder=0)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=3, fontsize=8, frameon=False,
+                  title="outcome; the number under each run: feed achieved (cm/s)", title_fontsize=7.5)
     fig.tight_layout()
-    fig.savefig(argv[2] + ".tmp.png", dpi=110)
-    os.replace(argv[2] + ".tmp.png", argv[2])
+    pc.save(fig, pc.output_path(argv[2], fmt))
     return 0
 
 

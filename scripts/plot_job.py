@@ -2,9 +2,11 @@
 """Top view of a pruning job from its run folder: the tree (trunk, limbs, branches), the power line
 with its clearance, the route flown (coloured by target), and where each cut piece landed.
 
-  scripts/plot_job.py RUN_DIR [OUT.png]      # RUN_DIR: telemetry.csv, summary.json, scenario.yaml
+  scripts/plot_job.py RUN_DIR [OUT.png|OUT.svg|OUT.pdf] [--format png|svg|pdf]
+                                             # RUN_DIR: telemetry.csv, summary.json, scenario.yaml
 
-Pieces that entered the line's clearance are marked in red, with the time they did.
+Pieces that entered the line's clearance are marked in vermillion, with the time they did. The
+legend stands outside the data, right of the map.
 """
 import csv
 import json
@@ -18,12 +20,24 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import yaml  # noqa: E402
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import plot_common as pc  # noqa: E402
+
 
 def main():
-    if len(sys.argv) not in (2, 3):
+    argv = list(sys.argv)
+    fmt = None
+    if "--format" in argv:
+        i = argv.index("--format")
+        if i + 1 >= len(argv) or argv[i + 1] not in pc.FORMATS:
+            sys.exit("plot_job: --format expects png, svg or pdf")
+        fmt = argv[i + 1]
+        argv = argv[:i] + argv[i + 2:]
+    if len(argv) not in (2, 3):
         sys.exit(__doc__)
-    run = pathlib.Path(sys.argv[1])
-    out = pathlib.Path(sys.argv[2]) if len(sys.argv) == 3 else run / "plots" / "job_top_view.png"
+    run = pathlib.Path(argv[1])
+    out = pathlib.Path(argv[2]) if len(argv) == 3 else run / "plots" / "job_top_view.png"
+    out = pathlib.Path(pc.output_path(str(out), fmt))
     summary = json.loads((run / "summary.json").read_text())
     scenario = yaml.safe_load((run / "scenario.yaml").read_text())
     job = summary["job"]
@@ -37,7 +51,7 @@ def main():
             ys.append(float(row["y_m"]))
             targets.append(int(row["target"]))
 
-    fig, ax = plt.subplots(figsize=(7.5, 7.0))
+    fig, ax = plt.subplots(figsize=(9.5, 7.0))
     # The line and its clearance (a band of the clearance's half-width either side, seen from above).
     line = scenario["power_line"]
     pts = line["points_m"]
@@ -80,14 +94,15 @@ def main():
         if p is None:
             continue
         hit = t["piece_hit_line_s"] is not None
-        ax.plot(p[0], p[1], "X", ms=11, color="red" if hit else "#2e7d32", mec="k", zorder=7,
+        ax.plot(p[0], p[1], "X", ms=11, color=pc.OKABE_ITO["vermillion"] if hit else pc.OKABE_ITO["bluish_green"], mec="k", zorder=7,
                 label="piece in the line's clearance" if hit else "cut piece landed")
         if hit:
             ax.annotate(f"piece {t['branch']} in clearance at {t['piece_hit_line_s']:.2f} s", (p[0], p[1]),
-                        xytext=(p[0] + 0.3, p[1] - 0.6), color="red", fontsize=8, zorder=7)
+                        xytext=(p[0] + 0.3, p[1] - 0.6), color=pc.OKABE_ITO["vermillion"], fontsize=8, zorder=7)
     handles, labels = ax.get_legend_handles_labels()
     unique = dict(zip(labels, handles))
-    ax.legend(unique.values(), unique.keys(), loc="upper left", fontsize=8, framealpha=0.9)
+    ax.legend(unique.values(), unique.keys(), loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8,
+              frameon=False, borderaxespad=0.0)
     cut = job["targets_cut"]
     mind = job["min_line_distance_m"]
     ax.set_title(f"{summary['scenario']}: {cut}/{job['targets_total']} cut, {job['energy_Wh']:.1f} Wh, "
@@ -102,7 +117,7 @@ def main():
     ax.grid(alpha=0.3)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(out, dpi=120)
+    pc.save(fig, str(out), dpi=120)
     print(out)
 
 
