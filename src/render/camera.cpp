@@ -77,9 +77,13 @@ double workBlend(const Snapshot& snapshot) {
 
 namespace {
 
-// What the close views look at: the cut point near the work, the robot's own tool point away from it.
+// What the close views look at: the cut point while the tool is at it (within 0.2 m: the stand-off,
+// the advance, the cut), the robot's own tool point from 0.45 m (a close view half a metre off would
+// lose a saw more than that away from what it aims at), smooth between.
 Eigen::Vector3d workPoint(const Snapshot& snapshot) {
-  const double a = workBlend(snapshot);
+  const double d = (snapshot.cut_point_W_m - snapshot.tool_W_m).norm();
+  const double u = std::clamp((d - 0.2) / (0.45 - 0.2), 0.0, 1.0);
+  const double a = u * u * (3.0 - 2.0 * u);
   return (1.0 - a) * snapshot.cut_point_W_m + a * snapshot.tool_W_m;
 }
 

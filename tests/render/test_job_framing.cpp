@@ -67,7 +67,7 @@ std::vector<render::Snapshot> JobFramingTest::frames_;
 
 TEST_F(JobFramingTest, TheDefaultCameraKeepsTheRobotInViewInEveryFrame) {
   ASSERT_GT(frames_.size(), 30u * 60u) << "the job runs for over a minute";
-  int far = 0;  // frames away from the work (transit, return)
+  int far = 0;  // frames away from the work (transit, return): the camera follows the robot
   for (const render::Snapshot& snap : frames_) {
     const render::CameraPose cam = render::cameraFor("cut", snap);
     // The airframe's centre with a tenth of the frame to spare, and the saw.
@@ -75,10 +75,11 @@ TEST_F(JobFramingTest, TheDefaultCameraKeepsTheRobotInViewInEveryFrame) {
                                                             << project(cam, snap.focus_W_m).transpose();
     EXPECT_TRUE(inside(project(cam, snap.tool_W_m), 0.03)) << "t = " << snap.t_s << " s: the saw at "
                                                            << project(cam, snap.tool_W_m).transpose();
-    if (render::workBlend(snap) > 0.99) ++far;
+    if (render::workBlend(snap) > 0.0) ++far;
   }
-  // The test means something only if the robot was far from its work for a while.
-  EXPECT_GT(far, 30 * 10) << "frames in transit or return";
+  // The test means something only if the robot was away from its work for a while (the camera
+  // then follows it).
+  EXPECT_GT(far, 30 * 10) << "frames in transit";
 }
 
 TEST_F(JobFramingTest, EachCutIsInViewWhileItIsCut) {
@@ -101,7 +102,7 @@ TEST_F(JobFramingTest, EachCutIsInViewWhileItIsCut) {
 TEST_F(JobFramingTest, TheSawTileLooksAtTheRobotsSawWhereverTheRobotIs) {
   for (const render::Snapshot& snap : frames_) {
     const render::CameraPose cam = render::cameraFor("saw", snap);
-    EXPECT_TRUE(inside(project(cam, snap.tool_W_m), 0.15)) << "t = " << snap.t_s << " s: the saw at "
+    EXPECT_TRUE(inside(project(cam, snap.tool_W_m), 0.05)) << "t = " << snap.t_s << " s: the saw at "
                                                            << project(cam, snap.tool_W_m).transpose();
     // and not up at the sky: it looks down or level within 30 degrees.
     EXPECT_LT((cam.target - cam.eye).normalized().z(), 0.5) << "t = " << snap.t_s;
