@@ -7,7 +7,7 @@
 # which exports all core functions; no extension loader is needed.
 #
 # Debian packages: libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
-#   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev ffmpeg
+#   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev (the tests) libpng-dev ffmpeg
 #   libavformat-dev libavcodec-dev libswscale-dev libavutil-dev
 #   (not libopencv-dev: it pulls in highgui and Qt).
 
@@ -18,7 +18,8 @@ set(SKYPRUNE_RENDER_ROOT ${CMAKE_CURRENT_LIST_DIR}/..)
 set(skyprune_opencv_modules core imgproc imgcodecs)
 find_package(OpenCV QUIET COMPONENTS ${skyprune_opencv_modules})
 if(OpenCV_FOUND)
-  set(SKYPRUNE_OPENCV_LIBS opencv_core opencv_imgproc opencv_imgcodecs)
+  set(SKYPRUNE_OPENCV_LIBS opencv_core opencv_imgproc)
+  set(SKYPRUNE_OPENCV_IMGCODECS opencv_imgcodecs)
 else()
   find_path(SKYPRUNE_OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4)
   if(NOT SKYPRUNE_OPENCV_INCLUDE_DIR)
@@ -37,7 +38,11 @@ else()
         IMPORTED_LOCATION ${SKYPRUNE_OPENCV_${m}_LIBRARY}
         INTERFACE_INCLUDE_DIRECTORIES ${SKYPRUNE_OPENCV_INCLUDE_DIR})
     endif()
-    list(APPEND SKYPRUNE_OPENCV_LIBS skyprune::opencv_${m})
+    if(m STREQUAL "imgcodecs")
+      set(SKYPRUNE_OPENCV_IMGCODECS skyprune::opencv_${m})
+    else()
+      list(APPEND SKYPRUNE_OPENCV_LIBS skyprune::opencv_${m})
+    endif()
   endforeach()
   set(OpenCV_INCLUDE_DIRS ${SKYPRUNE_OPENCV_INCLUDE_DIR})
 endif()
@@ -45,6 +50,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SKYPRUNE_LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
 set(OpenGL_GL_PREFERENCE GLVND)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+# The video's PNG frames are written with libpng (render/png_writer.h), not OpenCV's imgcodecs:
+# loading imgcodecs brings GDAL, Poppler, GDCM and more, about 40 MB of resident memory. Only the
+# tests read images back with imgcodecs (SKYPRUNE_OPENCV_IMGCODECS).
+find_package(PNG REQUIRED)
 
 file(GLOB skyprune_render_srcs CONFIGURE_DEPENDS ${SKYPRUNE_RENDER_ROOT}/src/render/*.cpp)
 list(REMOVE_ITEM skyprune_render_srcs ${SKYPRUNE_RENDER_ROOT}/src/render/video_sink.cpp)
@@ -55,7 +64,7 @@ target_include_directories(skyprune_render SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_compile_options(skyprune_render PRIVATE ${SKYPRUNE_WARNINGS})
 target_link_libraries(skyprune_render
   PUBLIC skyprune_assets Eigen3::Eigen ${SKYPRUNE_OPENCV_LIBS}
-  PRIVATE OpenGL::OpenGL OpenGL::EGL PkgConfig::SKYPRUNE_LIBAV)
+  PRIVATE OpenGL::OpenGL OpenGL::EGL PkgConfig::SKYPRUNE_LIBAV PNG::PNG)
 
 # The video module the simulator loads when a run asks for a video (render/frame_sink.h): loading
 # OpenCV's video I/O and FFmpeg only then keeps every other process's start-up short.

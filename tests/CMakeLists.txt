@@ -67,7 +67,7 @@ file(GLOB render_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp
 add_executable(skyprune_render_tests ${render_srcs})
 target_compile_options(skyprune_render_tests PRIVATE ${SKYPRUNE_WARNINGS})
 target_compile_definitions(skyprune_render_tests PRIVATE SKYPRUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(skyprune_render_tests PRIVATE skyprune_sim skyprune_render GTest::gtest_main)
+target_link_libraries(skyprune_render_tests PRIVATE skyprune_sim skyprune_render ${SKYPRUNE_OPENCV_IMGCODECS} GTest::gtest_main)
 add_dependencies(skyprune_render_tests skyprune_video)
 gtest_discover_tests(skyprune_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60)
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <numbers>
 #include <string>
 #include <utility>
@@ -119,7 +120,8 @@ std::vector<std::pair<std::string, cv::Scalar>> infoRows(const Overlay& o) {
       {"phase: " + o.phase, kText},
       {fmt3("roll %+6.1f  pitch %+6.1f  yaw %+6.1f deg", e[0], e[1], e[2]), kText},
       {fmt3(" ref %+6.1f        %+6.1f      %+6.1f", ref[0], ref[1], ref[2]), kDim},
-      {"saw: " + o.saw_state + fmt("   blade %5.0f rad/s", o.blade_speed_radps), kText},
+      {"saw: " + o.saw_state + fmt("   blade %5.0f rad/s", std::abs(o.blade_speed_radps) < 0.5 ? 0.0 : o.blade_speed_radps),
+       kText},
       {fmt("cut force %6.1f N", o.cutting_force_N) +
            fmt2("   cut %4.1f / %4.1f mm", o.cut_depth_m * 1e3, o.cut_diameter_m * 1e3),
        kText},
@@ -251,7 +253,8 @@ void stripChart(cv::Mat& frame, const cv::Rect& r, const std::string& title, con
   // Time axis: round times in the window, and its name under the value labels.
   const int ty = plot.br().y + m.line * 3 / 4;
   text(panel, "t [s]", {m.pad, ty}, m, kDim, small);
-  for (double t : niceTicks(std::max(t0, 0.0), t1, 4)) {
+  for (double t : niceTicks(t0, t1, 4)) {
+    if (t < 0.0) continue;  // before the run: the window's empty start
     const std::string s = fmt(std::abs(t) < 10 ? "%.1f" : "%.0f", t);
     const int w = textWidth(s, m, small);
     const int tx = std::clamp(xOf(t) - w / 2, plot.x, plot.br().x - w);
@@ -327,16 +330,18 @@ void annotateComposite(cv::Mat& frame, const cv::Rect& tile, const Overlay& o) {
     fittedText(hud, o.checks_status, {m.pad, m.pad + m.line * (kInfoLines + 1) + m.line - m.line / 4},
                hud.cols / 2 - m.pad, m, fail ? cv::Scalar(90, 90, 255) : cv::Scalar(120, 230, 120));
   }
-  // The banners that are up, right-aligned on the status row and the rows above it.
-  int row = kInfoLines + 1;
+  // The banners that are up, right-aligned on the status row, the gap above it, then beside the saw
+  // and cut rows (the bar's row, kInfoLines - 1, stays clear).
+  const int rows[] = {kInfoLines + 1, kInfoLines, kInfoLines - 2, kInfoLines - 3};
+  std::size_t k = 0;
   for (const HudEvent& e : activeBanners(o.events, o.t_s)) {
-    if (row < kInfoLines - 1) break;
+    if (k == std::size(rows)) break;
+    const int row = rows[k++];
     const std::string s = bannerText(e);
     const int max_w = hud.cols / 2 - m.pad;
     const double scale = std::min(1.0, static_cast<double>(max_w) / std::max(1, textWidth(s, m)));
     text(hud, s, {hud.cols - m.pad - static_cast<int>(textWidth(s, m) * scale), m.pad + m.line * row + m.line - m.line / 4},
          m, eventColour(e.kind), scale);
-    --row;
   }
   Series roll{"roll", cv::Scalar(90, 90, 255), {}}, pitch{"pitch", cv::Scalar(90, 220, 90), {}},
       yaw{"yaw", cv::Scalar(255, 180, 90), {}};

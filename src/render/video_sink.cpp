@@ -2,10 +2,9 @@
 #include "render/annotate.h"
 #include "render/camera.h"
 #include "render/frame_sink.h"
+#include "render/png_writer.h"
 #include "render/renderer.h"
 #include "render/video_writer.h"
-
-#include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
 #include <cstdio>
@@ -89,7 +88,7 @@ class VideoSink final : public FrameSink {
       char name[32];
       std::snprintf(name, sizeof name, "frame_%06d.png", index);
       const std::filesystem::path tmp = frames_dir / (std::string(name) + ".tmp.png");
-      if (!cv::imwrite(tmp.string(), f)) throw std::runtime_error(tmp.string() + ": cannot write frame");
+      writePng(tmp, f);
       std::filesystem::rename(tmp, frames_dir / name);
     };
     if (writer_) {

@@ -64,6 +64,10 @@ struct VideoWriter::Codec {
     enc->time_base = av_inv_q(rate);
     enc->framerate = rate;
     enc->gop_size = std::max(1, static_cast<int>(std::lround(2.0 * fps)));  // a keyframe every 2 s: seekable
+    // One encoder thread: its own thread already runs beside the renderer, x264's frame threads
+    // would each hold frames (22 MB more at 720p on 2 cores, more on more), and the bytes of the
+    // file then do not depend on the machine's core count.
+    enc->thread_count = 1;
     enc->color_range = AVCOL_RANGE_MPEG;
     enc->colorspace = AVCOL_SPC_BT709;
     enc->color_primaries = AVCOL_PRI_BT709;
@@ -72,6 +76,11 @@ struct VideoWriter::Codec {
     AVDictionary* opts = nullptr;
     av_dict_set(&opts, "preset", s.preset.c_str(), 0);
     av_dict_set(&opts, "profile", "high", 0);
+    // Memory: x264's look-ahead and B-frames hold whole frames (about 3 MB each at 720p with its
+    // padding and half-size planes). 5 frames of look-ahead and one B-frame keep the macroblock tree
+    // (the file is 4 % larger than with the preset's 10 and 3 on the paper cut) at 50 MB less
+    // resident memory than the preset's own.
+    av_dict_set(&opts, "x264-params", "rc-lookahead=5:bframes=1:sync-lookahead=0", 0);
     av_dict_set(&opts, "crf", std::to_string(s.crf).c_str(), 0);
     const int opened = avcodec_open2(enc, codec, &opts);
     av_dict_free(&opts);
