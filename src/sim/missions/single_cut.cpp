@@ -79,9 +79,22 @@ class SingleCut final : public Mission {
     for (const auto& engine : scene_->engines) engine->beforeStep(t_s, dt_s);
   }
   std::optional<bool> afterStep(double t_next_s) override {
+    // The kerf as drawn before this step, for what a snap leaves (blade 0's; the video only).
+    const bool was_separated = cut_.separated();
+    if (!was_separated) {
+      if (auto m = kerfMark(scene_->engines[0]->status(), *scene_->tree, *scene_->saws[0], s_.robot.saws[0].blade.kerf_m)) {
+        last_kerf_ = m;
+      }
+    }
     for (const auto& engine : scene_->engines) engine->afterStep(t_next_s);
     shareSeparation(scene_->engines, t_next_s);
     cut_ = combinedCutStatus(scene_->engines);
+    if (!was_separated && cut_.separation == cutting::Separation::Snapped && last_kerf_) {
+      for (const physics::BranchPiece& piece : scene_->tree->pieces()) {
+        if (piece.name == "free") last_kerf_->T_W_piece = piece.mesh_pose_W;
+      }
+      snap_mark_ = last_kerf_;
+    }
     if (scene_->engines.size() > 1) {  // the peak of the summed force, as telemetry's cutting_force_N sums it
       peak_summed_force_N_ = std::max(peak_summed_force_N_, cut_.main_force_N);
       cut_.peak_main_force_N = peak_summed_force_N_;
@@ -144,6 +157,7 @@ class SingleCut final : public Mission {
     for (std::size_t i = 0; i < scene_->saws.size(); ++i) {
       addKerf(snap, scene_->engines[i]->status(), *scene_->tree, *scene_->saws[i], s_.robot.saws[i].blade.kerf_m);
     }
+    if (snap_mark_) addSnapMarks(snap, *snap_mark_, *scene_->tree);
   }
 
   void report(RunResult& r) const override {
@@ -168,6 +182,8 @@ class SingleCut final : public Mission {
   std::optional<CutScene> scene_;
   std::optional<CutMission> sequencer_;
   cutting::CutStatus cut_;  ///< the blades' cut combined (combinedCutStatus), after the last step
+  std::optional<KerfMark> last_kerf_;  ///< blade 0's kerf as last drawn before the separation (video)
+  std::optional<KerfMark> snap_mark_;  ///< set when the branch snapped: what the video draws of it
   double peak_summed_force_N_ = 0.0;  ///< several blades: the largest summed cutting force so far
   CutMission::Phase phase_ = CutMission::Phase::Settle;
   control::FeedController::Output feed_out_;
