@@ -62,6 +62,7 @@ TEST(Camera, NamedCamerasFrameTheirTargets) {
   s.focus_W_m = {2, 1, 1.5};
   s.robot_yaw_rad = std::numbers::pi / 2;  // heading +y
   s.cut_point_W_m = {2, 1.7, 1.4};
+  s.tool_W_m = {2, 1.65, 1.4};  // the saw at the cut
   const CameraPose chase = cameraFor("chase", s);
   EXPECT_LT(chase.eye.y(), s.focus_W_m.y() - 1.0);  // behind along the yaw
   EXPECT_NEAR(chase.eye.x(), s.focus_W_m.x(), 1e-9);
@@ -72,6 +73,11 @@ TEST(Camera, NamedCamerasFrameTheirTargets) {
   const CameraPose saw = cameraFor("saw", s);
   EXPECT_EQ(saw.target, s.cut_point_W_m);
   EXPECT_LT((saw.eye - s.cut_point_W_m).norm(), 1.0);
+  // The robot 3 m from the cut (a job's transit): the saw view looks at its own saw.
+  s.tool_W_m = {2, -1.3, 1.4};
+  const CameraPose saw_away = cameraFor("saw", s);
+  EXPECT_EQ(saw_away.target, s.tool_W_m);
+  EXPECT_LT((saw_away.eye - s.tool_W_m).norm(), 1.0);
 }
 
 TEST(Camera, UnknownNameListsTheNames) {
