@@ -40,11 +40,12 @@ class VideoSink final : public FrameSink {
     renderer_ = composite_ ? std::make_unique<Renderer>(o.width / 2, o.height / 2, msaa, shadow_px)
                            : std::make_unique<Renderer>(o.width, o.height, msaa, shadow_px);
     // The default camera carries an inset: the saw close up, so that the kerf reads, and after a
-    // separation the falling piece until it lies still. Without shadows: at 9 % of the frame's
-    // pixels a shadow map of its own would cost more than the view.
+    // separation the falling piece until it lies still. Without shadows or multisampling: at 9 % of
+    // the frame's pixels those passes would cost more than the view (with 4x multisampling the
+    // default video took 23 % more CPU on llvmpipe; without, the same as with no inset).
     if (o.camera == "cut") {
       inset_rect_ = insetRect(o.width, o.height);
-      inset_ = std::make_unique<Renderer>(inset_rect_.width, inset_rect_.height, msaa, 0);
+      inset_ = std::make_unique<Renderer>(inset_rect_.width, inset_rect_.height, 0, 0);
     }
     if (!o.file.empty()) {
       writer_ = std::make_unique<VideoWriter>(o.file.string(), o.width, o.height, frame_rate_hz,
