@@ -74,8 +74,53 @@ LineDistance::LineDistance(const std::vector<Eigen::Vector3d>& points_W_m) {
 LineDistance::~LineDistance() = default;
 
 double LineDistance::distance_m(const btCollisionObject& body, double beyond_m) const {
+  if (spans_.empty()) return std::numeric_limits<double>::infinity();
+  ++stats_.queries;
+  const btBroadphaseProxy* proxy = body.getBroadphaseHandle();
+  if (proxy == nullptr) return computed_m(body, beyond_m);  // in no world: nothing to know it by
+  const btTransform& T = body.getWorldTransform();
+  const btMatrix3x3& R = T.getBasis();
+  const btVector3& o = T.getOrigin();
+  Last& last = last_[&body];
+  if (last.proxy_id == proxy->m_uniqueId && std::isfinite(beyond_m)) {
+    // How far any point of the shape can have moved: |do| + |R1 - R0| reach, where the rotation's
+    // chord |R1 - R0| (spectral norm) is 2 sin(theta/2) = sqrt(3 - trace(R0^T R1)).
+    double trace = 0.0;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) trace += last.R_W[3 * r + c] * R[r][c];
+    }
+    const double chord = std::sqrt(std::max(0.0, 3.0 - trace));
+    const double moved_m =
+        std::sqrt((o.x() - last.origin_W_m[0]) * (o.x() - last.origin_W_m[0]) +
+                  (o.y() - last.origin_W_m[1]) * (o.y() - last.origin_W_m[1]) +
+                  (o.z() - last.origin_W_m[2]) * (o.z() - last.origin_W_m[2])) +
+        chord * last.reach_m;
+    const double bound_m = last.distance_m - moved_m;
+    if (bound_m > beyond_m + kBoundSlack_m) {
+      ++stats_.motion_bound;
+      return bound_m;
+    }
+  }
+  const double d_m = computed_m(body, beyond_m);
+  if (last.proxy_id != proxy->m_uniqueId) {
+    btTransform identity;
+    identity.setIdentity();
+    btVector3 lo, hi;
+    body.getCollisionShape()->getAabb(identity, lo, hi);
+    const btVector3 far(std::max(-lo.x(), hi.x()), std::max(-lo.y(), hi.y()), std::max(-lo.z(), hi.z()));
+    last.proxy_id = proxy->m_uniqueId;
+    last.reach_m = far.length();
+  }
+  last.distance_m = d_m;
+  for (int r = 0; r < 3; ++r) {
+    last.origin_W_m[r] = o[r];
+    for (int c = 0; c < 3; ++c) last.R_W[3 * r + c] = R[r][c];
+  }
+  return d_m;
+}
+
+double LineDistance::computed_m(const btCollisionObject& body, double beyond_m) const {
   double best = std::numeric_limits<double>::infinity();
-  if (spans_.empty()) return best;
   const btCollisionShape* shape = body.getCollisionShape();
   const btTransform& T_body = body.getWorldTransform();
   // The bounding box's lower bound first: far from the line, no GJK.
@@ -86,6 +131,7 @@ double LineDistance::distance_m(const btCollisionObject& body, double beyond_m) 
   double lower = std::numeric_limits<double>::infinity();
   for (const Span& s : spans_) lower = std::min(lower, pointSegment(centre, s.a, s.b) - half_diagonal);
   if (lower > beyond_m) return lower;
+  ++stats_.exact;
 
   // Per convex piece, the GJK only for the spans its own box could be nearer to than the best so
   // far: the span of the least bound first, then every span whose bound is below the best (by more

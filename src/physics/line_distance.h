@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include <memory>
+#include <unordered_map>
 #include <vector>
 
 class btCollisionObject;
@@ -22,19 +23,41 @@ class LineDistance {
   LineDistance& operator=(const LineDistance&) = delete;
 
   /// Closest distance (m) between the body's collision surface and the line's axis; 0 when they
-  /// touch. A body whose bounding box is farther than `beyond_m` from the line returns that box's
-  /// lower bound without the GJK query (callers that only need the distance when it is below a
-  /// bound pass that bound; +inf: always exact).
+  /// touch. Callers that only need the distance when it is below a bound pass that bound (+inf:
+  /// always exact): a body that is provably farther gets a lower bound above `beyond_m` instead,
+  /// without the GJK query. Two bounds are tried. First, the last answer for the same body (one in
+  /// a world: the same object and broadphase proxy) less how far any point of its shape can have
+  /// moved since (its origin's displacement plus the rotation's chord times the shape's reach from
+  /// its origin), used while it is above beyond_m + 1 mm, a slack that covers GJK's error
+  /// in the answer it starts from; then the body's bounding box. Whenever the exact distance is
+  /// below beyond_m it is computed and returned, the same bits as without either bound, so a running
+  /// minimum kept this way is exactly the minimum over every query.
   double distance_m(const btCollisionObject& body, double beyond_m) const;
   bool empty() const { return spans_.empty(); }
+  /// Queries answered so far: in all, by the motion bound, and by a GJK pass (the rest by the box).
+  struct Stats {
+    long queries = 0, motion_bound = 0, exact = 0;
+  };
+  Stats stats() const { return stats_; }
 
  private:
+  /// The last answer for one body and where the body was then.
+  struct Last {
+    int proxy_id = -1;
+    double distance_m = 0.0;
+    double reach_m = 0.0;  ///< farthest point of the shape (its local box's corners) from its origin
+    double origin_W_m[3] = {0.0, 0.0, 0.0};
+    double R_W[9] = {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
+  };
+  double computed_m(const btCollisionObject& body, double beyond_m) const;
   struct Span {
     Eigen::Vector3d a, b;
     std::unique_ptr<btCapsuleShapeX> shape;
   };
   std::vector<Span> spans_;
   mutable std::vector<double> bounds_;  ///< distance_m's scratch: each span's lower bound (m)
+  mutable std::unordered_map<const btCollisionObject*, Last> last_;
+  mutable Stats stats_;
 };
 
 }  // namespace skyprune::physics

@@ -67,17 +67,32 @@ Tree::Tree(World& world, const TreeParams& p) : world_(world), p_(p) {
   const Eigen::Vector3d trunk_base = turned ? Eigen::Vector3d(p.base_W_m.x() + trunk_offset.x(),
                                                               p.base_W_m.y() + trunk_offset.y(), 0.0)
                                             : Eigen::Vector3d(p.base_W_m.x() + p.trunk_offset_m, p.base_W_m.y(), 0.0);
-  const double trunk_top_z = p.base_W_m.z() + 1.5;
-  const std::vector<assets::MeshPart> tree_parts = {
-      assets::frustumMesh("trunk", trunk_base, Eigen::Vector3d(trunk_base.x(), trunk_base.y(), trunk_top_z),
-                          p.trunk_diameter_m / 2.0, p.trunk_diameter_m / 3.0, 20),
-      assets::frustumMesh("limb", p.base_W_m - Eigen::Vector3d(0.0, 0.0, p.limb_diameter_m / 2.0),
-                          Eigen::Vector3d(trunk_base.x(), trunk_base.y(), p.base_W_m.z() - p.limb_diameter_m / 2.0),
-                          p.limb_diameter_m / 2.0, p.limb_diameter_m / 2.0, 16)};
+  const double trunk_top_z = p.trunk_top_z_m.value_or(p.base_W_m.z() + 1.5);
+  std::vector<assets::MeshPart> tree_parts;
+  if (p.trunk != TreeParams::Trunk::None) {
+    tree_parts.push_back(assets::frustumMesh("trunk", trunk_base,
+                                             Eigen::Vector3d(trunk_base.x(), trunk_base.y(), trunk_top_z),
+                                             p.trunk_diameter_m / 2.0, p.trunk_diameter_m / 3.0, 20));
+  }
+  tree_parts.push_back(assets::frustumMesh(
+      "limb", p.base_W_m - Eigen::Vector3d(0.0, 0.0, p.limb_diameter_m / 2.0),
+      Eigen::Vector3d(trunk_base.x(), trunk_base.y(), p.base_W_m.z() - p.limb_diameter_m / 2.0),
+      p.limb_diameter_m / 2.0, p.limb_diameter_m / 2.0, 16));
   const std::string tree_path = (std::filesystem::path(p.mesh_dir) / "tree.obj").string();
   tree_mesh_path_ = tree_path;
-  assets::writeObj(tree_path, tree_parts, "skyprune tree: trunk and limb, world frame, metres");
-  static_tree_.shape = makeConvexHullCompound(assets::loadMeshFile(tree_path));
+  assets::writeObj(tree_path, tree_parts,
+                   p.trunk == TreeParams::Trunk::None ? "skyprune tree: limb, world frame, metres"
+                                                      : "skyprune tree: trunk and limb, world frame, metres");
+  const std::vector<assets::MeshPart> static_parts = assets::loadMeshFile(tree_path);
+  if (p.trunk == TreeParams::Trunk::Shared) {
+    // The trunk first in the file, the limb after it: two static bodies, the trunk of no tree part.
+    trunk_storage_.shape = makeConvexHullCompound({static_parts.front()});
+    trunk_body_ = makeBody(trunk_storage_, assets::MeshPart{}, Eigen::Isometry3d::Identity(), 0.0,
+                           Eigen::Vector3d::Zero(), collision::kStatic, collision::kAll ^ collision::kStatic, true, -1);
+    static_tree_.shape = makeConvexHullCompound({static_parts.begin() + 1, static_parts.end()});
+  } else {
+    static_tree_.shape = makeConvexHullCompound(static_parts);
+  }
   static_body_ = makeBody(static_tree_, assets::MeshPart{}, Eigen::Isometry3d::Identity(), 0.0, Eigen::Vector3d::Zero(),
                           collision::kStatic, collision::kAll ^ collision::kStatic, true);
 
@@ -111,22 +126,35 @@ void Tree::buildRigid() {
   seg.com_local = Eigen::Vector3d(0.0, 0.0, p_.branch_com_fraction * p_.branch_length_m);
   seg.mesh_path = branch_mesh_path_;
   Eigen::Isometry3d com_W = branch_frame_W_ * Eigen::Translation3d(seg.com_local);
-  seg.body = makeBody(seg.storage, transformed(branch_mesh_local_, Eigen::Isometry3d(Eigen::Translation3d(-seg.com_local))),
-                      com_W, p_.branch_mass_kg, rodInertia(p_.branch_mass_kg, p_.branch_length_m, p_.branch_diameter_m / 2.0),
+  const assets::MeshPart mesh = transformed(branch_mesh_local_, Eigen::Isometry3d(Eigen::Translation3d(-seg.com_local)));
+  cut_segment_ = 0;
+  if (p_.static_until_woken) {
+    // Static where it hangs, paired with no other static body (as a frozen chain's segment).
+    seg.body = makeBody(seg.storage, mesh, com_W, 0.0, Eigen::Vector3d::Zero(), collision::kBranch,
+                        collision::kAll ^ collision::kBlade ^ collision::kStatic, true);
+    segments_.push_back(std::move(seg));
+    resting_ = true;
+    return;
+  }
+  seg.body = makeBody(seg.storage, mesh, com_W, p_.branch_mass_kg,
+                      rodInertia(p_.branch_mass_kg, p_.branch_length_m, p_.branch_diameter_m / 2.0),
                       collision::kBranch, collision::kAll ^ collision::kBlade, true);
+  segments_.push_back(std::move(seg));
+  holdRigid();
+}
 
+void Tree::holdRigid() {
   // Held to the limb at its base.
+  btRigidBody& body = *segments_.front().body;
   btTransform in_branch;
   in_branch.setIdentity();
-  in_branch.setOrigin(toBt(-seg.com_local));
+  in_branch.setOrigin(toBt(-segments_.front().com_local));
   btTransform in_static;
   in_static.setIdentity();
   in_static.setOrigin(toBt(p_.base_W_m));
   in_static.setRotation(toBt(branch_frame_W_).getRotation());
-  joints_.push_back(std::make_unique<btFixedConstraint>(*seg.body, *static_body_, in_branch, in_static));
+  joints_.push_back(std::make_unique<btFixedConstraint>(body, *static_body_, in_branch, in_static));
   world_.dynamics().addConstraint(joints_.back().get(), true);
-  segments_.push_back(std::move(seg));
-  cut_segment_ = 0;
 }
 
 void Tree::buildChain() {
@@ -225,7 +253,7 @@ void Tree::buildChain() {
 Tree::~Tree() {
   if (before_step_id_ >= 0) world_.removeBeforeStep(before_step_id_);
   removeBranchBodies();
-  for (btRigidBody* b : {free_.get(), stump_.get(), static_body_.get()}) {
+  for (btRigidBody* b : {free_.get(), stump_.get(), static_body_.get(), trunk_body_.get()}) {
     if (b != nullptr) world_.dynamics().removeRigidBody(b);
   }
 }
@@ -242,6 +270,13 @@ void Tree::removeBranchBodies() {
 std::unique_ptr<btRigidBody> Tree::makeBody(Body& storage, const assets::MeshPart& mesh_local,
                                             const Eigen::Isometry3d& pose_W, double mass_kg,
                                             const Eigen::Vector3d& inertia, int group, int mask, bool held) {
+  return makeBody(storage, mesh_local, pose_W, mass_kg, inertia, group, mask, held, p_.tree_index);
+}
+
+std::unique_ptr<btRigidBody> Tree::makeBody(Body& storage, const assets::MeshPart& mesh_local,
+                                            const Eigen::Isometry3d& pose_W, double mass_kg,
+                                            const Eigen::Vector3d& inertia, int group, int mask, bool held,
+                                            int tree_part) {
   if (!mesh_local.vertices_m.empty()) storage.shape = makeConvexHullCompound({mesh_local});
   storage.motion = std::make_unique<btDefaultMotionState>(toBt(pose_W));
   btRigidBody::btRigidBodyConstructionInfo info(mass_kg, storage.motion.get(), storage.shape.compound.get(), toBt(inertia));
@@ -249,7 +284,7 @@ std::unique_ptr<btRigidBody> Tree::makeBody(Body& storage, const assets::MeshPar
   info.m_restitution = 0.1;
   auto body = std::make_unique<btRigidBody>(info);
   if (mass_kg > 0.0) body->setActivationState(DISABLE_DEACTIVATION);
-  if (p_.tree_index >= 0) setTreePart(*body, p_.tree_index, held);
+  if (tree_part >= 0) setTreePart(*body, tree_part, held);
   world_.dynamics().addRigidBody(body.get(), group, mask);
   return body;
 }
@@ -343,7 +378,24 @@ Eigen::Vector3d Tree::sectionMoment_W(double along_m) const {
 }
 
 void Tree::wake() {
-  if (separated_ || !p_.bending) return;
+  if (separated_) return;
+  if (resting_) {
+    // The rigid branch becomes the dynamic body on its fixed joint that it is from the start
+    // otherwise, at rest where it hung (the joint's frames are those it would have been built with).
+    btRigidBody& b = *segments_.front().body;
+    world_.dynamics().removeRigidBody(&b);
+    b.setCollisionFlags(b.getCollisionFlags() & ~btCollisionObject::CF_STATIC_OBJECT);
+    b.setMassProps(p_.branch_mass_kg, toBt(rodInertia(p_.branch_mass_kg, p_.branch_length_m, p_.branch_diameter_m / 2.0)));
+    b.updateInertiaTensor();
+    b.setLinearVelocity(btVector3(0.0, 0.0, 0.0));
+    b.setAngularVelocity(btVector3(0.0, 0.0, 0.0));
+    b.forceActivationState(DISABLE_DEACTIVATION);
+    world_.dynamics().addRigidBody(&b, collision::kBranch, collision::kAll ^ collision::kBlade);
+    resting_ = false;
+    holdRigid();
+    return;
+  }
+  if (!p_.bending) return;
   if (frozen_) thaw();
   for (Segment& s : segments_) s.body->activate(true);
 }
@@ -421,7 +473,7 @@ std::pair<double, double> Tree::partBeyond(double along_m) const {
 void Tree::applyForceAt_W(const Eigen::Vector3d& force_W_N, const Eigen::Vector3d& point_W_m, int segment) {
   if (separated_) return;
   btRigidBody& body = *segments_[static_cast<std::size_t>(segment)].body;
-  if (p_.bending && (frozen_ || !body.isActive())) wake();  // a force on a resting body would be lost
+  if (resting_ || (p_.bending && (frozen_ || !body.isActive()))) wake();  // a force on a resting body would be lost
   body.applyForce(toBt(force_W_N), toBt(point_W_m) - body.getCenterOfMassPosition());
 }
 

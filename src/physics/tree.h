@@ -50,6 +50,22 @@ struct TreeParams {
   /// Its number among the trees of one world (physics::setTreePart): the bodies held to different
   /// trees do not collide. -1 (the default): part of no numbered tree, filtered by nothing.
   int tree_index = -1;
+  /// Which static wood this Tree builds beside its branch. Own (the default): its trunk and its limb
+  /// as one static body. Shared: the trunk as a static body of its own, part of no numbered tree (it
+  /// meets the branches of every Tree of the scene as each one's own trunk would), and the limb.
+  /// None: the limb alone, another Tree of the scene carrying the trunk. Several branches of one
+  /// tree (a pruning job) build one trunk this way instead of one copy per branch.
+  enum class Trunk { Own, Shared, None };
+  Trunk trunk = Trunk::Own;
+  /// The trunk's top (m, W z); unset: 1.5 m above the branch's base. A trunk shared by several
+  /// branches reaches 1.5 m above the highest.
+  std::optional<double> trunk_top_z_m;
+  /// Rigid branch only: at rest it is a static body where it hangs (no fixed joint, nothing to
+  /// solve or integrate, no pair with other static bodies) until wake() or a force makes it the
+  /// dynamic body on its fixed joint it otherwise is from the start. A job's branches wait so, the
+  /// one being cut alone dynamic: the cut's physics is the same, the cost of a branch not touched
+  /// is nothing per step. false (the default): dynamic from the start.
+  bool static_until_woken = false;
   // Bending (docs/model.md, "Branches that bend").
   bool bending = true;            ///< false: one rigid body, as before bending was modelled
   /// Rigid segments of the chain, >= 1: at most this many, fewer where the chain's highest mode
@@ -121,8 +137,11 @@ class Tree {
   Eigen::Vector3d sectionMoment_W(double along_m) const;
   /// The chain as built (joints, segments); empty when rigid.
   const BeamChain& chain() const { return chain_; }
-  /// Wakes a chain at rest (something is about to touch it): a frozen chain becomes dynamic.
+  /// Wakes a chain at rest (something is about to touch it): a frozen chain becomes dynamic. A
+  /// rigid branch waiting static (TreeParams::static_until_woken) becomes dynamic on its fixed joint.
   void wake();
+  /// A rigid branch that waits static (TreeParams::static_until_woken) and has not been woken.
+  bool resting() const { return resting_; }
   /// The chain at rest is frozen: its segments static bodies (in the sag they rest in), its joints
   /// out of the world, so that a robot near it (whose bounding box overlaps it and would keep it
   /// awake in Bullet's island) costs nothing. It starts frozen, thaws on wake(), on a force or
@@ -155,6 +174,11 @@ class Tree {
   std::unique_ptr<btRigidBody> makeBody(Body& storage, const assets::MeshPart& mesh_local,
                                         const Eigen::Isometry3d& pose_W, double mass_kg,
                                         const Eigen::Vector3d& inertia, int group, int mask, bool held);
+  /// The same with the tree part given (setTreePart; -1: none) instead of TreeParams::tree_index.
+  std::unique_ptr<btRigidBody> makeBody(Body& storage, const assets::MeshPart& mesh_local,
+                                        const Eigen::Isometry3d& pose_W, double mass_kg,
+                                        const Eigen::Vector3d& inertia, int group, int mask, bool held,
+                                        int tree_part);
 
   struct Segment {
     Body storage;
@@ -163,6 +187,8 @@ class Tree {
     std::string mesh_path;                                ///< its part of the mesh, branch frame
   };
   void buildRigid();
+  /// The rigid branch's fixed joint to the limb, and the branch dynamic on it.
+  void holdRigid();
   void buildChain();
   /// The joints' springs and the wind's drag for the coming step (World::addBeforeStep).
   void applyBending();
@@ -178,7 +204,8 @@ class Tree {
   TreeParams p_;
   assets::MeshPart branch_mesh_local_;  ///< branch frame: base at the origin, axis +z
   Eigen::Isometry3d branch_frame_W_;
-  Body static_tree_;
+  Body static_tree_, trunk_storage_;
+  std::unique_ptr<btRigidBody> trunk_body_;  ///< Trunk::Shared: the trunk (static_body_ the limb)
   Body root_storage_, stump_storage_, free_storage_;
   std::unique_ptr<btRigidBody> static_body_;
   std::unique_ptr<btRigidBody> root_;  ///< bending: the piece between the limb and the first joint
@@ -189,6 +216,7 @@ class Tree {
   int before_step_id_ = -1;
   long steps_ = 0;  ///< World steps since the tree was built (the wind's clock)
   bool frozen_ = false;
+  bool resting_ = false;  ///< rigid, waiting static (TreeParams::static_until_woken)
   std::unique_ptr<btRigidBody> stump_, free_;
   bool separated_ = false;
   std::string stump_mesh_path_, free_mesh_path_, branch_mesh_path_, tree_mesh_path_, root_mesh_path_;

@@ -66,6 +66,10 @@ struct TreeFilter : btOverlapFilterCallback {
     const auto* oa = static_cast<const btCollisionObject*>(a->m_clientObject);
     const auto* ob = static_cast<const btCollisionObject*>(b->m_clientObject);
     if (oa == nullptr || ob == nullptr) return true;
+    // Two static bodies are never dispatched (Bullet's dispatcher skips pairs of inactive bodies),
+    // but their pair would be kept and walked every step: n static branches crowded together made
+    // n^2 of them. A body that turns dynamic re-enters the world and is paired afresh.
+    if (oa->isStaticObject() && ob->isStaticObject()) return false;
     if (!heldToTwoTrees(oa, ob)) return true;
     // The broadphase asks again whenever it meets the pair (every step for boxes that overlap):
     // the answer of the first time, by the proxies' ids.

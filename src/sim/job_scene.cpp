@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace skyprune::sim {
@@ -89,6 +90,10 @@ JobScene buildJobScene(physics::World& world, const Scenario& s, const std::file
   JobScene scene;
   scene.geometry = jobGeometry(s);
   scene.saw = std::make_unique<physics::SawBody>(world, sawBodyParams(s));
+  // One trunk for every branch (the first tree carries it, up to kTrunkAboveBase_m above the highest
+  // base: the union of the trunks each branch's tree would have), one limb per branch.
+  double top_z_m = -std::numeric_limits<double>::infinity();
+  for (const JobTarget& t : scene.geometry.targets) top_z_m = std::max(top_z_m, t.base_W_m.z() + kTrunkAboveBase_m);
   for (const JobTarget& t : scene.geometry.targets) {
     const BranchConfig& b = t.local.branch;
     physics::TreeParams tp;
@@ -106,6 +111,11 @@ JobScene buildJobScene(physics::World& world, const Scenario& s, const std::file
     tp.branch_mesh_path = b.mesh;
     tp.joint_at_m = b.cut_height_m;  // the joint that carries the cut section's moment
     tp.tree_index = t.branch;  // what is held to one tree does not collide with another's
+    tp.trunk = scene.trees.empty() ? physics::TreeParams::Trunk::Shared : physics::TreeParams::Trunk::None;
+    tp.trunk_top_z_m = top_z_m;
+    // Static until the cut wakes it (1 cm before the blade reaches the bark): one branch dynamic at
+    // a time, the others cost nothing per step.
+    tp.static_until_woken = true;
     const cutting::CutEngineParams ep = cutEngineParams(t.local);
     setWoodParams(tp, s, ep);
     scene.trees.push_back(std::make_unique<physics::Tree>(world, tp));

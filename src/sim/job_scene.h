@@ -47,7 +47,11 @@ JobGeometry jobGeometry(const Scenario& s);
 struct JobScene {
   // Creation order: the saw, the trees, the engines (kerf joints) go in reverse.
   std::unique_ptr<physics::SawBody> saw;
-  std::vector<std::unique_ptr<physics::Tree>> trees;  ///< one per branch, in tree.branches order
+  /// One per branch, in tree.branches order: the first carries the one trunk (TreeParams::Trunk::
+  /// Shared), every one its limb and branch. A branch is a static body until its engine wakes it
+  /// (1 cm before the blade reaches the bark, or a force on it): then the dynamic body on its fixed
+  /// joint that a single cut's branch is, so only the branch being cut is stepped.
+  std::vector<std::unique_ptr<physics::Tree>> trees;
   std::vector<std::unique_ptr<cutting::CutEngine>> engines;
   std::unique_ptr<physics::LineDistance> line;
   JobGeometry geometry;
