@@ -95,12 +95,19 @@ double LineDistance::distance_m(const btCollisionObject& body, double beyond_m) 
                   (o.y() - last.origin_W_m[1]) * (o.y() - last.origin_W_m[1]) +
                   (o.z() - last.origin_W_m[2]) * (o.z() - last.origin_W_m[2])) +
         chord * last.reach_m;
+    if (moved_m == 0.0 && last.exact) {
+      // Not moved at all (a piece asleep on the ground): the exact answer is the last one, bit for
+      // bit (the same query on the same pose).
+      ++stats_.motion_bound;
+      return last.distance_m;
+    }
     const double bound_m = last.distance_m - moved_m;
     if (bound_m > beyond_m + kBoundSlack_m) {
       ++stats_.motion_bound;
       return bound_m;
     }
   }
+  const long exact_before = stats_.exact;
   const double d_m = computed_m(body, beyond_m);
   if (last.proxy_id != proxy->m_uniqueId) {
     btTransform identity;
@@ -112,6 +119,7 @@ double LineDistance::distance_m(const btCollisionObject& body, double beyond_m) 
     last.reach_m = far.length();
   }
   last.distance_m = d_m;
+  last.exact = stats_.exact != exact_before;  // not the box's lower bound
   for (int r = 0; r < 3; ++r) {
     last.origin_W_m[r] = o[r];
     for (int c = 0; c < 3; ++c) last.R_W[3 * r + c] = R[r][c];

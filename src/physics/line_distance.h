@@ -29,7 +29,8 @@ class LineDistance {
   /// a world: the same object and broadphase proxy) less how far any point of its shape can have
   /// moved since (its origin's displacement plus the rotation's chord times the shape's reach from
   /// its origin), used while it is above beyond_m + 1 mm, a slack that covers GJK's error
-  /// in the answer it starts from; then the body's bounding box. Whenever the exact distance is
+  /// in the answer it starts from (a body that has not moved at all gets its last exact answer
+  /// again); then the body's bounding box. Whenever the exact distance is
   /// below beyond_m it is computed and returned, the same bits as without either bound, so a running
   /// minimum kept this way is exactly the minimum over every query.
   double distance_m(const btCollisionObject& body, double beyond_m) const;
@@ -45,6 +46,7 @@ class LineDistance {
   struct Last {
     int proxy_id = -1;
     double distance_m = 0.0;
+    bool exact = false;    ///< distance_m is the GJK's answer (not the box's lower bound)
     double reach_m = 0.0;  ///< farthest point of the shape (its local box's corners) from its origin
     double origin_W_m[3] = {0.0, 0.0, 0.0};
     double R_W[9] = {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};

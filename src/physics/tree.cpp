@@ -510,6 +510,7 @@ void Tree::separate(const Eigen::Vector3d& point_W_m, const Eigen::Vector3d& nor
   const auto [mass_kg, com_along_m] = partBeyond(along_m);
   const Eigen::Vector3d com_local(0.0, 0.0, com_along_m);
   free_com_local_ = com_local;
+  free_radius_m_ = diameterAt_m(along_m) / 2.0;
   const assets::MeshPart free_mesh = assets::loadMeshFile(free_mesh_path_).front();
   free_ = makeBody(free_storage_, transformed(free_mesh, Eigen::Isometry3d(Eigen::Translation3d(-com_local))),
                    T_W_branch * Eigen::Translation3d(com_local), std::max(mass_kg, 1e-3),
@@ -525,6 +526,25 @@ void Tree::separate(const Eigen::Vector3d& point_W_m, const Eigen::Vector3d& nor
   // speed, and would never sleep below that (tests/physics/test_piece_rest.cpp).
   free_->forceActivationState(ACTIVE_TAG);
   free_->setSleepingThresholds(0.05, 0.3);
+}
+
+bool Tree::settlePiece(double max_speed_mps) {
+  if (!free_) return false;
+  if (piece_settled_) return true;
+  btRigidBody& b = *free_;
+  const bool asleep = b.getActivationState() == ISLAND_SLEEPING;
+  const bool lying = b.getCenterOfMassPosition().z() < free_radius_m_ + 0.02;
+  if (!asleep && !(lying && b.getLinearVelocity().length() < max_speed_mps)) return false;
+  world_.dynamics().removeRigidBody(&b);
+  b.setLinearVelocity(btVector3(0.0, 0.0, 0.0));
+  b.setAngularVelocity(btVector3(0.0, 0.0, 0.0));
+  b.setMassProps(0.0, btVector3(0.0, 0.0, 0.0));
+  b.setCollisionFlags(b.getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
+  b.updateInertiaTensor();
+  // Wood on the ground: it meets the airframe and other pieces, not the ground or other statics.
+  world_.dynamics().addRigidBody(&b, collision::kBranch, collision::kAll ^ collision::kBlade ^ collision::kStatic);
+  piece_settled_ = true;
+  return true;
 }
 
 std::vector<BranchPiece> Tree::pieces() const {

@@ -160,6 +160,15 @@ class Tree {
   void applyForceAt_W(const Eigen::Vector3d& force_W_N, const Eigen::Vector3d& point_W_m, int segment);
   std::vector<BranchPiece> pieces() const;
   const btRigidBody* freePiece() const { return free_.get(); }
+  /// Makes the free piece a static body where it lies, if it lies on the ground (World's, top face
+  /// at z = 0: its centre of mass within its section's radius at the cut and 2 cm of it) slower
+  /// than max_speed_mps, or sleeps; returns whether it is static (now or already). For a piece
+  /// whose cut is over: Bullet lets a piece at rest sleep, but one that rolls on the ground (nothing
+  /// in the model resists rolling) never does and would be stepped to the end of the run. A piece
+  /// still falling, or leaning on the tree, is left as it is. Once static it still meets dynamic
+  /// bodies (the airframe, other pieces) as a static body does.
+  bool settlePiece(double max_speed_mps);
+  bool pieceSettled() const { return piece_settled_; }
   /// The stump left on the limb after the cut (static), null before it.
   btRigidBody* stump() { return stump_.get(); }
   /// The static trunk-and-limb mesh (world frame).
@@ -219,8 +228,10 @@ class Tree {
   bool resting_ = false;  ///< rigid, waiting static (TreeParams::static_until_woken)
   std::unique_ptr<btRigidBody> stump_, free_;
   bool separated_ = false;
+  bool piece_settled_ = false;
   std::string stump_mesh_path_, free_mesh_path_, branch_mesh_path_, tree_mesh_path_, root_mesh_path_;
   Eigen::Vector3d free_com_local_ = Eigen::Vector3d::Zero();
+  double free_radius_m_ = 0.0;  ///< the free piece's section at the cut
 };
 
 }  // namespace skyprune::physics

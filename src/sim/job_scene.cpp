@@ -125,4 +125,10 @@ JobScene buildJobScene(physics::World& world, const Scenario& s, const std::file
   return scene;
 }
 
+void settlePieces(JobScene& scene, int live_branch) {
+  for (std::size_t i = 0; i < scene.trees.size(); ++i) {
+    if (static_cast<int>(i) != live_branch) scene.trees[i]->settlePiece(kSettledPieceSpeed_mps);
+  }
+}
+
 }  // namespace skyprune::sim

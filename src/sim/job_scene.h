@@ -61,4 +61,12 @@ struct JobScene {
 /// mesh_dir/branch<i>.
 JobScene buildJobScene(physics::World& world, const Scenario& s, const std::filesystem::path& mesh_dir);
 
+/// A piece cut off a branch other than `live_branch` (the target flown to now; -1: none) whose
+/// centre of mass is slower than this is made static where it lies (physics::Tree::settlePiece).
+inline constexpr double kSettledPieceSpeed_mps = 0.25;
+/// Called as the job moves on (to its next target or home): the pieces of the targets done with
+/// that are nearly still stop costing a step each (one that rolls on the ground would never sleep);
+/// one still falling or bouncing is left to the next call.
+void settlePieces(JobScene& scene, int live_branch);
+
 }  // namespace skyprune::sim

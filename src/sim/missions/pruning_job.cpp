@@ -77,6 +77,8 @@ class PruningJob final : public Mission {
       if (plan.missed) live.markMissed(tick.t_s);
     }
     phase_ = plan.phase;
+    // Moving on: the pieces of the targets done with, once still, become static where they lie.
+    if (plan.target != target_) settlePieces(*scene_, plan.target);
     target_ = plan.target;
     // The feed is the point in a cut: no feed-forward cancels it. The heading is the job's.
     t.a_ref_W_mps2 = feedForward_W_mps2(tick.readings.q_WB, 0.0, s_.robot.mass_kg);
