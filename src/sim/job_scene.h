@@ -47,7 +47,11 @@ JobGeometry jobGeometry(const Scenario& s);
 struct JobScene {
   // Creation order: the saw, the trees, the engines (kerf joints) go in reverse.
   std::unique_ptr<physics::SawBody> saw;
-  std::vector<std::unique_ptr<physics::Tree>> trees;  ///< one per branch, in tree.branches order
+  /// One per branch, in tree.branches order: the first carries the one trunk (TreeParams::Trunk::
+  /// Shared), every one its limb and branch. A branch is a static body until its engine wakes it
+  /// (1 cm before the blade reaches the bark, or a force on it): then the dynamic body on its fixed
+  /// joint that a single cut's branch is, so only the branch being cut is stepped.
+  std::vector<std::unique_ptr<physics::Tree>> trees;
   std::vector<std::unique_ptr<cutting::CutEngine>> engines;
   std::unique_ptr<physics::LineDistance> line;
   JobGeometry geometry;
@@ -56,5 +60,13 @@ struct JobScene {
 /// Builds the scene into a world that already has the airframe; branch i's meshes go to
 /// mesh_dir/branch<i>.
 JobScene buildJobScene(physics::World& world, const Scenario& s, const std::filesystem::path& mesh_dir);
+
+/// A piece cut off a branch other than `live_branch` (the target flown to now; -1: none) whose
+/// centre of mass is slower than this is made static where it lies (physics::Tree::settlePiece).
+inline constexpr double kSettledPieceSpeed_mps = 0.25;
+/// Called as the job moves on (to its next target or home): the pieces of the targets done with
+/// that are nearly still stop costing a step each (one that rolls on the ground would never sleep);
+/// one still falling or bouncing is left to the next call.
+void settlePieces(JobScene& scene, int live_branch);
 
 }  // namespace skyprune::sim
