@@ -110,14 +110,16 @@ foreach(scn ${shipped_scenarios})
   set_tests_properties(scenario.${scn_name} PROPERTIES LABELS scenario TIMEOUT 300)
 endforeach()
 # The ends of physics.rate_hz's range: every shipped scenario passes its checks at 500 Hz and at
-# 10 kHz as it does at 1 kHz (label scenario). The corridor scenarios are left out: five minutes of
-# flight each, at 10 kHz about five minutes of CPU each; their transits and cuts are the pruning
-# job's, which the job scenarios cover at both rates.
-set(rate_scenarios ${shipped_scenarios})
-list(FILTER rate_scenarios EXCLUDE REGEX "/corridor_[^/]*\\.yaml$")
+# 10 kHz as it does at 1 kHz (label scenario). At 10 kHz the corridor scenarios are left out:
+# corridor_two_spans's piece of branch 6 then falls to 0.50 m of the line, inside its clearance
+# (pieces_clear_of_line fails; at 500 Hz and 1 kHz it does not): the plan's fall path is checked
+# at one rate, the fall itself differs; not understood yet (README, "Clearing a corridor").
+set(rate_scenarios_10000 ${shipped_scenarios})
+list(FILTER rate_scenarios_10000 EXCLUDE REGEX "/corridor_[^/]*\\.yaml$")
+set(rate_scenarios_500 ${shipped_scenarios})
 foreach(rate 500 10000)
   add_test(NAME scenario.all_at_physics_${rate}Hz
-           COMMAND $<TARGET_FILE:skyprune> check ${rate_scenarios} --set physics.rate_hz=${rate} -j 2
+           COMMAND $<TARGET_FILE:skyprune> check ${rate_scenarios_${rate}} --set physics.rate_hz=${rate} -j 2
                    --out ${CMAKE_CURRENT_BINARY_DIR}/scenario_runs_${rate}Hz)
   set_tests_properties(scenario.all_at_physics_${rate}Hz PROPERTIES LABELS scenario TIMEOUT 900)
 endforeach()
