@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -41,7 +43,8 @@ class JobFramingTest : public ::testing::Test {
     const std::filesystem::path root = SKYPRUNE_SOURCE_DIR;
     scenario_ = std::make_unique<Scenario>(loadScenario(root / "scenarios/job_three_branches.yaml"));
     RunOptions o;
-    o.out_dir = std::filesystem::temp_directory_path() / "skyprune_test_job_framing";
+    // One folder per process: ctest runs each test in its own process, several at once.
+    o.out_dir = std::filesystem::temp_directory_path() / ("skyprune_test_job_framing_" + std::to_string(::getpid()));
     VideoOptions v;
     v.mp4 = false;  // the snapshots are what the test needs; the sink renders them tiny
     v.width = 64;

@@ -8,17 +8,33 @@
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <vector>
 
 namespace skyprune {
 namespace {
 
+/// The folders this process made, removed when it ends.
+struct TempDirs {
+  std::vector<std::filesystem::path> dirs;
+  ~TempDirs() {
+    std::error_code ec;
+    for (const auto& d : dirs) std::filesystem::remove_all(d, ec);
+  }
+};
+
 std::filesystem::path freshDir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("skyprune_replay_test_" + name);
+  static TempDirs made;
+  // One folder per process: ctest runs each test in its own process, several at once.
+  const auto d = std::filesystem::temp_directory_path() /
+                 ("skyprune_replay_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
+  made.dirs.push_back(d);
   return d;
 }
 
