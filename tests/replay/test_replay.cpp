@@ -14,6 +14,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <set>
 #include <vector>
 
 namespace skyprune {
@@ -135,6 +136,22 @@ TEST(Poses, BendingBranchHasItsSegmentsAndRerunsAreByteIdentical) {
   EXPECT_GE(segments, 2);
   EXPECT_NE(track(p, "tree0/branch_root"), nullptr);
   EXPECT_NE(track(p, "tree0/piece"), nullptr);
+}
+
+TEST(Poses, CorridorRunHasEveryTreeOfItsGeneratedCrown) {
+  // clear_corridor flies a pruning job on a generated tree: its poses hold every branch's tree, as a
+  // job's do (the mission passes the job's bodies on), not the airframe alone.
+  const auto d = freshDir("corridor");
+  const sim::Scenario s = sim::loadScenario(
+      std::filesystem::path(SKYPRUNE_SOURCE_DIR) / "scenarios/corridor_small_tree.yaml", {"duration_s=5.0"});
+  sim::runScenario(s, {d, {}, {}, {}, {}});
+  const replay::Poses p = replay::readPoses(d / "poses.bin");
+  std::set<int> trees;
+  for (const replay::BodyTrack& t : p.bodies) {
+    if (t.tree >= 0) trees.insert(t.tree);
+  }
+  EXPECT_EQ(trees.size(), 10u) << "corridor_small_tree generates 10 branches, one job tree each";
+  EXPECT_NE(track(p, "blade0"), nullptr);
 }
 
 TEST(Gltf, LoadsBackWithANodePerBodyTheRunsDurationAndItsPoses) {

@@ -133,6 +133,7 @@ class ClearCorridor final : public Mission {
   std::optional<double> endTime_s() const override { return job_->endTime_s(); }
   const cutting::CutStatus* cutStatus() const override { return job_->cutStatus(); }
   void addToSnapshot(render::Snapshot& snap) const override { job_->addToSnapshot(snap); }
+  void addPoses(std::vector<PoseBody>& out) const override { job_->addPoses(out); }
   void report(RunResult& r) const override { job_->report(r); }
   void addSummary(nlohmann::ordered_json& summary, const RunResult& r) const override;
 
