@@ -47,6 +47,28 @@ assets::MeshPart transformed(const assets::MeshPart& m, const Eigen::Isometry3d&
   for (Eigen::Vector3d& v : out.vertices_m) v = T * v;
   return out;
 }
+/// Takes b out of the world and puts it back as a static body at rest where it is: wood that waits
+/// (a frozen chain, a settled piece). It meets the airframe and other wood, not the blade (the cut
+/// model's) or other static bodies.
+void makeStatic(btDiscreteDynamicsWorld& world, btRigidBody& b) {
+  world.removeRigidBody(&b);
+  b.setLinearVelocity(btVector3(0.0, 0.0, 0.0));
+  b.setAngularVelocity(btVector3(0.0, 0.0, 0.0));
+  b.setMassProps(0.0, btVector3(0.0, 0.0, 0.0));
+  b.setCollisionFlags(b.getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
+  b.updateInertiaTensor();
+  world.addRigidBody(&b, collision::kBranch, collision::kAll ^ collision::kBlade ^ collision::kStatic);
+}
+
+/// The reverse: b back in the world as dynamic wood of the given mass and principal inertia.
+void makeDynamic(btDiscreteDynamicsWorld& world, btRigidBody& b, double mass_kg, const btVector3& inertia) {
+  world.removeRigidBody(&b);
+  b.setCollisionFlags(b.getCollisionFlags() & ~btCollisionObject::CF_STATIC_OBJECT);
+  b.setMassProps(mass_kg, inertia);
+  b.updateInertiaTensor();
+  world.addRigidBody(&b, collision::kBranch, collision::kAll ^ collision::kBlade);
+}
+
 }  // namespace
 
 Tree::Tree(World& world, const TreeParams& p) : world_(world), p_(p) {
@@ -383,14 +405,11 @@ void Tree::wake() {
     // The rigid branch becomes the dynamic body on its fixed joint that it is from the start
     // otherwise, at rest where it hung (the joint's frames are those it would have been built with).
     btRigidBody& b = *segments_.front().body;
-    world_.dynamics().removeRigidBody(&b);
-    b.setCollisionFlags(b.getCollisionFlags() & ~btCollisionObject::CF_STATIC_OBJECT);
-    b.setMassProps(p_.branch_mass_kg, toBt(rodInertia(p_.branch_mass_kg, p_.branch_length_m, p_.branch_diameter_m / 2.0)));
-    b.updateInertiaTensor();
     b.setLinearVelocity(btVector3(0.0, 0.0, 0.0));
     b.setAngularVelocity(btVector3(0.0, 0.0, 0.0));
+    makeDynamic(world_.dynamics(), b, p_.branch_mass_kg,
+                toBt(rodInertia(p_.branch_mass_kg, p_.branch_length_m, p_.branch_diameter_m / 2.0)));
     b.forceActivationState(DISABLE_DEACTIVATION);
-    world_.dynamics().addRigidBody(&b, collision::kBranch, collision::kAll ^ collision::kBlade);
     resting_ = false;
     holdRigid();
     return;
@@ -403,16 +422,7 @@ void Tree::wake() {
 void Tree::freeze() {
   if (frozen_ || separated_) return;
   for (auto it = joints_.rbegin(); it != joints_.rend(); ++it) world_.dynamics().removeConstraint(it->get());
-  for (Segment& s : segments_) {
-    btRigidBody& b = *s.body;
-    world_.dynamics().removeRigidBody(&b);
-    b.setLinearVelocity(btVector3(0.0, 0.0, 0.0));
-    b.setAngularVelocity(btVector3(0.0, 0.0, 0.0));
-    b.setMassProps(0.0, btVector3(0.0, 0.0, 0.0));
-    b.setCollisionFlags(b.getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
-    b.updateInertiaTensor();
-    world_.dynamics().addRigidBody(&b, collision::kBranch, collision::kAll ^ collision::kBlade ^ collision::kStatic);
-  }
+  for (Segment& s : segments_) makeStatic(world_.dynamics(), *s.body);
   frozen_ = true;
 }
 
@@ -421,11 +431,7 @@ void Tree::thaw() {
   for (std::size_t j = 0; j < segments_.size(); ++j) {
     btRigidBody& b = *segments_[j].body;
     const ChainSegment& cs = chain_.segments[j];
-    world_.dynamics().removeRigidBody(&b);
-    b.setCollisionFlags(b.getCollisionFlags() & ~btCollisionObject::CF_STATIC_OBJECT);
-    b.setMassProps(cs.mass_kg, btVector3(cs.inertia_perp_kgm2, cs.inertia_perp_kgm2, cs.inertia_axial_kgm2));
-    b.updateInertiaTensor();
-    world_.dynamics().addRigidBody(&b, collision::kBranch, collision::kAll ^ collision::kBlade);
+    makeDynamic(world_.dynamics(), b, cs.mass_kg, btVector3(cs.inertia_perp_kgm2, cs.inertia_perp_kgm2, cs.inertia_axial_kgm2));
     b.forceActivationState(ACTIVE_TAG);
     b.setDeactivationTime(0.0);
   }
@@ -535,14 +541,7 @@ bool Tree::settlePiece(double max_speed_mps) {
   const bool asleep = b.getActivationState() == ISLAND_SLEEPING;
   const bool lying = b.getCenterOfMassPosition().z() < free_radius_m_ + 0.02;
   if (!asleep && !(lying && b.getLinearVelocity().length() < max_speed_mps)) return false;
-  world_.dynamics().removeRigidBody(&b);
-  b.setLinearVelocity(btVector3(0.0, 0.0, 0.0));
-  b.setAngularVelocity(btVector3(0.0, 0.0, 0.0));
-  b.setMassProps(0.0, btVector3(0.0, 0.0, 0.0));
-  b.setCollisionFlags(b.getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
-  b.updateInertiaTensor();
-  // Wood on the ground: it meets the airframe and other pieces, not the ground or other statics.
-  world_.dynamics().addRigidBody(&b, collision::kBranch, collision::kAll ^ collision::kBlade ^ collision::kStatic);
+  makeStatic(world_.dynamics(), b);  // wood on the ground: it meets the airframe and other pieces
   piece_settled_ = true;
   return true;
 }

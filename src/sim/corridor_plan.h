@@ -61,8 +61,9 @@ struct CutChoice {
   std::string reason;         ///< empty when ok: corridor_at_parent | within_stub | beyond_saw_depth | beyond_saw_power
 };
 /// The cut nearest the tip whose stump [0, along] keeps out of clearance + margin: at the first
-/// point (from the base) where the surface comes within clearance + margin of the line. It must
-/// leave a stub of at least stub_m and be within the saw's depth and power at its diameter.
+/// point (from the base) where the surface comes within clearance + margin of the line. At least
+/// stub_m of the branch must stand from its parent, and the saw's depth and power must take the
+/// diameter there.
 CutChoice chooseCut(const BranchAxis& b, const std::vector<Eigen::Vector3d>& line, const CutRules& rules);
 
 /// The piece beyond a cut as it falls: its centre of mass drops straight down to the ground while

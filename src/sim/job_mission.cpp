@@ -214,103 +214,109 @@ JobMission::Output JobMission::update(const Input& in, double dt_s) {
   out.yaw_rad = yaw_hold_rad_;
   out.phase = Phase::Hover;
 
-  if (stage_ == Stage::Transit || stage_ == Stage::Return) {
-    const auto [s_m, v_mps] = trapezoid(route_.length_m, route_speed_mps_, route_accel_mps2_, in.t_s - route_start_s_);
-    const RoutePoint rp = pointAlong(route_, s_m, v_mps);
-    out.p_ref_W_m = rp.p_W_m;
-    out.v_ref_W_mps = rp.v_W_mps;
-    const bool moving = s_m < route_.length_m;
-    out.yaw_rad = yaw_from_rad_ + yaw_delta_rad_ * (moving ? rp.fraction : 1.0);
-    out.yaw_rate_radps = moving && route_.length_m > 0.0 ? yaw_delta_rad_ * v_mps / route_.length_m : 0.0;
-    out.phase = stage_ == Stage::Transit ? Phase::Transit : Phase::Return;
-    hold_W_m_ = out.p_ref_W_m;
-    yaw_hold_rad_ = out.yaw_rad;
-    const bool arrived = !moving && (in.p_W_m - route_.points_W_m.back()).norm() < kArrive_m &&
-                         in.v_W_mps.norm() < kArriveSpeed_mps;
-    if (arrived && stage_ == Stage::Transit && !creeping_) {
-      // At the approach point: creep the last stretch to the stand-off, facing the trunk.
-      const JobTarget& t = g_.targets[static_cast<std::size_t>(current_)];
-      Route creep;
-      creep.clear = true;
-      creep.points_W_m = {route_.points_W_m.back(), t.standoff_W_m};
-      creep.length_m = (t.standoff_W_m - route_.points_W_m.back()).norm();
-      beginTransit(in.t_s, creep, t.yaw_rad, true);
-    } else if (arrived && stage_ == Stage::Transit) {
-      const JobTarget& t = g_.targets[static_cast<std::size_t>(current_)];
-      visits_.back().arrive_s = in.t_s;
-      cut_.emplace(t.local, t.geometry_T, no_load_speed_radps_);
-      cut_start_s_ = in.t_s;
-      stage_ = Stage::Cutting;
-    } else if (arrived && swap_pending_) {
-      // Home for a fresh battery: the swap takes swap_time_s at the start point.
-      swap_pending_ = false;
-      stage_ = Stage::Swap;
-      swap_start_s_ = in.t_s;
-    } else if (arrived) {
-      stage_ = Stage::Done;
-      finished_s_ = in.t_s;
-    }
-    return out;
+  switch (stage_) {
+    case Stage::Transit:
+    case Stage::Return: flyRoute(in, out); break;
+    case Stage::Swap: swapBattery(in); break;
+    case Stage::Cutting: flyCut(in, dt_s, out); break;
+    case Stage::Done: break;  // hover where the job ended
   }
-  if (stage_ == Stage::Swap) {
-    // The swap is flown as a hover at the start point (a landing is not modelled): what it draws
-    // counts in the job's energy but against neither battery.
-    battery_start_Wh_ = in.energy_Wh;
-    if (in.t_s - swap_start_s_ >= plan_.swap_time_s) {
-      ++sortie_;
-      battery_start_Wh_ = in.energy_Wh;
-      fresh_battery_ = true;
-      next(in.t_s, hold_W_m_, -1);
-    }
-    return out;
-  }
-  if (stage_ == Stage::Cutting) {
+  return out;
+}
+
+void JobMission::flyRoute(const Input& in, Output& out) {
+  const auto [s_m, v_mps] = trapezoid(route_.length_m, route_speed_mps_, route_accel_mps2_, in.t_s - route_start_s_);
+  const RoutePoint rp = pointAlong(route_, s_m, v_mps);
+  out.p_ref_W_m = rp.p_W_m;
+  out.v_ref_W_mps = rp.v_W_mps;
+  const bool moving = s_m < route_.length_m;
+  out.yaw_rad = yaw_from_rad_ + yaw_delta_rad_ * (moving ? rp.fraction : 1.0);
+  out.yaw_rate_radps = moving && route_.length_m > 0.0 ? yaw_delta_rad_ * v_mps / route_.length_m : 0.0;
+  out.phase = stage_ == Stage::Transit ? Phase::Transit : Phase::Return;
+  hold_W_m_ = out.p_ref_W_m;
+  yaw_hold_rad_ = out.yaw_rad;
+  const bool arrived = !moving && (in.p_W_m - route_.points_W_m.back()).norm() < kArrive_m &&
+                       in.v_W_mps.norm() < kArriveSpeed_mps;
+  if (arrived && stage_ == Stage::Transit && !creeping_) {
+    // At the approach point: creep the last stretch to the stand-off, facing the trunk.
     const JobTarget& t = g_.targets[static_cast<std::size_t>(current_)];
-    const Eigen::Matrix3d R_TW = t.R_WT.transpose();
-    // The cut's sequencer runs in the target's frame, on its own clock from the arrival.
-    const CutMission::Output c =
-        cut_->update({in.t_s - cut_start_s_, R_TW * in.p_W_m, R_TW * in.v_W_mps, R_TW * in.a_W_mps2,
-                      in.blade_speed_radps, in.motor_current_A, in.pitch_ref_rad, in.pitch_rad, in.contact_sensed,
-                      in.separated,
-                      in.failed},
-                     dt_s);
-    out.p_ref_W_m = t.R_WT * c.p_ref_W_m;
-    out.v_ref_W_mps = t.R_WT * c.v_ref_W_mps;
-    out.saw_on = c.saw_on;
-    out.hold_pitch_level = c.hold_pitch_level;
-    out.duct_feed_N = c.duct_feed_N;
-    out.feed_pitch_rad = c.feed_pitch_rad;
-    out.missed = c.missed;
-    out.yaw_rad = t.yaw_rad;
-    yaw_hold_rad_ = t.yaw_rad;
-    hold_W_m_ = out.p_ref_W_m;
-    switch (c.phase) {
-      case CutMission::Phase::Settle: out.phase = Phase::Settle; break;
-      case CutMission::Phase::SpinUp: out.phase = Phase::SpinUp; break;
-      case CutMission::Phase::Advance: out.phase = Phase::Advance; break;
-      case CutMission::Phase::Cut: out.phase = Phase::Cut; break;
-      case CutMission::Phase::BackOff: out.phase = Phase::BackOff; break;
-      case CutMission::Phase::Hover: out.phase = Phase::BackOff; break;
-    }
-    if (c.phase == CutMission::Phase::Hover) {
-      // Backed off: this target is done, on to the next.
-      visits_.back().end_s = in.t_s;
-      if (plan_.reroute_after_cuts && in.separated) {
-        // The branch is a stump now: the transit keeps clear of what is left of it (the first
-        // obstacle of its own is the branch, base to tip: jobGeometry's order).
-        for (Obstacle& o : route_world_.obstacles) {
-          if (o.owner == t.branch) {
-            o.b_W_m = t.cut_point_W_m;
-            break;
-          }
+    Route creep;
+    creep.clear = true;
+    creep.points_W_m = {route_.points_W_m.back(), t.standoff_W_m};
+    creep.length_m = (t.standoff_W_m - route_.points_W_m.back()).norm();
+    beginTransit(in.t_s, creep, t.yaw_rad, true);
+  } else if (arrived && stage_ == Stage::Transit) {
+    const JobTarget& t = g_.targets[static_cast<std::size_t>(current_)];
+    visits_.back().arrive_s = in.t_s;
+    cut_.emplace(t.local, t.geometry_T, no_load_speed_radps_);
+    cut_start_s_ = in.t_s;
+    stage_ = Stage::Cutting;
+  } else if (arrived && swap_pending_) {
+    // Home for a fresh battery: the swap takes swap_time_s at the start point.
+    swap_pending_ = false;
+    stage_ = Stage::Swap;
+    swap_start_s_ = in.t_s;
+  } else if (arrived) {
+    stage_ = Stage::Done;
+    finished_s_ = in.t_s;
+  }
+}
+
+void JobMission::swapBattery(const Input& in) {
+  // The swap is flown as a hover at the start point (a landing is not modelled): what it draws
+  // counts in the job's energy but against neither battery.
+  battery_start_Wh_ = in.energy_Wh;
+  if (in.t_s - swap_start_s_ >= plan_.swap_time_s) {
+    ++sortie_;
+    fresh_battery_ = true;
+    next(in.t_s, hold_W_m_, -1);
+  }
+}
+
+void JobMission::flyCut(const Input& in, double dt_s, Output& out) {
+  const JobTarget& t = g_.targets[static_cast<std::size_t>(current_)];
+  const Eigen::Matrix3d R_TW = t.R_WT.transpose();
+  // The cut's sequencer runs in the target's frame, on its own clock from the arrival.
+  const CutMission::Output c =
+      cut_->update({in.t_s - cut_start_s_, R_TW * in.p_W_m, R_TW * in.v_W_mps, R_TW * in.a_W_mps2,
+                    in.blade_speed_radps, in.motor_current_A, in.pitch_ref_rad, in.pitch_rad, in.contact_sensed,
+                    in.separated,
+                    in.failed},
+                   dt_s);
+  out.p_ref_W_m = t.R_WT * c.p_ref_W_m;
+  out.v_ref_W_mps = t.R_WT * c.v_ref_W_mps;
+  out.saw_on = c.saw_on;
+  out.hold_pitch_level = c.hold_pitch_level;
+  out.duct_feed_N = c.duct_feed_N;
+  out.feed_pitch_rad = c.feed_pitch_rad;
+  out.missed = c.missed;
+  out.yaw_rad = t.yaw_rad;
+  yaw_hold_rad_ = t.yaw_rad;
+  hold_W_m_ = out.p_ref_W_m;
+  switch (c.phase) {
+    case CutMission::Phase::Settle: out.phase = Phase::Settle; break;
+    case CutMission::Phase::SpinUp: out.phase = Phase::SpinUp; break;
+    case CutMission::Phase::Advance: out.phase = Phase::Advance; break;
+    case CutMission::Phase::Cut: out.phase = Phase::Cut; break;
+    case CutMission::Phase::BackOff: out.phase = Phase::BackOff; break;
+    case CutMission::Phase::Hover: out.phase = Phase::BackOff; break;
+  }
+  if (c.phase == CutMission::Phase::Hover) {
+    // Backed off: this target is done, on to the next.
+    visits_.back().end_s = in.t_s;
+    if (plan_.reroute_after_cuts && in.separated) {
+      // The branch is a stump now: the transit keeps clear of what is left of it (the first
+      // obstacle of its own is the branch, base to tip: jobGeometry's order).
+      for (Obstacle& o : route_world_.obstacles) {
+        if (o.owner == t.branch) {
+          o.b_W_m = t.cut_point_W_m;
+          break;
         }
       }
-      cut_.reset();
-      next(in.t_s, hold_W_m_, t.branch);
     }
-    return out;
+    cut_.reset();
+    next(in.t_s, hold_W_m_, t.branch);
   }
-  return out;  // done: hover where the job ended
 }
 
 }  // namespace skyprune::sim

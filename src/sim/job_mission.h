@@ -96,6 +96,11 @@ class JobMission {
   /// route reaches.
   void next(double t_s, const Eigen::Vector3d& from, int from_owner);
   void beginTransit(double t_s, const Route& r, double yaw_to_rad, bool creep = false);
+  /// update's stages: flying a route (transit or return) and what arriving starts; the battery
+  /// swap at the start point; the cut of the current target, in its frame, and what its end starts.
+  void flyRoute(const Input& in, Output& out);
+  void swapBattery(const Input& in);
+  void flyCut(const Input& in, double dt_s, Output& out);
   /// The transit speed for a route that turns the robot by yaw_delta_rad on the way.
   double routeSpeed_mps(const Route& r, double yaw_delta_rad, bool creep) const;
   /// The energy, Wh, to fly `to` from where the robot is, cut target c and fly home from it.
