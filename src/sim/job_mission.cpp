@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace skyprune::sim {
 
@@ -46,10 +47,16 @@ const char* JobMission::name(Phase p) {
   return "?";
 }
 
-JobMission::JobMission(const Scenario& s, const JobGeometry& g, double no_load_speed_radps)
+JobMission::JobMission(const Scenario& s, const JobGeometry& g, double no_load_speed_radps, JobPlan plan)
     : s_(s), g_(g), no_load_speed_radps_(no_load_speed_radps), start_W_m_(s.initial.position_m),
-      start_yaw_rad_(s.initial.yaw_rad), hold_W_m_(s.initial.position_m), yaw_hold_rad_(s.initial.yaw_rad) {
-  for (std::size_t i = 0; i < g.targets.size(); ++i) remaining_.push_back(static_cast<int>(i));
+      start_yaw_rad_(s.initial.yaw_rad), hold_W_m_(s.initial.position_m), yaw_hold_rad_(s.initial.yaw_rad),
+      plan_(std::move(plan)), route_world_(g.route_world) {
+  if (!plan_.targets) {
+    for (std::size_t i = 0; i < g.targets.size(); ++i) remaining_.push_back(static_cast<int>(i));
+  } else {
+    remaining_ = *plan_.targets;  // targets are in tree.branches order: an index is its branch
+  }
+  planned_ = remaining_;
   // Hovering, as the flight computer knows the robot: each of N rotors at sqrt(m g / N k_f).
   hover_W_ = hoverShaftPower_W(s.robot.rotors, nominalBody(s).mass_kg, s.physics.gravity_mps2) /
                  s.robot.power.motor_esc_efficiency +
@@ -79,7 +86,7 @@ double JobMission::targetEstimate_Wh(const Route& to, int c) const {
   time_s += m.settle_s + saw_s + m.back_off_distance_m / m.back_off_speed_mps;
   // Home from the stand-off, when the job flies home.
   if (m.return_to_start) {
-    const Route home = planRoute(g_.route_world, t.standoff_W_m, start_W_m_, c, -1);
+    const Route home = planRoute(route_world_, t.standoff_W_m, start_W_m_, c, -1);
     const double home_turn_rad = std::remainder(start_yaw_rad_ - t.yaw_rad, 2.0 * M_PI);
     if (home.clear) time_s += trapezoidTime_s(home.length_m, routeSpeed_mps(home, home_turn_rad, false), kTransitAccel_mps2);
   }
@@ -91,7 +98,10 @@ double JobMission::targetEstimate_Wh(const Route& to, int c) const {
 
 void JobMission::beginTransit(double t_s, const Route& r, double yaw_to_rad, bool creep) {
   route_ = r;
-  if (!creep) routes_.push_back(r);
+  if (!creep) {
+    routes_.push_back(r);
+    route_sorties_.push_back(sortie_);
+  }
   creeping_ = creep;
   route_start_s_ = t_s;
   route_accel_mps2_ = creep ? kCreepAccel_mps2 : kTransitAccel_mps2;
@@ -109,11 +119,19 @@ void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
     int chosen = -1;
     Route best;
     for (int c : candidates) {
-      const Route r = planRoute(g_.route_world, from, g_.targets[static_cast<std::size_t>(c)].approach_W_m, from_owner, c);
+      const Route r = planRoute(route_world_, from, g_.targets[static_cast<std::size_t>(c)].approach_W_m, from_owner, c);
       if (r.clear && (!best.clear || r.length_m < best.length_m - 1e-9)) {
         best = r;
         chosen = c;
       }
+    }
+    if (chosen < 0 && plan_.reroute_after_cuts && candidates.size() == 1 && remaining_.size() > 1 &&
+        std::find(deferred_.begin(), deferred_.end(), candidates.front()) == deferred_.end()) {
+      // Not reachable yet: after the others, whose cuts may open the way.
+      deferred_.push_back(candidates.front());
+      remaining_.erase(remaining_.begin());
+      remaining_.push_back(candidates.front());
+      continue;
     }
     if (chosen < 0) {
       // None of the candidates is reachable: the first of them is skipped (nearest: all of them).
@@ -128,7 +146,29 @@ void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
     }
     const double estimate_Wh = targetEstimate_Wh(best, chosen);
     const double reserve = s_.mission.battery_reserve_fraction;
-    if (reserve >= 0.0 && energy_Wh_ + estimate_Wh > (1.0 - reserve) * s_.robot.power.battery_capacity_Wh) {
+    if (reserve >= 0.0 && energy_Wh_ - battery_start_Wh_ + estimate_Wh > (1.0 - reserve) * s_.robot.power.battery_capacity_Wh) {
+      if (!fresh_battery_ && sortie_ <= plan_.battery_swaps) {
+        // A fresh battery would take it: home first (the target stays next in line).
+        const Route home = planRoute(route_world_, from, start_W_m_, from_owner, -1);
+        if (home.clear) {
+          current_ = -1;
+          swap_pending_ = true;
+          stage_ = Stage::Return;
+          beginTransit(t_s, home, start_yaw_rad_);
+          return;
+        }
+      }
+      if (fresh_battery_ && plan_.battery_swaps > 0) {
+        // Not even a fresh battery takes it: this one is skipped, the others may fit.
+        Visit v;
+        v.branch = g_.targets[static_cast<std::size_t>(chosen)].branch;
+        v.battery_reserve = true;
+        v.estimate_Wh = estimate_Wh;
+        v.sortie = sortie_;
+        visits_.push_back(v);
+        remaining_.erase(std::find(remaining_.begin(), remaining_.end(), chosen));
+        continue;
+      }
       // Not enough left to take it and come home with the reserve: this and the rest are skipped.
       for (int c : remaining_) {
         Visit v;
@@ -142,8 +182,10 @@ void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
     }
     remaining_.erase(std::find(remaining_.begin(), remaining_.end(), chosen));
     current_ = chosen;
+    fresh_battery_ = false;
     Visit v;
     v.branch = g_.targets[static_cast<std::size_t>(chosen)].branch;
+    v.sortie = sortie_;
     v.estimate_Wh = estimate_Wh;
     v.transit_start_s = t_s;
     v.route_length_m = best.length_m;
@@ -153,7 +195,7 @@ void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
     return;
   }
   current_ = -1;
-  const Route home = planRoute(g_.route_world, from, start_W_m_, from_owner, -1);
+  const Route home = planRoute(route_world_, from, start_W_m_, from_owner, -1);
   if (s_.mission.return_to_start && home.clear) {
     stage_ = Stage::Return;
     beginTransit(t_s, home, start_yaw_rad_);
@@ -172,76 +214,109 @@ JobMission::Output JobMission::update(const Input& in, double dt_s) {
   out.yaw_rad = yaw_hold_rad_;
   out.phase = Phase::Hover;
 
-  if (stage_ == Stage::Transit || stage_ == Stage::Return) {
-    const auto [s_m, v_mps] = trapezoid(route_.length_m, route_speed_mps_, route_accel_mps2_, in.t_s - route_start_s_);
-    const RoutePoint rp = pointAlong(route_, s_m, v_mps);
-    out.p_ref_W_m = rp.p_W_m;
-    out.v_ref_W_mps = rp.v_W_mps;
-    const bool moving = s_m < route_.length_m;
-    out.yaw_rad = yaw_from_rad_ + yaw_delta_rad_ * (moving ? rp.fraction : 1.0);
-    out.yaw_rate_radps = moving && route_.length_m > 0.0 ? yaw_delta_rad_ * v_mps / route_.length_m : 0.0;
-    out.phase = stage_ == Stage::Transit ? Phase::Transit : Phase::Return;
-    hold_W_m_ = out.p_ref_W_m;
-    yaw_hold_rad_ = out.yaw_rad;
-    const bool arrived = !moving && (in.p_W_m - route_.points_W_m.back()).norm() < kArrive_m &&
-                         in.v_W_mps.norm() < kArriveSpeed_mps;
-    if (arrived && stage_ == Stage::Transit && !creeping_) {
-      // At the approach point: creep the last stretch to the stand-off, facing the trunk.
-      const JobTarget& t = g_.targets[static_cast<std::size_t>(current_)];
-      Route creep;
-      creep.clear = true;
-      creep.points_W_m = {route_.points_W_m.back(), t.standoff_W_m};
-      creep.length_m = (t.standoff_W_m - route_.points_W_m.back()).norm();
-      beginTransit(in.t_s, creep, t.yaw_rad, true);
-    } else if (arrived && stage_ == Stage::Transit) {
-      const JobTarget& t = g_.targets[static_cast<std::size_t>(current_)];
-      visits_.back().arrive_s = in.t_s;
-      cut_.emplace(t.local, t.geometry_T, no_load_speed_radps_);
-      cut_start_s_ = in.t_s;
-      stage_ = Stage::Cutting;
-    } else if (arrived) {
-      stage_ = Stage::Done;
-      finished_s_ = in.t_s;
-    }
-    return out;
+  switch (stage_) {
+    case Stage::Transit:
+    case Stage::Return: flyRoute(in, out); break;
+    case Stage::Swap: swapBattery(in); break;
+    case Stage::Cutting: flyCut(in, dt_s, out); break;
+    case Stage::Done: break;  // hover where the job ended
   }
-  if (stage_ == Stage::Cutting) {
+  return out;
+}
+
+void JobMission::flyRoute(const Input& in, Output& out) {
+  const auto [s_m, v_mps] = trapezoid(route_.length_m, route_speed_mps_, route_accel_mps2_, in.t_s - route_start_s_);
+  const RoutePoint rp = pointAlong(route_, s_m, v_mps);
+  out.p_ref_W_m = rp.p_W_m;
+  out.v_ref_W_mps = rp.v_W_mps;
+  const bool moving = s_m < route_.length_m;
+  out.yaw_rad = yaw_from_rad_ + yaw_delta_rad_ * (moving ? rp.fraction : 1.0);
+  out.yaw_rate_radps = moving && route_.length_m > 0.0 ? yaw_delta_rad_ * v_mps / route_.length_m : 0.0;
+  out.phase = stage_ == Stage::Transit ? Phase::Transit : Phase::Return;
+  hold_W_m_ = out.p_ref_W_m;
+  yaw_hold_rad_ = out.yaw_rad;
+  const bool arrived = !moving && (in.p_W_m - route_.points_W_m.back()).norm() < kArrive_m &&
+                       in.v_W_mps.norm() < kArriveSpeed_mps;
+  if (arrived && stage_ == Stage::Transit && !creeping_) {
+    // At the approach point: creep the last stretch to the stand-off, facing the trunk.
     const JobTarget& t = g_.targets[static_cast<std::size_t>(current_)];
-    const Eigen::Matrix3d R_TW = t.R_WT.transpose();
-    // The cut's sequencer runs in the target's frame, on its own clock from the arrival.
-    const CutMission::Output c =
-        cut_->update({in.t_s - cut_start_s_, R_TW * in.p_W_m, R_TW * in.v_W_mps, R_TW * in.a_W_mps2,
-                      in.blade_speed_radps, in.motor_current_A, in.pitch_ref_rad, in.pitch_rad, in.contact_sensed,
-                      in.separated,
-                      in.failed},
-                     dt_s);
-    out.p_ref_W_m = t.R_WT * c.p_ref_W_m;
-    out.v_ref_W_mps = t.R_WT * c.v_ref_W_mps;
-    out.saw_on = c.saw_on;
-    out.hold_pitch_level = c.hold_pitch_level;
-    out.duct_feed_N = c.duct_feed_N;
-    out.feed_pitch_rad = c.feed_pitch_rad;
-    out.missed = c.missed;
-    out.yaw_rad = t.yaw_rad;
-    yaw_hold_rad_ = t.yaw_rad;
-    hold_W_m_ = out.p_ref_W_m;
-    switch (c.phase) {
-      case CutMission::Phase::Settle: out.phase = Phase::Settle; break;
-      case CutMission::Phase::SpinUp: out.phase = Phase::SpinUp; break;
-      case CutMission::Phase::Advance: out.phase = Phase::Advance; break;
-      case CutMission::Phase::Cut: out.phase = Phase::Cut; break;
-      case CutMission::Phase::BackOff: out.phase = Phase::BackOff; break;
-      case CutMission::Phase::Hover: out.phase = Phase::BackOff; break;
-    }
-    if (c.phase == CutMission::Phase::Hover) {
-      // Backed off: this target is done, on to the next.
-      visits_.back().end_s = in.t_s;
-      cut_.reset();
-      next(in.t_s, hold_W_m_, t.branch);
-    }
-    return out;
+    Route creep;
+    creep.clear = true;
+    creep.points_W_m = {route_.points_W_m.back(), t.standoff_W_m};
+    creep.length_m = (t.standoff_W_m - route_.points_W_m.back()).norm();
+    beginTransit(in.t_s, creep, t.yaw_rad, true);
+  } else if (arrived && stage_ == Stage::Transit) {
+    const JobTarget& t = g_.targets[static_cast<std::size_t>(current_)];
+    visits_.back().arrive_s = in.t_s;
+    cut_.emplace(t.local, t.geometry_T, no_load_speed_radps_);
+    cut_start_s_ = in.t_s;
+    stage_ = Stage::Cutting;
+  } else if (arrived && swap_pending_) {
+    // Home for a fresh battery: the swap takes swap_time_s at the start point.
+    swap_pending_ = false;
+    stage_ = Stage::Swap;
+    swap_start_s_ = in.t_s;
+  } else if (arrived) {
+    stage_ = Stage::Done;
+    finished_s_ = in.t_s;
   }
-  return out;  // done: hover where the job ended
+}
+
+void JobMission::swapBattery(const Input& in) {
+  // The swap is flown as a hover at the start point (a landing is not modelled): what it draws
+  // counts in the job's energy but against neither battery.
+  battery_start_Wh_ = in.energy_Wh;
+  if (in.t_s - swap_start_s_ >= plan_.swap_time_s) {
+    ++sortie_;
+    fresh_battery_ = true;
+    next(in.t_s, hold_W_m_, -1);
+  }
+}
+
+void JobMission::flyCut(const Input& in, double dt_s, Output& out) {
+  const JobTarget& t = g_.targets[static_cast<std::size_t>(current_)];
+  const Eigen::Matrix3d R_TW = t.R_WT.transpose();
+  // The cut's sequencer runs in the target's frame, on its own clock from the arrival.
+  const CutMission::Output c =
+      cut_->update({in.t_s - cut_start_s_, R_TW * in.p_W_m, R_TW * in.v_W_mps, R_TW * in.a_W_mps2,
+                    in.blade_speed_radps, in.motor_current_A, in.pitch_ref_rad, in.pitch_rad, in.contact_sensed,
+                    in.separated,
+                    in.failed},
+                   dt_s);
+  out.p_ref_W_m = t.R_WT * c.p_ref_W_m;
+  out.v_ref_W_mps = t.R_WT * c.v_ref_W_mps;
+  out.saw_on = c.saw_on;
+  out.hold_pitch_level = c.hold_pitch_level;
+  out.duct_feed_N = c.duct_feed_N;
+  out.feed_pitch_rad = c.feed_pitch_rad;
+  out.missed = c.missed;
+  out.yaw_rad = t.yaw_rad;
+  yaw_hold_rad_ = t.yaw_rad;
+  hold_W_m_ = out.p_ref_W_m;
+  switch (c.phase) {
+    case CutMission::Phase::Settle: out.phase = Phase::Settle; break;
+    case CutMission::Phase::SpinUp: out.phase = Phase::SpinUp; break;
+    case CutMission::Phase::Advance: out.phase = Phase::Advance; break;
+    case CutMission::Phase::Cut: out.phase = Phase::Cut; break;
+    case CutMission::Phase::BackOff: out.phase = Phase::BackOff; break;
+    case CutMission::Phase::Hover: out.phase = Phase::BackOff; break;
+  }
+  if (c.phase == CutMission::Phase::Hover) {
+    // Backed off: this target is done, on to the next.
+    visits_.back().end_s = in.t_s;
+    if (plan_.reroute_after_cuts && in.separated) {
+      // The branch is a stump now: the transit keeps clear of what is left of it (the first
+      // obstacle of its own is the branch, base to tip: jobGeometry's order).
+      for (Obstacle& o : route_world_.obstacles) {
+        if (o.owner == t.branch) {
+          o.b_W_m = t.cut_point_W_m;
+          break;
+        }
+      }
+    }
+    cut_.reset();
+    next(in.t_s, hold_W_m_, t.branch);
+  }
 }
 
 }  // namespace skyprune::sim

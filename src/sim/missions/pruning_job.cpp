@@ -2,6 +2,7 @@
 // sequencer, sim/job_scene.h its scene): only the engine of the branch flown to drives the saw and
 // works the wood. Its checks meter the battery (energy per phase and per target), and watch the
 // line (the robot's and each falling piece's distance) and the tree (the airframe's contacts).
+#include "sim/poses.h"
 #include "sim/missions/pruning_job.h"
 
 #include "sim/energy.h"
@@ -16,6 +17,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <limits>
+#include <utility>
 
 namespace skyprune::sim {
 
@@ -32,13 +34,16 @@ RotorVector rotorKm(const RotorsConfig& rotors) {
 }
 using Meter = EnergyMeter<JobMission::kPhaseCount>;
 
-class PruningJob final : public Mission {
+class PruningJob final : public PruningJobMission {
  public:
-  explicit PruningJob(const Scenario& s) : s_(s) {}
+  explicit PruningJob(const Scenario& s, JobPlan plan = {}) : s_(s), plan_(std::move(plan)) {}
+
+  const JobScene& scene() const override { return *scene_; }
+  const JobMission& sequencer() const override { return *sequencer_; }
 
   void buildScene(physics::World& world, const std::filesystem::path& mesh_dir) override {
     scene_.emplace(buildJobScene(world, s_, mesh_dir));
-    sequencer_.emplace(s_, scene_->geometry, scene_->engines.front()->params().motor.noLoadSpeed_radps());
+    sequencer_.emplace(s_, scene_->geometry, scene_->engines.front()->params().motor.noLoadSpeed_radps(), plan_);
     const std::size_t n = scene_->engines.size();
     power_ = {rotorKm(s_.robot.rotors), s_.robot.power.motor_esc_efficiency, s_.robot.power.duct_W_per_N,
               s_.robot.power.avionics_W, s_.robot.saw().motor.resistance_ohm};
@@ -77,6 +82,8 @@ class PruningJob final : public Mission {
       if (plan.missed) live.markMissed(tick.t_s);
     }
     phase_ = plan.phase;
+    // Moving on: the pieces of the targets done with, once still, become static where they lie.
+    if (plan.target != target_) settlePieces(*scene_, plan.target);
     target_ = plan.target;
     // The feed is the point in a cut: no feed-forward cancels it. The heading is the job's.
     t.a_ref_W_mps2 = feedForward_W_mps2(tick.readings.q_WB, 0.0, s_.robot.mass_kg);
@@ -132,9 +139,15 @@ class PruningJob final : public Mission {
     // (the robot's own contact point between targets).
     addSaw(snap, s_.robot.saw(), *scene_->saw);
     for (const std::unique_ptr<physics::Tree>& tree : scene_->trees) addTree(snap, *tree);
+    addPowerLine(snap, s_.power_line);
     for (const JobTarget& t : scene_->geometry.targets) {
       if (t.branch == target_) snap.cut_point_W_m = t.cut_point_W_m;
     }
+  }
+
+  void addPoses(std::vector<PoseBody>& out) const override {
+    addSawPoses(out, s_.robot.saw(), *scene_->saw, 0);
+    for (std::size_t i = 0; i < scene_->trees.size(); ++i) addTreePoses(out, *scene_->trees[i], static_cast<int>(i));
   }
 
   void report(RunResult& r) const override { r.job = jobReport(); }
@@ -144,6 +157,7 @@ class PruningJob final : public Mission {
   JobReport jobReport() const;
 
   const Scenario& s_;
+  JobPlan plan_;
   std::optional<JobScene> scene_;
   std::optional<JobMission> sequencer_;
   std::optional<Phase> phase_;  ///< nullopt before the first control tick
@@ -169,7 +183,8 @@ void PruningJob::watch(const MissionWatch& w, SimulationState& st) {
   const auto phase = static_cast<std::size_t>(phase_.value_or(Phase::Hover));
   energy_.add(pd.total_W(), w.dt_s, phase);
   if (target_ >= 0) target_energy_[static_cast<std::size_t>(target_)].add(pd.total_W(), w.dt_s, phase);
-  const double energy_Wh = energy_.total_Wh();
+  // The battery in use: what was drawn since it was put in.
+  const double energy_Wh = energy_.total_Wh() - sequencer_->batteryStart_Wh();
   if (energy_Wh >= s_.robot.power.battery_capacity_Wh) {
     st.exit_status = ExitStatus::BatteryEmpty;
     char buf[96];
@@ -230,8 +245,11 @@ JobReport PruningJob::jobReport() const {
   auto report = [&](const JobMission::Visit* v, std::size_t b) {
     TargetReport t;
     t.branch = static_cast<int>(b);
+    t.diameter_m = s_.tree.branches[b].diameter_m;
+    t.species = s_.tree.branches[b].species;
     listed[b] = true;
     if (v != nullptr) {
+      t.sortie = v->sortie;
       t.no_route = v->no_route;
       t.battery_reserve = v->battery_reserve;
       t.estimate_Wh = v->estimate_Wh;
@@ -257,8 +275,8 @@ JobReport PruningJob::jobReport() const {
     r.targets.push_back(std::move(t));
   };
   for (const JobMission::Visit& v : sequencer_->visits()) report(&v, static_cast<std::size_t>(v.branch));
-  for (std::size_t b = 0; b < listed.size(); ++b) {
-    if (!listed[b]) report(nullptr, b);  // never reached: the run ended first
+  for (int b : sequencer_->plannedTargets()) {
+    if (!listed[static_cast<std::size_t>(b)]) report(nullptr, static_cast<std::size_t>(b));  // never reached: the run ended first
   }
   return r;
 }
@@ -266,5 +284,9 @@ JobReport PruningJob::jobReport() const {
 }  // namespace
 
 std::unique_ptr<Mission> makePruningJobMission(const Scenario& s) { return std::make_unique<PruningJob>(s); }
+
+std::unique_ptr<PruningJobMission> makePruningJob(const Scenario& s, JobPlan plan) {
+  return std::make_unique<PruningJob>(s, std::move(plan));
+}
 
 }  // namespace skyprune::sim
