@@ -80,5 +80,65 @@ TEST(KerfForming, TheBladeSkatesBeforeTheKerfHoldsItAndIsHeldAfter) {
   EXPECT_LT(std::abs(deep.sideways_m), 0.1e-3);  // measured 0.4 um
 }
 
+TEST(KerfForming, ABladeBackInItsKerfIsHeldByItAndCutsOnlyBelowItsBottom) {
+  // The blade flown into the wood at 5 cm/s to 7 mm deep (past the 5 mm at which the kerf holds
+  // it), then out of the kerf along the feed and back in at 5 cm/s. The kerf stays in the wood: back in, its walls
+  // hold the blade from the first touch, and the teeth meet wood only where they pass the kerf's
+  // old bottom (docs/model.md section 8, "The kerf in the wood").
+  const physics::TreeParams tree_defaults;
+  const double up_m = 0.5, depth_m = 7.0e-3, start_depth_m = -1.0e-3;
+  const Eigen::Vector3d axis(std::sin(tree_defaults.lean_rad), 0.0, std::cos(tree_defaults.lean_rad));
+  const Eigen::Vector3d q = tree_defaults.base_W_m + up_m * axis;
+  const double D = tree_defaults.branch_diameter_m +
+                   (tree_defaults.branch_tip_diameter_m - tree_defaults.branch_diameter_m) * up_m / tree_defaults.branch_length_m;
+  const SawGeometry saw;
+  const Eigen::Vector3d centre_B(0.625, 0.0, -0.12);
+  const double half_width_x = D / (2.0 * std::cos(tree_defaults.lean_rad));
+  const Eigen::Vector3d centre_W(q.x() - half_width_x - saw.blade_radius_m + start_depth_m, 0.0, q.z());
+  CutWorld w(physics::WorldParams{.rate_hz = 1000.0, .gravity_mps2 = 0.0}, centre_W - centre_B,
+             Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), "kerf_kept");
+  CutEngineParams p;
+  p.species = {"eucalyptus", 900.0, 55e6, 12e9, 33.0, 0.6, 0.3};  // assets/wood_species.yaml
+  CutEngine engine(w.world, *w.saw, *w.tree, p);
+  w.saw->setSpeed(900.0);
+  engine.setMotorEnabled(true);
+  btRigidBody& frame = w.world.airframeBody();
+  int k = 0;
+  // Flies the airframe at v along x (the feed) for n steps; calls check after each step.
+  auto fly = [&](double v_mps, int n, const auto& check) {
+    for (int i = 0; i < n; ++i, ++k) {
+      const double t_s = k * 1e-3;
+      engine.beforeStep(t_s, 1e-3);
+      frame.setLinearVelocity(btVector3(v_mps, 0.0, 0.0));
+      frame.setAngularVelocity(btVector3(0.0, 0.0, 0.0));
+      w.world.step();
+      engine.afterStep(t_s + 1e-3);
+      check(engine.status());
+    }
+  };
+  fly(0.05, 160, [](const CutStatus&) {});  // 8 mm in
+  fly(0.0, 20, [](const CutStatus&) {});
+  ASSERT_TRUE(engine.status().kerf_formed);
+  const double bottom_m = engine.status().depth_m;
+  ASSERT_NEAR(bottom_m, depth_m, 0.5e-3);
+  fly(-0.05, 240, [](const CutStatus&) {});  // 12 mm back: out of the wood
+  ASSERT_FALSE(engine.status().engaged);
+  int above = 0, below = 0;
+  bool held_at_reentry = false, reentered = false;
+  fly(0.05, 300, [&](const CutStatus& s) {  // 15 mm forward: 3 mm past the old bottom
+    if (!s.engaged) return;
+    if (!reentered) held_at_reentry = s.kerf_formed;
+    reentered = true;
+    // Depth and forces as beforeStep saw them, at the start of the step.
+    if (s.depth_m < bottom_m - 0.1e-3 && s.main_force_N == 0.0) ++above;
+    if (s.depth_m > bottom_m + 0.5e-3 && s.main_force_N > 0.0) ++below;
+  });
+  EXPECT_TRUE(reentered);
+  EXPECT_TRUE(held_at_reentry) << "a new kerf would form over 5 mm; the kept one holds at once";
+  EXPECT_GT(above, 100) << "no wood above the kerf's bottom: ~6 mm at 5 cm/s is ~120 steps";
+  EXPECT_GT(below, 30) << "past the bottom the teeth cut: 2.5 mm at 5 cm/s is ~50 steps";
+  EXPECT_EQ(engine.status().failure, CutFailure::None);
+}
+
 }  // namespace
 }  // namespace skyprune::cutting
