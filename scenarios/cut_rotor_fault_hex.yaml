@@ -3,6 +3,10 @@
 # allocation 0.1 s later, which then flies on the five others (the failed rotor's column scaled to
 # zero). The cut's checks are the quadrotor's cut_rotor_fault's. Earlier in the cut (at two thirds,
 # 4.3 s, included) the loss binds the blade (docs/results.md, "The hexacopter").
+# The checks are for the rigid branch (the default). With physics.branch_bending: true the case sits
+# at the bind threshold: the roll after the loss tilts the blade about 0.9 deg against a bind tilt of
+# about 0.8 deg and the blade binds at 1 and 10 kHz, while it cuts on at 500 Hz (the rigid run peaks
+# at 0.79 deg; docs/results.md, "Branches that bend").
 name: cut_rotor_fault_hex
 description: "Hexacopter: rotor 1 (front right) fails three quarters of the way through the cut; the allocation flies on five."
 duration_s: 12.0
