@@ -345,6 +345,10 @@ struct TreeBranchConfig {
   std::optional<double> tip_diameter_m;  ///< default: D / 3
   std::string mesh;                      ///< optional branch mesh (base at origin, axis +z)
   double mesh_scale = 1.0;               ///< metres per mesh unit of `mesh` (0.001: millimetres)
+  /// Not a scenario key: a mission that plans the job's approaches (clear_corridor) turns the
+  /// robot's heading at this branch by this much (rad, about +z) from facing the trunk. Unset: the
+  /// robot comes straight in from outside, facing the trunk.
+  std::optional<double> approach_offset_rad;
   template <class V> void fields(V& v) {
     v.field("diameter_m", diameter_m, {0.0, 0.3, true});
     v.tableName("species", species, &species_where);

@@ -21,14 +21,17 @@ CutGeometry cutGeometry(const Scenario& s) {
   g.branch_mass_kg = s.branch.mass_kg.value_or(cutting::allometricMass_kg(s.branch.diameter_m));
   g.tip_diameter_m = s.branch.tip_diameter_m.value_or(s.branch.diameter_m / 3.0);
   g.cut_point_W_m = s.branch.base_m + s.branch.cut_height_m * axis;
-  // Hover so the blade plane passes through the cut point and the rim stands off the bark.
-  const Eigen::Vector3d& c = s.robot.saw().blade_centre_m;
   const double diameter_at_cut =
       s.branch.diameter_m + (g.tip_diameter_m - s.branch.diameter_m) * s.branch.cut_height_m / g.branch_length_m;
-  g.standoff_p_W_m = Eigen::Vector3d(
-      g.cut_point_W_m.x() - diameter_at_cut / 2.0 - s.mission.standoff_m - s.robot.saw().blade.blade_radius_m - c.x(),
-      g.cut_point_W_m.y() - c.y(), g.cut_point_W_m.z() - c.z());
+  g.standoff_p_W_m = standoffForCut(s, g.cut_point_W_m, diameter_at_cut);
   return g;
+}
+
+Eigen::Vector3d standoffForCut(const Scenario& s, const Eigen::Vector3d& cut, double diameter_at_cut) {
+  // Hover so the blade plane passes through the cut point and the rim stands off the bark.
+  const Eigen::Vector3d& c = s.robot.saw().blade_centre_m;
+  return {cut.x() - diameter_at_cut / 2.0 - s.mission.standoff_m - s.robot.saw().blade.blade_radius_m - c.x(),
+          cut.y() - c.y(), cut.z() - c.z()};
 }
 
 cutting::CutEngineParams cutEngineParams(const Scenario& s, std::size_t blade) {

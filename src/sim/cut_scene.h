@@ -24,6 +24,9 @@ struct CutGeometry {
 
 /// Where things are, from the scenario alone (no Bullet): used for the start pose and the mission.
 CutGeometry cutGeometry(const Scenario& s);
+/// The CoM's stand-off (W) for a cut at cut_point_W_m of wood diameter_at_cut_m: the blade plane
+/// through the cut point, the rim mission.standoff_m off the bark, the robot facing +x.
+Eigen::Vector3d standoffForCut(const Scenario& s, const Eigen::Vector3d& cut_point_W_m, double diameter_at_cut_m);
 
 struct CutScene {
   // Declared in creation order, so they go in reverse: the engines (kerf joints), the tree, the saws.

@@ -66,10 +66,45 @@ JobMission::JobMission(const Scenario& s, const JobGeometry& g, double no_load_s
 
 double JobMission::routeSpeed_mps(const Route& r, double yaw_delta_rad, bool creep) const {
   double v_mps = creep ? kCreepSpeed_mps : s_.mission.transit_speed_mps;
-  if (std::abs(yaw_delta_rad) > 1e-9 && r.length_m > 0.0) {
-    v_mps = std::min(v_mps, r.length_m * s_.mission.transit_yaw_rate_radps / std::abs(yaw_delta_rad));
+  const double turn_m = r.turn_m ? r.turn_m->second - r.turn_m->first : r.length_m;
+  if (std::abs(yaw_delta_rad) > 1e-9 && turn_m > 0.0) {
+    v_mps = std::min(v_mps, turn_m * s_.mission.transit_yaw_rate_radps / std::abs(yaw_delta_rad));
   }
   return v_mps;
+}
+
+Route JobMission::routeBetween(const Eigen::Vector3d& from, int from_owner, const Eigen::Vector3d& to, int to_owner) const {
+  const JobTarget* out_of = from_owner >= 0 ? &g_.targets[static_cast<std::size_t>(from_owner)] : nullptr;
+  const JobTarget* in_to = to_owner >= 0 ? &g_.targets[static_cast<std::size_t>(to_owner)] : nullptr;
+  if (out_of != nullptr && !out_of->entry_W_m) out_of = nullptr;
+  if (in_to != nullptr && !in_to->entry_W_m) in_to = nullptr;
+  if (out_of == nullptr && in_to == nullptr) return planRoute(route_world_, from, to, from_owner, to_owner);
+  // Out: back along the heading it came in on (clear on the way in; the tree has only lost wood).
+  Route r;
+  r.points_W_m.push_back(from);
+  if (out_of != nullptr) {
+    r.points_W_m.push_back(out_of->approach_W_m);
+    r.points_W_m.push_back(*out_of->entry_W_m);
+  }
+  const Eigen::Vector3d ring_from = r.points_W_m.back();
+  const Eigen::Vector3d ring_to = in_to != nullptr ? *in_to->entry_W_m : to;
+  const Route ring = planRoute(route_world_, ring_from, ring_to, from_owner, to_owner);
+  if (!ring.clear) return Route{};
+  double out_m = 0.0;
+  for (std::size_t i = 1; i < r.points_W_m.size(); ++i) out_m += (r.points_W_m[i] - r.points_W_m[i - 1]).norm();
+  for (std::size_t i = 1; i < ring.points_W_m.size(); ++i) r.points_W_m.push_back(ring.points_W_m[i]);
+  double in_m = 0.0;
+  if (in_to != nullptr) {
+    if (!hullPathClear(route_world_, g_.hull, approachPath(*in_to), in_to->yaw_rad, to_owner, kHullMargin_m)) {
+      return Route{};
+    }
+    in_m = (in_to->approach_W_m - *in_to->entry_W_m).norm();
+    r.points_W_m.push_back(in_to->approach_W_m);
+  }
+  r.length_m = out_m + ring.length_m + in_m;
+  r.turn_m = std::make_pair(out_m, out_m + ring.length_m);
+  r.clear = true;
+  return r;
 }
 
 double JobMission::targetEstimate_Wh(const Route& to, int c) const {
@@ -86,7 +121,7 @@ double JobMission::targetEstimate_Wh(const Route& to, int c) const {
   time_s += m.settle_s + saw_s + m.back_off_distance_m / m.back_off_speed_mps;
   // Home from the stand-off, when the job flies home.
   if (m.return_to_start) {
-    const Route home = planRoute(route_world_, t.standoff_W_m, start_W_m_, c, -1);
+    const Route home = routeBetween(t.standoff_W_m, c, start_W_m_, -1);
     const double home_turn_rad = std::remainder(start_yaw_rad_ - t.yaw_rad, 2.0 * M_PI);
     if (home.clear) time_s += trapezoidTime_s(home.length_m, routeSpeed_mps(home, home_turn_rad, false), kTransitAccel_mps2);
   }
@@ -119,7 +154,7 @@ void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
     int chosen = -1;
     Route best;
     for (int c : candidates) {
-      const Route r = planRoute(route_world_, from, g_.targets[static_cast<std::size_t>(c)].approach_W_m, from_owner, c);
+      const Route r = routeBetween(from, from_owner, g_.targets[static_cast<std::size_t>(c)].approach_W_m, c);
       if (r.clear && (!best.clear || r.length_m < best.length_m - 1e-9)) {
         best = r;
         chosen = c;
@@ -149,7 +184,7 @@ void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
     if (reserve >= 0.0 && energy_Wh_ - battery_start_Wh_ + estimate_Wh > (1.0 - reserve) * s_.robot.power.battery_capacity_Wh) {
       if (!fresh_battery_ && sortie_ <= plan_.battery_swaps) {
         // A fresh battery would take it: home first (the target stays next in line).
-        const Route home = planRoute(route_world_, from, start_W_m_, from_owner, -1);
+        const Route home = routeBetween(from, from_owner, start_W_m_, -1);
         if (home.clear) {
           current_ = -1;
           swap_pending_ = true;
@@ -195,7 +230,7 @@ void JobMission::next(double t_s, const Eigen::Vector3d& from, int from_owner) {
     return;
   }
   current_ = -1;
-  const Route home = planRoute(route_world_, from, start_W_m_, from_owner, -1);
+  const Route home = routeBetween(from, from_owner, start_W_m_, -1);
   if (s_.mission.return_to_start && home.clear) {
     stage_ = Stage::Return;
     beginTransit(t_s, home, start_yaw_rad_);
@@ -230,8 +265,17 @@ void JobMission::flyRoute(const Input& in, Output& out) {
   out.p_ref_W_m = rp.p_W_m;
   out.v_ref_W_mps = rp.v_W_mps;
   const bool moving = s_m < route_.length_m;
-  out.yaw_rad = yaw_from_rad_ + yaw_delta_rad_ * (moving ? rp.fraction : 1.0);
-  out.yaw_rate_radps = moving && route_.length_m > 0.0 ? yaw_delta_rad_ * v_mps / route_.length_m : 0.0;
+  if (route_.turn_m) {
+    // Turning on the ring's part of the route only, the heading held on the way out and in.
+    const auto [a_m, b_m] = *route_.turn_m;
+    const double f = b_m - a_m > 1e-9 ? std::clamp((s_m - a_m) / (b_m - a_m), 0.0, 1.0) : (s_m >= a_m ? 1.0 : 0.0);
+    const bool turning = moving && s_m > a_m && s_m < b_m;
+    out.yaw_rad = yaw_from_rad_ + yaw_delta_rad_ * (moving ? f : 1.0);
+    out.yaw_rate_radps = turning && b_m - a_m > 1e-9 ? yaw_delta_rad_ * v_mps / (b_m - a_m) : 0.0;
+  } else {
+    out.yaw_rad = yaw_from_rad_ + yaw_delta_rad_ * (moving ? rp.fraction : 1.0);
+    out.yaw_rate_radps = moving && route_.length_m > 0.0 ? yaw_delta_rad_ * v_mps / route_.length_m : 0.0;
+  }
   out.phase = stage_ == Stage::Transit ? Phase::Transit : Phase::Return;
   hold_W_m_ = out.p_ref_W_m;
   yaw_hold_rad_ = out.yaw_rad;

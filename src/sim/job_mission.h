@@ -101,6 +101,11 @@ class JobMission {
   void flyRoute(const Input& in, Output& out);
   void swapBattery(const Input& in);
   void flyCut(const Input& in, double dt_s, Output& out);
+  /// The route from `from` (near target from_owner's stand-off, or -1) to `to` (target to_owner's
+  /// approach point, or -1: anywhere else): out the way from_owner was entered and in along
+  /// to_owner's heading where they have an entry point (JobTarget::entry_W_m), the robot's hull
+  /// clear of the tree on the way in, the ring's route between.
+  Route routeBetween(const Eigen::Vector3d& from, int from_owner, const Eigen::Vector3d& to, int to_owner) const;
   /// The transit speed for a route that turns the robot by yaw_delta_rad on the way.
   double routeSpeed_mps(const Route& r, double yaw_delta_rad, bool creep) const;
   /// The energy, Wh, to fly `to` from where the robot is, cut target c and fly home from it.

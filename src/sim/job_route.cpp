@@ -1,5 +1,7 @@
 #include "sim/job_route.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -120,6 +122,102 @@ Route planRoute(const RouteWorld& w, const Eigen::Vector3d& from, const Eigen::V
     }
   }
   return best;
+}
+
+RobotHull::Part hullPart(const std::vector<Eigen::Vector3d>& v) {
+  RobotHull::Part part;
+  if (v.empty()) return part;
+  Eigen::Vector3d lo = v.front(), hi = v.front();
+  for (const Eigen::Vector3d& p : v) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  part.lo_B_m = lo;
+  part.hi_B_m = hi;
+  part.centre_B_m = (lo + hi) / 2.0;
+  const Eigen::Vector3d size = hi - lo;
+  const double width = std::max(size.x(), size.y());
+  part.disc = width > 0.0 && std::abs(size.x() - size.y()) < 0.05 * width && size.z() < 0.1 * width;
+  if (part.disc) {
+    for (const Eigen::Vector3d& p : v) part.radius_m = std::max(part.radius_m, (p - part.centre_B_m).head<2>().norm());
+    part.half_height_m = size.z() / 2.0;
+    part.bound_m = std::hypot(part.radius_m, part.half_height_m);
+  } else {
+    part.bound_m = size.norm() / 2.0;
+  }
+  return part;
+}
+
+double hullPartDistance_m(const RobotHull::Part& part, const Eigen::Vector3d& p) {
+  if (part.disc) {
+    const Eigen::Vector3d q = p - part.centre_B_m;
+    const double radial = std::max(q.head<2>().norm() - part.radius_m, 0.0);
+    const double axial = std::max(std::abs(q.z()) - part.half_height_m, 0.0);
+    return std::hypot(radial, axial);
+  }
+  return (p - p.cwiseMax(part.lo_B_m).cwiseMin(part.hi_B_m)).norm();
+}
+
+namespace {
+
+/// The closest approach of the segment [a, b] to a part: the distance to a convex set along a
+/// segment is convex in the segment's parameter, so a golden-section search finds it (to 1e-4 of
+/// the segment).
+double segmentPartDistance_m(const RobotHull::Part& part, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  auto f = [&](double t) { return hullPartDistance_m(part, a + t * (b - a)); };
+  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+  double lo = 0.0, hi = 1.0;
+  double c = hi - g * (hi - lo), d = lo + g * (hi - lo), fc = f(c), fd = f(d);
+  for (int i = 0; i < 24; ++i) {
+    if (fc <= fd) {
+      hi = d;
+      d = c;
+      fd = fc;
+      c = hi - g * (hi - lo);
+      fc = f(c);
+    } else {
+      lo = c;
+      c = d;
+      fc = fd;
+      d = lo + g * (hi - lo);
+      fd = f(d);
+    }
+  }
+  return std::min({fc, fd, f(0.0), f(1.0)});
+}
+
+bool hullPoseClear(const RouteWorld& w, const RobotHull& hull, const Eigen::Vector3d& p_W, const Eigen::Matrix3d& R_BW,
+                   int skip_owner, double margin_m) {
+  for (const Obstacle& o : w.obstacles) {
+    if (o.owner >= 0 && o.owner == skip_owner) continue;
+    const double keep = o.radius_m + o.hull_keep_m + margin_m;
+    const Eigen::Vector3d a = R_BW * (o.a_W_m - p_W), b = R_BW * (o.b_W_m - p_W);
+    if (pointSegmentDistance_m(Eigen::Vector3d::Zero(), a, b) > hull.radius_m + keep) continue;
+    for (const RobotHull::Part& part : hull.parts) {
+      if (pointSegmentDistance_m(part.centre_B_m, a, b) > part.bound_m + keep) continue;
+      if (segmentPartDistance_m(part, a, b) < keep) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+bool hullPathClear(const RouteWorld& w, const RobotHull& hull, const std::vector<Eigen::Vector3d>& path, double yaw_rad,
+                   int skip_owner, double margin_m, double step_m) {
+  const Eigen::Matrix3d R_BW = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix().transpose();
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    if (i == 0) {
+      if (!hullPoseClear(w, hull, path[0], R_BW, skip_owner, margin_m)) return false;
+      continue;
+    }
+    const Eigen::Vector3d d = path[i] - path[i - 1];
+    const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / step_m)));
+    for (int k = 1; k <= n; ++k) {
+      if (!hullPoseClear(w, hull, path[i - 1] + d * (static_cast<double>(k) / n), R_BW, skip_owner, margin_m)) return false;
+    }
+  }
+  return true;
 }
 
 RoutePoint pointAlong(const Route& route, double s_m, double speed_mps) {

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -31,6 +32,9 @@ struct Obstacle {
   double radius_m = 0.0;          ///< its surface's distance from the axis
   double keep_m = 0.0;            ///< the robot's CoM stays this far from the surface
   int owner = -1;                 ///< the target whose own part it is (its stand-off is near it), or -1
+  /// What the robot's hull (hullPathClear) keeps from the surface beyond the margin: 0 for wood, the
+  /// line's clearance for a span.
+  double hull_keep_m = 0.0;
 };
 
 struct RouteWorld {
@@ -46,6 +50,10 @@ struct Route {
   bool clear = false;                 ///< a clear route was found
   std::vector<Eigen::Vector3d> points_W_m;  ///< from the start to the end
   double length_m = 0.0;
+  /// Where along the route (m from its start) the robot turns to its new heading: before the first
+  /// it keeps the heading it had, past the second it has the new one. Unset: it turns evenly over
+  /// the whole route.
+  std::optional<std::pair<double, double>> turn_m;
 };
 
 /// The shortest clear route from `from` to `to`. The first leg (radially out from `from`) may pass
@@ -55,6 +63,32 @@ Route planRoute(const RouteWorld& world, const Eigen::Vector3d& from, const Eige
 
 /// Whether the leg [a, b] keeps clear of every obstacle but those of skip_a and skip_b.
 bool legClear(const RouteWorld& world, const Eigen::Vector3d& a, const Eigen::Vector3d& b, int skip_a, int skip_b);
+
+/// The robot's shape for the checks near a target, where the sphere of Obstacle::keep_m would
+/// rule out any branch within a rotor's reach of another: each part of the collision mesh (and the
+/// saw blade) as a flat disc about z_B (the rotors, the blade) or as its bounding box in B.
+struct RobotHull {
+  struct Part {
+    bool disc = false;
+    Eigen::Vector3d lo_B_m = Eigen::Vector3d::Zero(), hi_B_m = Eigen::Vector3d::Zero();  ///< the box
+    Eigen::Vector3d centre_B_m = Eigen::Vector3d::Zero();  ///< the disc's (and the box's) centre
+    double radius_m = 0.0, half_height_m = 0.0;            ///< the disc's
+    double bound_m = 0.0;  ///< a sphere about centre_B_m that holds the part
+  };
+  std::vector<Part> parts;
+  double radius_m = 0.0;  ///< a sphere about the CoM that holds every part
+};
+/// A part from its vertices in B: a disc when its extent in x and y agree within 5 % and its
+/// height is under a tenth of its width (the mesh's rotor discs), else its bounding box.
+RobotHull::Part hullPart(const std::vector<Eigen::Vector3d>& vertices_B_m);
+/// Distance from a point in B to a part (0 inside it).
+double hullPartDistance_m(const RobotHull::Part& part, const Eigen::Vector3d& p_B_m);
+
+/// Whether the robot, yawed by yaw_rad (level) and moved through the points in order (CoM, W;
+/// sampled every step_m along each leg), keeps every part at least margin_m (plus the obstacle's
+/// hull_keep_m) from the surface of every obstacle but those of skip_owner.
+bool hullPathClear(const RouteWorld& world, const RobotHull& hull, const std::vector<Eigen::Vector3d>& path_W_m,
+                   double yaw_rad, int skip_owner, double margin_m, double step_m = 0.05);
 
 /// A route flown at a constant speed: where the reference is s metres along it.
 struct RoutePoint {

@@ -26,41 +26,94 @@ double robotRadius_m(const Scenario& s) {
 }
 }  // namespace
 
+JobTarget jobTarget(const Scenario& s, std::size_t i) {
+  const TreeConfig& tree = s.tree;
+  const Eigen::Vector3d axis_base(tree.trunk_base_m.x(), tree.trunk_base_m.y(), tree.trunk_base_m.z());
+  const TreeBranchConfig& b = tree.branches[i];
+  JobTarget t;
+  t.branch = static_cast<int>(i);
+  const double az = b.azimuth_deg * kDegToRad;
+  t.branch_yaw_rad = std::remainder(az + M_PI, 2.0 * M_PI);
+  t.yaw_rad = b.approach_offset_rad ? std::remainder(t.branch_yaw_rad + *b.approach_offset_rad, 2.0 * M_PI)
+                                    : t.branch_yaw_rad;
+  t.R_WT = Eigen::AngleAxisd(t.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d R_WL = Eigen::AngleAxisd(t.branch_yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  t.base_W_m = axis_base + tree.limb_length_m * Eigen::Vector3d(std::cos(az), std::sin(az), 0.0) +
+               Eigen::Vector3d(0.0, 0.0, b.height_m);
+  t.local = s;
+  t.local.tree.branches.clear();
+  BranchConfig& lb = t.local.branch;
+  lb.diameter_m = b.diameter_m;
+  lb.species = b.species;
+  lb.length_m = b.length_m;
+  lb.mass_kg = b.mass_kg;
+  lb.tip_diameter_m = b.tip_diameter_m;
+  lb.lean_deg = b.lean_deg;
+  lb.cut_height_m = b.cut_height_m;
+  lb.base_m = t.R_WT.transpose() * t.base_W_m;
+  lb.mesh = b.mesh;
+  t.local.mission.branch_position_error_m = t.R_WT.transpose() * s.mission.branch_position_error_m;
+  t.geometry_T = cutGeometry(t.local);
+  const double lean = b.lean_deg * kDegToRad;
+  const Eigen::Vector3d axis_W = R_WL * Eigen::Vector3d(std::sin(lean), 0.0, std::cos(lean));
+  if (b.approach_offset_rad) {
+    // cutGeometry leans the branch about T's y; it leans about its own: the cut point and the
+    // stand-off from where the branch is.
+    const double length_m = t.geometry_T.branch_length_m;
+    const double d_cut_m = b.diameter_m + (t.geometry_T.tip_diameter_m - b.diameter_m) * b.cut_height_m / length_m;
+    t.geometry_T.cut_point_W_m = t.R_WT.transpose() * (t.base_W_m + b.cut_height_m * axis_W);
+    t.geometry_T.standoff_p_W_m = standoffForCut(t.local, t.geometry_T.cut_point_W_m, d_cut_m);
+  }
+  t.standoff_W_m = t.R_WT * t.geometry_T.standoff_p_W_m;
+  t.approach_W_m = t.R_WT * (t.geometry_T.standoff_p_W_m - Eigen::Vector3d(kApproach_m, 0.0, 0.0));
+  t.cut_point_W_m = t.R_WT * t.geometry_T.cut_point_W_m;
+  t.advance_end_W_m =
+      t.R_WT * (t.geometry_T.standoff_p_W_m + Eigen::Vector3d(s.mission.standoff_m + b.diameter_m + 0.05, 0.0, 0.0));
+  t.tip_W_m = t.base_W_m + axis_W * t.geometry_T.branch_length_m;
+  return t;
+}
+
+Eigen::Vector3d entryPoint(const RouteWorld& w, const JobTarget& t) {
+  // |A - c - d h| = R in the horizontal plane, d >= 0 (h the heading).
+  const Eigen::Vector2d q = t.approach_W_m.head<2>() - w.centre_xy_m;
+  const Eigen::Vector2d h = t.R_WT.col(0).head<2>().normalized();
+  const double qh = q.dot(h), c = q.squaredNorm() - w.ring_radius_m * w.ring_radius_m;
+  if (c >= 0.0) return t.approach_W_m;
+  const double d = qh + std::sqrt(qh * qh - c);
+  return {t.approach_W_m.x() - d * h.x(), t.approach_W_m.y() - d * h.y(), t.approach_W_m.z()};
+}
+
+std::vector<Eigen::Vector3d> approachPath(const JobTarget& t) {
+  return {t.entry_W_m.value_or(t.approach_W_m), t.approach_W_m, t.standoff_W_m, t.advance_end_W_m};
+}
+
+RobotHull robotHull(const Scenario& s) {
+  RobotHull h;
+  for (const assets::MeshPart& part : assets::loadMeshFile(s.robot.mesh)) h.parts.push_back(hullPart(part.vertices_m));
+  for (const SawConfig& saw : s.robot.saws) {
+    RobotHull::Part blade;
+    blade.disc = true;
+    blade.centre_B_m = saw.blade_centre_m;
+    blade.radius_m = saw.blade.blade_radius_m;
+    blade.half_height_m = saw.blade.kerf_m / 2.0;
+    blade.bound_m = std::hypot(blade.radius_m, blade.half_height_m);
+    h.parts.push_back(blade);
+  }
+  for (const RobotHull::Part& p : h.parts) h.radius_m = std::max(h.radius_m, p.centre_B_m.norm() + p.bound_m);
+  return h;
+}
+
 JobGeometry jobGeometry(const Scenario& s) {
   JobGeometry g;
   g.robot_radius_m = robotRadius_m(s);
+  g.hull = robotHull(s);
   const TreeConfig& tree = s.tree;
   const Eigen::Vector3d axis_base(tree.trunk_base_m.x(), tree.trunk_base_m.y(), tree.trunk_base_m.z());
   const double keep_tree_m = g.robot_radius_m + s.mission.transit_margin_m;
   double reach_m = tree.trunk_diameter_m / 2.0, top_m = 0.0;
   for (std::size_t i = 0; i < tree.branches.size(); ++i) {
     const TreeBranchConfig& b = tree.branches[i];
-    JobTarget t;
-    t.branch = static_cast<int>(i);
-    const double az = b.azimuth_deg * kDegToRad;
-    t.yaw_rad = std::remainder(az + M_PI, 2.0 * M_PI);
-    t.R_WT = Eigen::AngleAxisd(t.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    t.base_W_m = axis_base + tree.limb_length_m * Eigen::Vector3d(std::cos(az), std::sin(az), 0.0) +
-                 Eigen::Vector3d(0.0, 0.0, b.height_m);
-    t.local = s;
-    t.local.tree.branches.clear();
-    BranchConfig& lb = t.local.branch;
-    lb.diameter_m = b.diameter_m;
-    lb.species = b.species;
-    lb.length_m = b.length_m;
-    lb.mass_kg = b.mass_kg;
-    lb.tip_diameter_m = b.tip_diameter_m;
-    lb.lean_deg = b.lean_deg;
-    lb.cut_height_m = b.cut_height_m;
-    lb.base_m = t.R_WT.transpose() * t.base_W_m;
-    lb.mesh = b.mesh;
-    t.local.mission.branch_position_error_m = t.R_WT.transpose() * s.mission.branch_position_error_m;
-    t.geometry_T = cutGeometry(t.local);
-    t.standoff_W_m = t.R_WT * t.geometry_T.standoff_p_W_m;
-    t.approach_W_m = t.R_WT * (t.geometry_T.standoff_p_W_m - Eigen::Vector3d(kApproach_m, 0.0, 0.0));
-    t.cut_point_W_m = t.R_WT * t.geometry_T.cut_point_W_m;
-    const double lean = b.lean_deg * kDegToRad;
-    t.tip_W_m = t.base_W_m + t.R_WT * Eigen::Vector3d(std::sin(lean), 0.0, std::cos(lean)) * t.geometry_T.branch_length_m;
+    JobTarget t = jobTarget(s, i);
     for (const Eigen::Vector3d& p : {t.base_W_m, t.tip_W_m}) {
       reach_m = std::max(reach_m, (p - axis_base).head<2>().norm() + b.diameter_m / 2.0);
     }
@@ -76,13 +129,17 @@ JobGeometry jobGeometry(const Scenario& s) {
                                      tree.trunk_diameter_m / 2.0, keep_tree_m, -1});
   const std::vector<Eigen::Vector3d>& line = s.power_line.points_m;
   for (std::size_t i = 1; i < line.size(); ++i) {
-    g.route_world.obstacles.push_back(
-        {line[i - 1], line[i], 0.0, s.power_line.clearance_m + g.robot_radius_m + s.mission.transit_margin_m, -1});
+    g.route_world.obstacles.push_back({line[i - 1], line[i], 0.0,
+                                       s.power_line.clearance_m + g.robot_radius_m + s.mission.transit_margin_m, -1,
+                                       s.power_line.clearance_m});
   }
   g.route_world.centre_xy_m = axis_base.head<2>();
   // The ring is flown as chords: their sag (under 1 cm at the default step) and a little more.
   g.route_world.ring_radius_m = reach_m + keep_tree_m + 0.1;
   g.route_world.min_altitude_m = 1.0;
+  for (std::size_t i = 0; i < tree.branches.size(); ++i) {
+    if (tree.branches[i].approach_offset_rad) g.targets[i].entry_W_m = entryPoint(g.route_world, g.targets[i]);
+  }
   return g;
 }
 
@@ -103,7 +160,7 @@ JobScene buildJobScene(physics::World& world, const Scenario& s, const std::file
     tp.branch_length_m = t.geometry_T.branch_length_m;
     tp.branch_mass_kg = t.geometry_T.branch_mass_kg;
     tp.lean_rad = b.lean_deg * kDegToRad;
-    tp.yaw_rad = t.yaw_rad;
+    tp.yaw_rad = t.branch_yaw_rad;
     tp.trunk_offset_m = s.tree.limb_length_m;
     tp.trunk_diameter_m = s.tree.trunk_diameter_m;
     tp.limb_diameter_m = kLimbDiameter_m;

@@ -18,6 +18,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <vector>
 
 namespace skyprune::sim {
@@ -25,22 +26,42 @@ namespace skyprune::sim {
 /// The transit ends this far short of the stand-off (straight out from it), and the robot creeps the
 /// rest: a few centimetres from the bark, an overshoot at transit speed would hit the branch.
 inline constexpr double kApproach_m = 0.25;
+/// Near a target the robot's hull (JobGeometry::hull) keeps this far from the other branches, the
+/// trunk and the limbs: the position hold's error in the creep and the cut, a few centimetres
+/// (assumed, docs/model.md).
+inline constexpr double kHullMargin_m = 0.05;
 
 struct JobTarget {
   int branch = 0;                 ///< index in tree.branches
   Scenario local;                 ///< the scenario as the single cut of this branch, in T
-  double yaw_rad = 0.0;           ///< T's heading: the robot faces the trunk
+  double yaw_rad = 0.0;           ///< T's heading: the robot faces the trunk (turned by the branch's approach_offset_rad)
+  double branch_yaw_rad = 0.0;    ///< the branch's own heading: its limb runs along it to the trunk, its lean about its y
   CutGeometry geometry_T;         ///< the cut's geometry in T
   Eigen::Vector3d base_W_m, tip_W_m, standoff_W_m, cut_point_W_m;
   Eigen::Vector3d approach_W_m;   ///< where the transit ends, kApproach_m straight out from the stand-off
   Eigen::Matrix3d R_WT = Eigen::Matrix3d::Identity();
+  /// With an approach_offset_rad: where the robot leaves the transit ring to come in along its
+  /// heading to approach_W_m (and goes out again after the cut). Unset: the transit comes straight
+  /// in from the ring to the approach point.
+  std::optional<Eigen::Vector3d> entry_W_m;
+  Eigen::Vector3d advance_end_W_m;  ///< the farthest the cut's advance takes the CoM
 };
+
+/// Target i of the scenario's tree (before the transit's ring is known: no entry point yet).
+JobTarget jobTarget(const Scenario& s, std::size_t i);
+/// The entry point of t (its approach_offset_rad set) on w's ring: straight back from the approach
+/// point along the heading until it meets the ring (the approach point itself when outside it).
+Eigen::Vector3d entryPoint(const RouteWorld& w, const JobTarget& t);
+/// What the robot flies near a target, as hullPathClear takes it: from the entry point (or the
+/// approach point without one) to the approach point, the stand-off and the end of the advance.
+std::vector<Eigen::Vector3d> approachPath(const JobTarget& t);
 
 /// Where things are, from the scenario alone (no Bullet): the targets and the transit's world.
 struct JobGeometry {
   std::vector<JobTarget> targets;  ///< in tree.branches order
   RouteWorld route_world;
   double robot_radius_m = 0.0;     ///< the airframe's and the saw's reach from the CoM
+  RobotHull hull;                  ///< the airframe's collision-mesh parts and the saw blade
 };
 JobGeometry jobGeometry(const Scenario& s);
 

@@ -19,6 +19,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <stdexcept>
 
 namespace skyprune::sim {
 
@@ -194,6 +196,9 @@ void ClearCorridor::addSummary(nlohmann::ordered_json& summary, const RunResult&
     o["cut_along_m"] = tidyNumber(t.cut.along_m);
     o["diameter_at_cut_m"] = tidyNumber(t.cut.diameter_m);
     o["fall_path_line_gap_m"] = tidyNumber(t.fall.line_gap_m);
+    o["approach_offset_deg"] = t.cut_side.empty() ? nlohmann::ordered_json(nullptr)
+                                                  : nlohmann::ordered_json(tidyNumber(t.approach_offset_rad * 180.0 / M_PI));
+    o["cut_side"] = t.cut_side.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(t.cut_side);
     const TargetReport* flown = nullptr;
     if (r.job) {
       for (const TargetReport& tr : r.job->targets) {
@@ -239,6 +244,70 @@ void ClearCorridor::addSummary(nlohmann::ordered_json& summary, const RunResult&
         {{"name", "corridor_clear"}, {"passed", passed}, {"value", clear}, {"limit", *s_.checks.corridor_clear}});
     summary["passed"] = summary["passed"].get<bool>() && passed;
   }
+}
+
+/// An approach to a target: the cut's place, the heading and the side of the branch the blade enters.
+struct Approach {
+  double cut_along_m = 0.0;
+  double offset_rad = 0.0;
+  std::string cut_side;
+};
+
+/// The heading turns tried, smallest first: 0, +15, -15, ... +180 degrees.
+constexpr double kHeadingStep_rad = M_PI / 12.0;
+/// Lower cuts tried below the planned one, this far apart along the branch (down to the stub).
+constexpr double kCutStep_m = 0.2;
+/// Within this of vertical a branch is upright: its weight bends it too little to choose a side by.
+constexpr double kUprightLean_rad = M_PI / 180.0;
+
+/// The side of the branch the blade enters flying t's heading: the weight bends a leaning branch
+/// further over, its upper face (away from the lean) in tension, its lower one in compression.
+std::string cutSide(const JobTarget& t) {
+  const Eigen::Vector3d axis = (t.tip_W_m - t.base_W_m).normalized();
+  const Eigen::Vector2d lean_xy = axis.head<2>();
+  if (lean_xy.norm() < std::sin(kUprightLean_rad)) return "upright";
+  // Feeding along the lean, the blade comes in from the upper face.
+  const double along = t.R_WT.col(0).head<2>().normalized().dot(lean_xy.normalized());
+  const double across = std::sin(kHeadingStep_rad);
+  return along > across ? "tension" : along < -across ? "compression" : "across";
+}
+
+/// The highest cut (from the planned one down, kCutStep_m apart, not below the stub) and at it the
+/// smallest heading turn whose approach keeps the hull clear of `standing` and whose piece falls
+/// clear of the line's clearance; an approach that does not enter the branch from its compression
+/// side preferred at each cut; nullopt when none is.
+std::optional<Approach> chooseApproach(Scenario& job_s, const CorridorTarget& target, const BranchAxis& axis,
+                                       const RouteWorld& standing, const RobotHull& hull, const CutRules& rules) {
+  const int b = target.branch;
+  TreeBranchConfig& branch = job_s.tree.branches[static_cast<std::size_t>(b)];
+  const TreeBranchConfig before = branch;
+  const std::vector<Eigen::Vector3d>& line = job_s.power_line.points_m;
+  std::optional<Approach> found;
+  for (double along = target.cut.along_m; along >= rules.stub_m - 1e-9 && !found; along -= kCutStep_m) {
+    const double d = axis.diameterAt_m(along);
+    if (d > rules.saw.depth_m || d > rules.saw.power_diameter_m) break;  // thicker further down
+    if (fallPath(axis, along, line, job_s.tree.trunk_base_m.z()).line_gap_m < job_s.power_line.clearance_m) continue;
+    branch.cut_height_m = along;
+    std::optional<Approach> first;
+    for (int k = 0; k <= 12 && !found; ++k) {
+      for (int sign : {+1, -1}) {
+        if ((k == 0 || k == 12) && sign < 0) continue;
+        branch.approach_offset_rad = sign * k * kHeadingStep_rad;
+        JobTarget t = jobTarget(job_s, static_cast<std::size_t>(b));
+        t.entry_W_m = entryPoint(standing, t);
+        if (!hullPathClear(standing, hull, approachPath(t), t.yaw_rad, b, kHullMargin_m)) continue;
+        Approach a{along, *branch.approach_offset_rad, cutSide(t)};
+        if (!first) first = a;
+        if (a.cut_side != "compression") {
+          found = a;
+          break;
+        }
+      }
+    }
+    if (!found) found = first;
+  }
+  branch = before;
+  return found;
 }
 
 }  // namespace
@@ -303,7 +372,52 @@ CorridorPlan planCorridor(Scenario& job_s) {
       flown.push_back(t.branch);
     }
   }
-  for (int k : outsideInOrder(points, job_s.tree.trunk_base_m.head<2>())) plan.order.push_back(flown[static_cast<std::size_t>(k)]);
+  std::vector<int> outside_in;
+  for (int k : outsideInOrder(points, job_s.tree.trunk_base_m.head<2>())) outside_in.push_back(flown[static_cast<std::size_t>(k)]);
+  // The approaches, from the outside in: each branch in turn the outermost whose approach is clear
+  // of the tree as it will stand then (the branches cut before it stumps), its heading the
+  // smallest turn from facing the trunk that keeps the robot's hull clear of every other branch.
+  RouteWorld standing = cut_g.route_world;
+  std::vector<int> pending = outside_in;
+  auto target = [&](int b) -> CorridorTarget& {
+    for (CorridorTarget& t : plan.intruding) {
+      if (t.branch == b) return t;
+    }
+    throw std::logic_error("planCorridor: a flown branch that does not intrude");
+  };
+  while (!pending.empty()) {
+    bool took = false;
+    for (std::size_t k = 0; k < pending.size() && !took; ++k) {
+      const int b = pending[k];
+      CorridorTarget& t = target(b);
+      const BranchAxis& axis = plan.axes[static_cast<std::size_t>(b)];
+      const CutRules rules{job_s.corridor.clearance_m, job_s.corridor.cut_margin_m, job_s.corridor.stub_m,
+                           sawCapacity(cut_g.targets[static_cast<std::size_t>(b)].local)};
+      const std::optional<Approach> a = chooseApproach(job_s, t, axis, standing, cut_g.hull, rules);
+      if (!a) continue;
+      TreeBranchConfig& branch = job_s.tree.branches[static_cast<std::size_t>(b)];
+      branch.approach_offset_rad = a->offset_rad;
+      branch.cut_height_m = a->cut_along_m;
+      t.approach_offset_rad = a->offset_rad;
+      t.cut_side = a->cut_side;
+      t.cut.along_m = a->cut_along_m;
+      t.cut.diameter_m = axis.diameterAt_m(a->cut_along_m);
+      t.cut_point_W_m = jobTarget(job_s, static_cast<std::size_t>(b)).cut_point_W_m;
+      t.fall = fallPath(axis, a->cut_along_m, job_s.power_line.points_m, job_s.tree.trunk_base_m.z());
+      for (Obstacle& o : standing.obstacles) {
+        if (o.owner == b) {
+          o.b_W_m = t.cut_point_W_m;  // its stump from now on (the branch is the first of its own)
+          break;
+        }
+      }
+      plan.order.push_back(b);
+      pending.erase(pending.begin() + static_cast<std::ptrdiff_t>(k));
+      took = true;
+    }
+    if (took) continue;
+    for (int b : pending) target(b).reason = "no_clear_approach";
+    break;
+  }
   return plan;
 }
 

@@ -20,6 +20,12 @@ struct CorridorTarget {
   Eigen::Vector3d cut_point_W_m = Eigen::Vector3d::Zero();
   std::string reason;           ///< empty: flown; else why not (the cut's, the reach's or the fall's)
   FallPath fall;
+  /// The approach planned (flown targets): the robot's heading turned this much from facing the
+  /// trunk (rad, about +z), and where the blade enters the wood against the branch's bending under
+  /// its weight: tension (the kerf opens as it deepens), across, compression (it closes: a pinch
+  /// risk, taken only when no other heading is clear), upright (a branch within 1 degree of vertical).
+  double approach_offset_rad = 0.0;
+  std::string cut_side;
 };
 
 /// The plan for a job scenario (corridorJobScenario): every intruding branch with its cut or its
