@@ -192,3 +192,72 @@ TEST(JobGeometryTest, StandOffFacesTheBranchFromOutside) {
   }
   EXPECT_GT(g.route_world.ring_radius_m, s.tree.limb_length_m + g.robot_radius_m);
 }
+
+TEST(RobotHullTest, DiscsAndBoxesFromVerticesAndTheirDistances) {
+  // A 16-gon disc of radius 0.3, 15 mm thick, at (0.4, 0.4, 0.08): a disc; a 0.4 x 0.1 x 0.1 box: a box.
+  std::vector<Vector3d> disc, box;
+  for (int k = 0; k < 16; ++k) {
+    const double a = 2.0 * M_PI * k / 16.0;
+    for (double z : {0.0725, 0.0875}) disc.emplace_back(0.4 + 0.3 * std::cos(a), 0.4 + 0.3 * std::sin(a), z);
+  }
+  for (double x : {-0.2, 0.2}) for (double y : {-0.05, 0.05}) for (double z : {-0.05, 0.05}) box.emplace_back(x, y, z);
+  const RobotHull::Part d = hullPart(disc), b = hullPart(box);
+  EXPECT_TRUE(d.disc);
+  EXPECT_FALSE(b.disc);
+  EXPECT_NEAR(d.radius_m, 0.3, 1e-12);
+  // Beside the rim in its plane, above its face, inside it; beside the box's face and off its corner.
+  EXPECT_NEAR(hullPartDistance_m(d, Vector3d(1.0, 0.4, 0.08)), 0.3, 1e-12);
+  EXPECT_NEAR(hullPartDistance_m(d, Vector3d(0.4, 0.5, 0.28)), 0.28 - 0.0875, 1e-12);
+  EXPECT_EQ(hullPartDistance_m(d, Vector3d(0.5, 0.4, 0.08)), 0.0);
+  EXPECT_NEAR(hullPartDistance_m(b, Vector3d(0.0, 0.25, 0.0)), 0.2, 1e-12);
+  EXPECT_NEAR(hullPartDistance_m(b, Vector3d(0.5, 0.05, 0.05 + 0.4)), 0.5, 1e-12);
+}
+
+TEST(RobotHullTest, APathIsBlockedExactlyWhereAPartComesWithinTheMargin) {
+  // One box part 0.2 m on a side about the CoM, a vertical pole of radius 0.02 at x = 1, y = y_pole;
+  // the robot flies along x from 0 to 2 at y = 0: it clears the pole when y_pole exceeds
+  // 0.1 + 0.02 + margin, whatever its yaw about z does to a box of equal sides at 0 and 90 degrees.
+  RobotHull hull;
+  std::vector<Vector3d> box;
+  for (double x : {-0.1, 0.1}) for (double y : {-0.1, 0.1}) for (double z : {-0.1, 0.1}) box.emplace_back(x, y, z);
+  hull.parts.push_back(hullPart(box));
+  hull.radius_m = std::sqrt(3.0) * 0.1;
+  const double margin_m = 0.05;
+  for (double y_pole : {0.16, 0.18}) {
+    RouteWorld w;
+    w.obstacles.push_back({Vector3d(1.0, y_pole, -2.0), Vector3d(1.0, y_pole, 2.0), 0.02, 5.0, 3});
+    const std::vector<Vector3d> path = {Vector3d(0, 0, 0), Vector3d(2, 0, 0)};
+    const bool expect_clear = y_pole > 0.1 + 0.02 + margin_m;
+    for (double yaw : {0.0, M_PI / 2.0}) {
+      EXPECT_EQ(hullPathClear(w, hull, path, yaw, -1, margin_m, 0.01), expect_clear) << y_pole << " " << yaw;
+    }
+    EXPECT_TRUE(hullPathClear(w, hull, path, 0.0, 3, margin_m)) << "the target's own parts are passed";
+  }
+}
+
+TEST(JobGeometryTest, ATurnedApproachKeepsTheCutPointAndComesAlongItsHeading) {
+  Scenario s = parseScenario("robot: " + (kRoot / "assets/robots/pruner.yaml").string() + "\n" + kJob,
+                             "inline.yaml", kRoot / "scenarios");
+  const JobGeometry straight = jobGeometry(s);
+  s.tree.branches[0].approach_offset_rad = M_PI / 3.0;
+  const JobGeometry turned = jobGeometry(s);
+  const JobTarget& a = straight.targets[0];
+  const JobTarget& b = turned.targets[0];
+  // The branch stands where it stood: the cut at the same point, its own heading unchanged.
+  EXPECT_LT((a.cut_point_W_m - b.cut_point_W_m).norm(), 1e-12);
+  EXPECT_LT((a.tip_W_m - b.tip_W_m).norm(), 1e-12);
+  EXPECT_DOUBLE_EQ(a.branch_yaw_rad, b.branch_yaw_rad);
+  EXPECT_NEAR(std::remainder(b.yaw_rad - a.yaw_rad, 2.0 * M_PI), M_PI / 3.0, 1e-12);
+  // The stand-off, the approach and the entry on one line along the heading, the entry on the ring;
+  // the stand-off as far from the cut point as the straight one.
+  const Vector3d h = b.R_WT.col(0);
+  ASSERT_TRUE(b.entry_W_m.has_value());
+  EXPECT_FALSE(a.entry_W_m.has_value());
+  for (const Vector3d& p : {b.approach_W_m, *b.entry_W_m}) {
+    const Vector3d d = b.standoff_W_m - p;
+    EXPECT_NEAR(d.cross(h).norm(), 0.0, 1e-9);
+    EXPECT_GT(d.dot(h), 0.0);
+  }
+  EXPECT_NEAR((*b.entry_W_m - Vector3d(0, 0, b.entry_W_m->z())).head<2>().norm(), turned.route_world.ring_radius_m, 1e-9);
+  EXPECT_NEAR((a.standoff_W_m - a.cut_point_W_m).norm(), (b.standoff_W_m - b.cut_point_W_m).norm(), 1e-3);
+}
