@@ -994,8 +994,8 @@ void validateCut(const Scenario& s, const Reject& bad) {
 /// points; and a tree or a line given with any other mission is an error, not a silent no-op.
 void validateJob(const Scenario& s, const Reject& bad) {
   const bool corridor = s.mission.type == "clear_corridor";
-  if (s.tree.generator.branches > 0 && !corridor) {
-    bad("tree.generator.branches", "only read with mission.type clear_corridor");
+  if (s.tree.generator.branches > 0 && !corridor && s.mission.type != "pruning_job") {
+    bad("tree.generator.branches", "only read with mission.type pruning_job or clear_corridor");
   }
   if (s.mission.type != "pruning_job" && !corridor) {
     if (!s.tree.branches.empty()) bad("tree.branches", "only read with mission.type pruning_job or clear_corridor");
@@ -1018,8 +1018,15 @@ void validateJob(const Scenario& s, const Reject& bad) {
       bad("corridor.clearance_m", "expected at least power_line.clearance_m (" + formatValue(s.power_line.clearance_m) +
                                       " m), got " + formatValue(s.corridor.clearance_m));
     }
-  } else if (s.tree.branches.empty()) {
-    bad("tree.branches", "required for a pruning job: a list of at least one branch");
+  } else {
+    if (s.tree.branches.empty() && s.tree.generator.branches == 0) {
+      bad("tree.branches", "required for a pruning job: a list of at least one branch, or tree.generator.branches");
+    }
+    try {
+      validateGenerator(s.tree.generator);
+    } catch (const std::invalid_argument& e) {
+      bad.raw(e.what());
+    }
   }
   if (s.cutting.species_file.empty()) {
     bad("cutting.species_file", "required for a pruning job (e.g. ../assets/wood_species.yaml)");

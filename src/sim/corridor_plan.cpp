@@ -147,6 +147,30 @@ FallPath fallPath(const BranchAxis& b, double cut_along_m, const std::vector<Eig
   return f;
 }
 
+TwoCuts planTwoCuts(const BranchAxis& b, double inner_along_m, const std::vector<Eigen::Vector3d>& line,
+                    double ground_z_m, double clearance_m, double step_m) {
+  TwoCuts best;
+  double best_gap = -std::numeric_limits<double>::infinity();
+  const double L = b.length_m();
+  const int n = static_cast<int>(std::floor((L - inner_along_m) / step_m));
+  for (int k = 1; k < n; ++k) {
+    const double outer = inner_along_m + k * step_m;
+    const FallPath o = fallPath(b, outer, line, ground_z_m);
+    // The piece between the cuts: the branch as if it ended at the outer cut.
+    const BranchAxis shortened{b.base_W_m, b.at_W_m(outer), b.base_diameter_m, b.diameterAt_m(outer)};
+    const FallPath i = fallPath(shortened, inner_along_m, line, ground_z_m);
+    const double gap = std::min(o.line_gap_m, i.line_gap_m);
+    if (gap > best_gap) {
+      best_gap = gap;
+      best.outer_along_m = outer;
+      best.outer_fall = o;
+      best.inner_fall = i;
+    }
+  }
+  best.ok = best_gap >= clearance_m;
+  return best;
+}
+
 std::vector<int> outsideInOrder(const std::vector<Eigen::Vector3d>& p, const Eigen::Vector2d& trunk_xy_m) {
   std::vector<int> order(p.size());
   std::iota(order.begin(), order.end(), 0);

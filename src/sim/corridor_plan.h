@@ -76,6 +76,19 @@ struct FallPath {
 };
 FallPath fallPath(const BranchAxis& b, double cut_along_m, const std::vector<Eigen::Vector3d>& line, double ground_z_m);
 
+/// "Cut it shorter first": when the piece beyond a cut would fall through the line's clearance, an
+/// outer cut first (its piece, beyond it, falls clear), then the planned cut (its piece, now only
+/// the part between the two cuts, falls clear too).
+struct TwoCuts {
+  bool ok = false;
+  double outer_along_m = 0.0;        ///< from the base, beyond inner_along_m
+  FallPath outer_fall, inner_fall;   ///< the outer piece's drop; the piece between the cuts'
+};
+/// The outer cut, tried every step_m from the inner cut out to the tip, whose worse fall keeps the
+/// most from the line (at least clearance_m; ok false when none does).
+TwoCuts planTwoCuts(const BranchAxis& b, double inner_along_m, const std::vector<Eigen::Vector3d>& line,
+                    double ground_z_m, double clearance_m, double step_m = 0.02);
+
 /// Ordering from the outside in ("shaved head"): the indices of the points sorted by horizontal
 /// distance from the trunk axis, farthest first; ties (within 1 mm) the higher first, then by index.
 std::vector<int> outsideInOrder(const std::vector<Eigen::Vector3d>& cut_points_W_m, const Eigen::Vector2d& trunk_xy_m);

@@ -26,6 +26,25 @@ double robotRadius_m(const Scenario& s) {
 }
 }  // namespace
 
+Scenario withGeneratedBranches(const Scenario& s) {
+  Scenario j = s;
+  const TreeGeneratorConfig& g = s.tree.generator;
+  if (g.branches > 0) j.tree.trunk_diameter_m = g.trunk_diameter_m;
+  for (const GeneratedBranch& gb : generateBranches(g)) {
+    TreeBranchConfig b;
+    b.diameter_m = gb.diameter_m;
+    b.species = g.species;
+    b.species_where = g.species_where;
+    b.height_m = gb.height_m;
+    b.azimuth_deg = gb.azimuth_deg;
+    b.lean_deg = gb.lean_deg;
+    b.cut_height_m = 0.5 * cutting::allometricLength_m(gb.diameter_m);
+    j.tree.branches.push_back(b);
+  }
+  j.tree.generator.branches = 0;
+  return j;
+}
+
 JobTarget jobTarget(const Scenario& s, std::size_t i) {
   const TreeConfig& tree = s.tree;
   const Eigen::Vector3d axis_base(tree.trunk_base_m.x(), tree.trunk_base_m.y(), tree.trunk_base_m.z());

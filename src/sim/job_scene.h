@@ -47,6 +47,11 @@ struct JobTarget {
   Eigen::Vector3d advance_end_W_m;  ///< the farthest the cut's advance takes the CoM
 };
 
+/// The scenario with tree.generator's branches appended to the listed tree.branches (each cut at
+/// half its allometric length until a plan sets it), the generator's trunk diameter the scene's,
+/// and tree.generator.branches then 0.
+Scenario withGeneratedBranches(const Scenario& s);
+
 /// Target i of the scenario's tree (before the transit's ring is known: no entry point yet).
 JobTarget jobTarget(const Scenario& s, std::size_t i);
 /// The entry point of t (its approach_offset_rad set) on w's ring: straight back from the approach

@@ -3,6 +3,7 @@
 // rules, the outside-in order and the fall path.
 #include "sim/config_io.h"
 #include "sim/corridor_plan.h"
+#include "sim/job_scene.h"
 #include "sim/missions/clear_corridor.h"
 #include "sim/tree_generator.h"
 
@@ -192,7 +193,28 @@ TEST(CorridorKeysTest, BadInputNamesFileAndKey) {
   e = errorOf(kCorridor);  // neither generated nor listed branches
   EXPECT_NE(e.find("tree.generator.branches"), std::string::npos) << e;
   e = errorOf("mission: {type: hover}\n" + gen);
-  EXPECT_NE(e.find("only read with mission.type clear_corridor"), std::string::npos) << e;
+  EXPECT_NE(e.find("only read with mission.type pruning_job or clear_corridor"), std::string::npos) << e;
+}
+
+TEST(CorridorKeysTest, APruningJobTakesGeneratedBranchesAfterItsListedOnes) {
+  const std::string job = R"(
+mission: {type: pruning_job}
+cutting: {species_file: ../assets/wood_species.yaml}
+power_line: {points_m: [[-5, 3, 9], [5, 3, 9]], clearance_m: 1.0}
+)";
+  const Scenario s = parse(job + "tree:\n  branches: [{diameter_m: 0.03}]\n  generator: {branches: 4, trunk_height_m: 9.0}\n");
+  const Scenario j = withGeneratedBranches(s);
+  ASSERT_EQ(j.tree.branches.size(), 5u);
+  EXPECT_EQ(j.tree.generator.branches, 0);
+  EXPECT_DOUBLE_EQ(j.tree.branches[0].diameter_m, 0.03);
+  const std::vector<GeneratedBranch> g = generateBranches(s.tree.generator);
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    EXPECT_DOUBLE_EQ(j.tree.branches[i + 1].diameter_m, g[i].diameter_m) << i;
+    EXPECT_DOUBLE_EQ(j.tree.branches[i + 1].height_m, g[i].height_m) << i;
+  }
+  // Neither listed nor generated branches: the job names both keys.
+  const std::string e = errorOf(job);
+  EXPECT_NE(e.find("tree.generator.branches"), std::string::npos) << e;
 }
 
 TEST(CorridorKeysTest, GeneratedBranchesFollowTheListedOnes) {
@@ -211,4 +233,22 @@ tree:
     EXPECT_EQ(j.tree.branches[i + 1].diameter_m, gen[i].diameter_m);
     EXPECT_EQ(j.tree.branches[i + 1].height_m, gen[i].height_m);
   }
+}
+
+TEST(CorridorFallTest, CutShorterFirstWhenTheWholePieceWouldFallThroughTheClearance) {
+  // An upright 4 m branch of constant 2 cm, cut at 1 m, beside a line along x 1.5 m off in y and 2 m
+  // up: the 3 m piece sweeps 1.51 m about its drop and reaches 0.01 m past the line, inside a 0.5 m
+  // clearance. Two pieces of about 1.5 m each sweep about 0.76 m: 0.74 m from the line, clear.
+  const BranchAxis b{Vector3d(0, 0, 0), Vector3d(0, 0, 4), 0.02, 0.02};
+  const std::vector<Vector3d> line{{-5, 1.5, 2}, {5, 1.5, 2}};
+  EXPECT_NEAR(fallPath(b, 1.0, line, 0.0).line_gap_m, 1.5 - 1.51, 1e-12);
+  const TwoCuts two = planTwoCuts(b, 1.0, line, 0.0, 0.5);
+  ASSERT_TRUE(two.ok);
+  // The best split halves the 3 m (both pieces then sweep the same sphere), to the 2 cm step.
+  EXPECT_NEAR(two.outer_along_m, 2.5, 0.02 + 1e-9);
+  EXPECT_GE(two.outer_fall.line_gap_m, 0.5);
+  EXPECT_GE(two.inner_fall.line_gap_m, 0.5);
+  EXPECT_NEAR(two.inner_fall.sweep_radius_m, (two.outer_along_m - 1.0) / 2.0 + 0.01, 1e-9);
+  // A line over the drop: no split keeps the pieces out of its clearance.
+  EXPECT_FALSE(planTwoCuts(b, 1.0, {{-5, 0, 2}, {5, 0, 2}}, 0.0, 0.5).ok);
 }

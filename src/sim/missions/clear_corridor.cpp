@@ -199,6 +199,17 @@ void ClearCorridor::addSummary(nlohmann::ordered_json& summary, const RunResult&
     o["approach_offset_deg"] = t.cut_side.empty() ? nlohmann::ordered_json(nullptr)
                                                   : nlohmann::ordered_json(tidyNumber(t.approach_offset_rad * 180.0 / M_PI));
     o["cut_side"] = t.cut_side.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(t.cut_side);
+    if (t.shorter_first) {
+      const TwoCuts& two = *t.shorter_first;
+      const BranchAxis& axis = plan_.axes[static_cast<std::size_t>(t.branch)];
+      o["shorter_first"] = {{"possible", two.ok},
+                            {"outer_cut_along_m", tidyNumber(two.outer_along_m)},
+                            {"outer_cut_point_m", vec(axis.at_W_m(two.outer_along_m))},
+                            {"outer_fall_path_line_gap_m", tidyNumber(two.outer_fall.line_gap_m)},
+                            {"inner_fall_path_line_gap_m", tidyNumber(two.inner_fall.line_gap_m)}};
+    } else {
+      o["shorter_first"] = nullptr;
+    }
     const TargetReport* flown = nullptr;
     if (r.job) {
       for (const TargetReport& tr : r.job->targets) {
@@ -246,6 +257,10 @@ void ClearCorridor::addSummary(nlohmann::ordered_json& summary, const RunResult&
   }
 }
 
+/// Whether a single cut lower down than t's (kCutStep_m apart, not below the stub, within the
+/// saw) leaves a piece that falls clear of the line's clearance: chooseApproach then takes it.
+bool lowerCutFallsClear(const Scenario& job_s, const CorridorTarget& t, const BranchAxis& axis, const SawCapacity& saw);
+
 /// An approach to a target: the cut's place, the heading and the side of the branch the blade enters.
 struct Approach {
   double cut_along_m = 0.0;
@@ -274,21 +289,21 @@ std::string cutSide(const JobTarget& t) {
 
 /// The highest cut (from the planned one down, kCutStep_m apart, not below the stub) and at it the
 /// smallest heading turn whose approach keeps the hull clear of `standing` and whose piece falls
-/// clear of the line's clearance; an approach that does not enter the branch from its compression
-/// side preferred at each cut; nullopt when none is.
+/// clear of the line's clearance, entering the branch from its tension side (or upright); failing
+/// that at every cut, the same entering across the bending, then from the compression side (the
+/// kerf closes on the blade: a pinch risk); nullopt when no cut and heading are clear.
 std::optional<Approach> chooseApproach(Scenario& job_s, const CorridorTarget& target, const BranchAxis& axis,
                                        const RouteWorld& standing, const RobotHull& hull, const CutRules& rules) {
   const int b = target.branch;
   TreeBranchConfig& branch = job_s.tree.branches[static_cast<std::size_t>(b)];
   const TreeBranchConfig before = branch;
   const std::vector<Eigen::Vector3d>& line = job_s.power_line.points_m;
-  std::optional<Approach> found;
+  std::optional<Approach> found, across, compression;
   for (double along = target.cut.along_m; along >= rules.stub_m - 1e-9 && !found; along -= kCutStep_m) {
     const double d = axis.diameterAt_m(along);
     if (d > rules.saw.depth_m || d > rules.saw.power_diameter_m) break;  // thicker further down
     if (fallPath(axis, along, line, job_s.tree.trunk_base_m.z()).line_gap_m < job_s.power_line.clearance_m) continue;
     branch.cut_height_m = along;
-    std::optional<Approach> first;
     for (int k = 0; k <= 12 && !found; ++k) {
       for (int sign : {+1, -1}) {
         if ((k == 0 || k == 12) && sign < 0) continue;
@@ -297,37 +312,36 @@ std::optional<Approach> chooseApproach(Scenario& job_s, const CorridorTarget& ta
         t.entry_W_m = entryPoint(standing, t);
         if (!hullPathClear(standing, hull, approachPath(t), t.yaw_rad, b, kHullMargin_m)) continue;
         Approach a{along, *branch.approach_offset_rad, cutSide(t)};
-        if (!first) first = a;
-        if (a.cut_side != "compression") {
+        if (a.cut_side == "tension" || a.cut_side == "upright") {
           found = a;
           break;
         }
+        std::optional<Approach>& other = a.cut_side == "across" ? across : compression;
+        if (!other) other = a;
       }
     }
-    if (!found) found = first;
   }
   branch = before;
-  return found;
+  if (found) return found;
+  return across ? across : compression;
+}
+
+bool lowerCutFallsClear(const Scenario& job_s, const CorridorTarget& t, const BranchAxis& axis, const SawCapacity& saw) {
+  for (double along = t.cut.along_m - kCutStep_m; along >= job_s.corridor.stub_m - 1e-9; along -= kCutStep_m) {
+    const double d = axis.diameterAt_m(along);
+    if (d > saw.depth_m || d > saw.power_diameter_m) return false;  // thicker further down
+    if (fallPath(axis, along, job_s.power_line.points_m, job_s.tree.trunk_base_m.z()).line_gap_m >=
+        job_s.power_line.clearance_m) {
+      return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace
 
 Scenario corridorJobScenario(const Scenario& s) {
-  Scenario j = s;
-  const TreeGeneratorConfig& g = s.tree.generator;
-  if (g.branches > 0) j.tree.trunk_diameter_m = g.trunk_diameter_m;
-  for (const GeneratedBranch& gb : generateBranches(g)) {
-    TreeBranchConfig b;
-    b.diameter_m = gb.diameter_m;
-    b.species = g.species;
-    b.species_where = g.species_where;
-    b.height_m = gb.height_m;
-    b.azimuth_deg = gb.azimuth_deg;
-    b.lean_deg = gb.lean_deg;
-    b.cut_height_m = 0.5 * cutting::allometricLength_m(gb.diameter_m);  // the plan sets the flown ones'
-    j.tree.branches.push_back(b);
-  }
-  j.tree.generator.branches = 0;
+  Scenario j = withGeneratedBranches(s);
   j.mission.order = TargetOrder::Given;  // the plan's order
   return j;
 }
@@ -366,7 +380,16 @@ CorridorPlan planCorridor(Scenario& job_s) {
     if (robot_gap_m < job_s.power_line.clearance_m) {
       t.reason = "robot_would_enter_line_clearance";
     } else if (t.fall.line_gap_m < job_s.power_line.clearance_m) {
-      t.reason = "piece_would_fall_through_line_clearance";
+      // Cut it shorter first: planned and reported; a branch's body takes one cut in the scene, so
+      // the two are not flown (chooseApproach still tries lower single cuts first).
+      t.shorter_first = planTwoCuts(axis, t.cut.along_m, line, job_s.tree.trunk_base_m.z(), job_s.power_line.clearance_m);
+      t.reason = t.shorter_first->ok ? "needs_two_cuts" : "piece_would_fall_through_line_clearance";
+      if (lowerCutFallsClear(job_s, t, axis, sawCapacity(jt.local))) {
+        t.reason.clear();
+        t.shorter_first.reset();
+        points.push_back(t.cut_point_W_m);
+        flown.push_back(t.branch);
+      }
     } else {
       points.push_back(t.cut_point_W_m);
       flown.push_back(t.branch);

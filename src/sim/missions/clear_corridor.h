@@ -26,6 +26,9 @@ struct CorridorTarget {
   /// risk, taken only when no other heading is clear), upright (a branch within 1 degree of vertical).
   double approach_offset_rad = 0.0;
   std::string cut_side;
+  /// With reason piece_would_fall_through_line_clearance or needs_two_cuts: the two cuts that
+  /// would take the branch, the outer one first (planTwoCuts).
+  std::optional<TwoCuts> shorter_first;
 };
 
 /// The plan for a job scenario (corridorJobScenario): every intruding branch with its cut or its

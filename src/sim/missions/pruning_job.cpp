@@ -37,6 +37,8 @@ using Meter = EnergyMeter<JobMission::kPhaseCount>;
 class PruningJob final : public PruningJobMission {
  public:
   explicit PruningJob(const Scenario& s, JobPlan plan = {}) : s_(s), plan_(std::move(plan)) {}
+  /// A job that owns its scenario (one whose generated branches were appended to it).
+  PruningJob(std::unique_ptr<Scenario> own, JobPlan plan) : own_(std::move(own)), s_(*own_), plan_(std::move(plan)) {}
 
   const JobScene& scene() const override { return *scene_; }
   const JobMission& sequencer() const override { return *sequencer_; }
@@ -156,6 +158,7 @@ class PruningJob final : public PruningJobMission {
   cutting::CutEngine& liveEngine() { return *scene_->engines[static_cast<std::size_t>(live_)]; }
   JobReport jobReport() const;
 
+  std::unique_ptr<Scenario> own_;  ///< before s_, which refers to it when set
   const Scenario& s_;
   JobPlan plan_;
   std::optional<JobScene> scene_;
@@ -283,7 +286,10 @@ JobReport PruningJob::jobReport() const {
 
 }  // namespace
 
-std::unique_ptr<Mission> makePruningJobMission(const Scenario& s) { return std::make_unique<PruningJob>(s); }
+std::unique_ptr<Mission> makePruningJobMission(const Scenario& s) {
+  if (s.tree.generator.branches == 0) return std::make_unique<PruningJob>(s);
+  return std::make_unique<PruningJob>(std::make_unique<Scenario>(withGeneratedBranches(s)), JobPlan{});
+}
 
 std::unique_ptr<PruningJobMission> makePruningJob(const Scenario& s, JobPlan plan) {
   return std::make_unique<PruningJob>(s, std::move(plan));
