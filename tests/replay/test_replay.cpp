@@ -150,7 +150,9 @@ TEST(Poses, CorridorRunHasEveryTreeOfItsGeneratedCrown) {
   for (const replay::BodyTrack& t : p.bodies) {
     if (t.tree >= 0) trees.insert(t.tree);
   }
-  EXPECT_EQ(trees.size(), 10u) << "corridor_small_tree generates 10 branches, one job tree each";
+  EXPECT_EQ(trees.size(), static_cast<std::size_t>(s.tree.generator.branches))
+      << "corridor_small_tree's generated branches, one job tree each";
+  EXPECT_EQ(trees.size(), 24u);
   EXPECT_NE(track(p, "blade0"), nullptr);
 }
 
