@@ -29,6 +29,7 @@ FlightStack::FlightStack(const FlightStackConfig& c, std::unique_ptr<AttitudeCon
            Eso(c.eso, 2, 1.0 / c.inertia_kgm2[2])},
       position_loop_(c.position),
       allocator_(c.rotors, c.ducts),
+      contact_point_B_m_(c.contact_point_B_m),
       inertia_pivot_kgm2_(
           inertiaAboutPoint(c.inertia_kgm2.asDiagonal(), c.mass_kg, c.com_B_m - c.contact_point_B_m).diagonal()),
       lag_alpha_(c.motor_time_constant_s > 0.0 ? 1.0 - std::exp(-c.control_dt_s / c.motor_time_constant_s) : 1.0),
@@ -38,12 +39,31 @@ FlightStack::FlightStack(const FlightStackConfig& c, std::unique_ptr<AttitudeCon
       maybe_landed_(c.landed_below_z_m.has_value()) {
   if (!(c.control_dt_s > 0.0)) throw std::invalid_argument("flight stack: control_dt_s must be > 0");
   if (c.position_divisor < 1) throw std::invalid_argument("flight stack: position_divisor must be >= 1");
+  if (c.blade_contact_points_B_m.size() > 8 * sizeof(unsigned)) {
+    throw std::invalid_argument("flight stack: more blade contact points than contact_blades has bits");
+  }
   out_.rotor_omega_radps = RotorVector::Zero(static_cast<Eigen::Index>(c.rotors.size()));
 }
 
 double FlightStack::torquePointX_m() const {
   const double x_c = config_.com_B_m.x();
-  return x_c + out_.contact_weight * (config_.contact_point_B_m.x() - x_c);
+  return x_c + out_.contact_weight * (contact_point_B_m_.x() - x_c);
+}
+
+Eigen::Vector3d FlightStack::contactPointOf(unsigned contact_blades) const {
+  const std::vector<Eigen::Vector3d>& points = config_.blade_contact_points_B_m;
+  if (points.empty()) return config_.contact_point_B_m;
+  if (contact_blades == 0) return points.front();
+  // The blades in contact hold the arm together: it pivots about the middle of their contacts.
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if ((contact_blades >> i) & 1u) {
+      sum += points[i];
+      ++n;
+    }
+  }
+  return n == 0 ? points.front() : Eigen::Vector3d(sum / static_cast<double>(n));
 }
 
 AllocationMode FlightStack::allocationMode() const {
@@ -81,7 +101,7 @@ const FlightCommands& FlightStack::update(const FlightReadings& in, const Flight
     position_out_ = position_loop_.update(pin, config_.control_dt_s * static_cast<double>(config_.position_divisor));
   }
   out_.attitude_ref = attitudeTargets(targets);
-  if (config_.switching != AllocationSwitching::Off && law_->usesObserver()) switchFrame(in.contact_sensed);
+  if (config_.switching != AllocationSwitching::Off && law_->usesObserver()) switchFrame(in.contact_sensed, in.contact_blades);
 
   obs.reference_rad = out_.attitude_ref.angle_rad;
   obs.reference_rate_radps = out_.attitude_ref.rate_radps;
@@ -101,7 +121,7 @@ const FlightCommands& FlightStack::update(const FlightReadings& in, const Flight
     ain.feed_N = std::max(ain.feed_N, allocator_.yawAssistFeed_N(ain.collective_N, out_.torque_B_Nm.z()));
   }
   ain.contact_weight = out_.contact_weight;
-  ain.x_T_m = config_.contact_point_B_m.x();
+  ain.x_T_m = contact_point_B_m_.x();
   ain.x_com_m = config_.com_B_m.x();
   const AllocatorOutput aout = allocator_.update(ain);
   out_.rotor_omega_radps = aout.rotor_omega_radps;
@@ -165,7 +185,7 @@ AttitudeTargets FlightStack::attitudeTargets(const FlightTargets& targets) {
   return t;
 }
 
-void FlightStack::switchFrame(bool contact_sensed) {
+void FlightStack::switchFrame(bool contact_sensed, unsigned contact_blades) {
   // Allocation about the CoM, or about the contact point once the sensor reports contact
   // (docs/model.md section 7). The blended switch ramps in over blend_s as the kerf forms; it drops
   // out at once, since a separation frees the airframe in one step and keeping the pivot's model
@@ -176,12 +196,28 @@ void FlightStack::switchFrame(bool contact_sensed) {
   if (config_.switching == AllocationSwitching::Blend && config_.blend_s > 0.0 && target > weight) {
     next = std::min(target, weight + config_.control_dt_s / config_.blend_s);
   }
+  // The blades sensed in contact set the pivot (one blade: its contact point; several: the middle of
+  // theirs). Free, the last pivot is kept: with no weight on it, it changes nothing.
+  const double x_CT_old_m = contact_point_B_m_.x() - config_.com_B_m.x();
+  bool moved = false;
+  if (contact_sensed) {
+    const Eigen::Vector3d point = contactPointOf(contact_blades);
+    if (point != contact_point_B_m_) {
+      contact_point_B_m_ = point;
+      inertia_pivot_kgm2_ =
+          inertiaAboutPoint(config_.inertia_kgm2.asDiagonal(), config_.mass_kg, config_.com_B_m - point).diagonal();
+      moved = weight > 0.0;
+    }
+  }
   // From the CoM to the contact point along x_B.
-  const double x_CT_m = config_.contact_point_B_m.x() - config_.com_B_m.x();
-  if (next != weight) {
+  const double x_CT_m = contact_point_B_m_.x() - config_.com_B_m.x();
+  if (next != weight || moved) {
     const Eigen::Vector3d inertia = (1.0 - next) * config_.inertia_kgm2 + next * inertia_pivot_kgm2_;
-    // Same rotor output in the new frame: U_theta about the blended point = U_theta,CoM + lambda x_CT f.
-    const Eigen::Vector3d offset(0.0, (next - weight) * x_CT_m * position_out_.collective_N, 0.0);
+    // Same rotor output in the new frame: U_theta about the blended point = U_theta,CoM + lambda x_CT f
+    // (and, when the pivot moves under a weight already on it, + lambda (x_CT' - x_CT) f).
+    double pitch_offset_Nm = (next - weight) * x_CT_m * position_out_.collective_N;
+    if (moved) pitch_offset_Nm += weight * (x_CT_m - x_CT_old_m) * position_out_.collective_N;
+    const Eigen::Vector3d offset(0.0, pitch_offset_Nm, 0.0);
     // Without a bump (style: "switch without a bump"): the ESO's disturbance estimate shifts so that
     // the law's next output moves by exactly the offset, z3' = z3 + b0 u - b0' (u + offset).
     const Eigen::Vector3d b0_old = inertia_kgm2_.cwiseInverse();

@@ -22,6 +22,7 @@
 #include <array>
 #include <memory>
 #include <optional>
+#include <vector>
 
 namespace skyprune::control {
 
@@ -49,6 +50,10 @@ struct FlightStackConfig {
   /// moment to B's origin, U_theta,B = U_theta - x_CoM f. Its y and z are left to the observers.
   Eigen::Vector3d com_B_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d contact_point_B_m{0.70, 0.0, -0.12};  ///< r_T, the saw's contact point in B
+  /// Each blade's contact point r_T,i in B, blade 0 first (a robot with several saws). Empty: every
+  /// blade's is contact_point_B_m. The switch pivots about the mean of the points of the blades in
+  /// contact (FlightReadings::contact_blades).
+  std::vector<Eigen::Vector3d> blade_contact_points_B_m;
   AllocationSwitching switching = AllocationSwitching::Off;
   double blend_s = 0.0;               ///< Blend: the ramp's length, s
   Eigen::Vector3d torque_limit_Nm = Eigen::Vector3d::Ones();  ///< per axis, about the centre
@@ -69,6 +74,9 @@ struct FlightReadings {
   Eigen::Vector3d v_W_mps = Eigen::Vector3d::Zero();
   Eigen::Vector3d accel_B_mps2{0.0, 0.0, 9.81};              ///< accelerometer: specific force in B
   bool contact_sensed = false;                               ///< the saw's contact sensor (lagged)
+  /// Which blades the (lagged) sensor reports in contact: bit i for blade i. 0 with contact_sensed:
+  /// blade 0 (a sensor that does not tell the blades apart).
+  unsigned contact_blades = 0;
 };
 
 /// Attitude references [roll, pitch, yaw] with their rates and accelerations.
@@ -126,6 +134,12 @@ class FlightStack {
   /// x in B of the point the law's torques are about: the nominal CoM blended towards the contact
   /// point by the contact weight, x_CoM + lambda (x_T - x_CoM), m.
   double torquePointX_m() const;
+  /// The contact point r_T the allocation pivots about (or last pivoted about), in B, m: the mean of
+  /// the contact points of the blades last sensed in contact.
+  const Eigen::Vector3d& contactPoint_B_m() const { return contact_point_B_m_; }
+  /// The contact point for these sensed blades (bit i: blade i; 0: blade 0): the mean of their
+  /// points (FlightStackConfig::blade_contact_points_B_m), m in B.
+  Eigen::Vector3d contactPointOf(unsigned contact_blades) const;
   /// The land detector: the robot still counts as on the ground (observers and integrators held).
   bool landed() const { return maybe_landed_; }
   const AttitudeController& law() const { return *law_; }
@@ -136,7 +150,7 @@ class FlightStack {
  private:
   AttitudeObservation observe(const Eigen::Quaterniond& q_WB, double t_s) const;
   void resetTo(const AttitudeObservation& obs);
-  void switchFrame(bool contact_sensed);
+  void switchFrame(bool contact_sensed, unsigned contact_blades);
   AttitudeTargets attitudeTargets(const FlightTargets& targets);
   Eigen::Vector3d attitudeTorque(AttitudeObservation& obs);
 
@@ -145,7 +159,8 @@ class FlightStack {
   std::array<Eso, 3> eso_;
   PositionLoop position_loop_;
   Allocator allocator_;
-  Eigen::Vector3d inertia_pivot_kgm2_;  ///< nominal inertia about the contact point
+  Eigen::Vector3d contact_point_B_m_;   ///< r_T in use (the blades in contact), B
+  Eigen::Vector3d inertia_pivot_kgm2_;  ///< nominal inertia about contact_point_B_m_
   double lag_alpha_, gyro_alpha_, tilt_alpha_;
 
   // Carried from tick to tick.

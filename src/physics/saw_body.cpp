@@ -6,6 +6,7 @@
 #include <btBulletDynamicsCommon.h>
 #include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
 
+#include <cmath>
 #include <stdexcept>
 
 namespace skyprune::physics {
@@ -17,14 +18,28 @@ Eigen::Vector3d toEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 constexpr double kBladeMargin_m = 0.0005;
 }  // namespace
 
+btTransform SawBody::mount_B() const {
+  btTransform T;
+  T.setIdentity();
+  T.setOrigin(toBt(p_.centre_B_m));
+  if (p_.axis_B != Eigen::Vector3d::UnitZ()) {
+    // The shortest turn from z_B to the axis (about an axis in the x-y plane): a tilt about x_B
+    // keeps the blade frame's x along x_B.
+    const Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), p_.axis_B);
+    T.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
+  }
+  return T;
+}
+
 SawBody::SawBody(World& world, const SawBodyParams& p) : world_(world), p_(p) {
+  if (std::abs(p.axis_B.norm() - 1.0) > 1e-9) throw std::invalid_argument("saw body: axis_B must be a unit vector");
   shape_ = makeConvexHullCompound(assets::loadMeshFile(p.mesh_path), kBladeMargin_m);
   btRigidBody& frame = world.airframeBody();
   const btTransform T_WB = frame.getCenterOfMassTransform();
-  btTransform T_BS;  // blade frame in B: at the centre, axes aligned with B (turned about x if clockwise)
-  T_BS.setIdentity();
-  T_BS.setOrigin(toBt(p.centre_B_m));
-  if (p.clockwise) T_BS.setBasis(btMatrix3x3(1, 0, 0, 0, -1, 0, 0, 0, -1));
+  // The blade frame in B: at the centre, axes as mounted (B's own for a level blade), turned half a
+  // turn about its x if clockwise.
+  btTransform T_BS = mount_B();
+  if (p.clockwise) T_BS.setBasis(T_BS.getBasis() * btMatrix3x3(1, 0, 0, 0, -1, 0, 0, 0, -1));
   const btTransform T_WS = T_WB * T_BS;
   motion_ = std::make_unique<btDefaultMotionState>(T_WS);
   // A disc: spin inertia J about z, J/2 about the diameters.
@@ -39,7 +54,8 @@ SawBody::SawBody(World& world, const SawBodyParams& p) : world_(world), p_(p) {
   world.dynamics().addRigidBody(body_.get(), collision::kBlade,
                                 collision::kAll ^ collision::kBranch);
   hinge_ = std::make_unique<btHingeConstraint>(frame, *body_, toBt(p.centre_B_m), btVector3(0, 0, 0),
-                                               btVector3(0, 0, p.clockwise ? -1.0 : 1.0), btVector3(0, 0, 1), false);
+                                               mount_B().getBasis() * btVector3(0, 0, p.clockwise ? -1.0 : 1.0),
+                                               btVector3(0, 0, 1), false);
   world.dynamics().addConstraint(hinge_.get(), true);  // no collisions between blade and airframe
   if (p.housing_radius_m > 0.0) {
     // Part of the airframe's collision shape: what the flanges and the motor housing meet, the
@@ -64,8 +80,10 @@ double SawBody::speed_radps() const {
 }
 
 double SawBody::angle_rad() const {
-  const btMatrix3x3 R_BS = world_.airframeBody().getWorldTransform().getBasis().transpose() *
-                           body_->getWorldTransform().getBasis();
+  // The blade frame relative to its mount (the clockwise half turn and the spin).
+  btMatrix3x3 R_BS = world_.airframeBody().getWorldTransform().getBasis().transpose() *
+                     body_->getWorldTransform().getBasis();
+  if (p_.axis_B != Eigen::Vector3d::UnitZ()) R_BS = mount_B().getBasis().transpose() * R_BS;
   return std::atan2(R_BS[1][0], R_BS[0][0]);
 }
 
@@ -145,10 +163,7 @@ bool SawBody::touches(const btCollisionObject& other) const {
 
 bool SawBody::housingTouches(const btCollisionObject& other) const {
   if (!housing_) return false;
-  btTransform T_BS;
-  T_BS.setIdentity();
-  T_BS.setOrigin(toBt(p_.centre_B_m));
-  const btTransform T_housing = world_.airframeBody().getWorldTransform() * T_BS;
+  const btTransform T_housing = world_.airframeBody().getWorldTransform() * mount_B();
   btVector3 lo_a, hi_a, lo_b, hi_b;
   housing_->getAabb(T_housing, lo_a, hi_a);
   other.getCollisionShape()->getAabb(other.getWorldTransform(), lo_b, hi_b);

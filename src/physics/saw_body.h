@@ -25,7 +25,10 @@ class btCylinderShapeZ;
 namespace skyprune::physics {
 
 struct SawBodyParams {
-  Eigen::Vector3d centre_B_m{0.625, 0.0, -0.12};  ///< blade centre in B; the spin axis is z_B (-z_B clockwise)
+  Eigen::Vector3d centre_B_m{0.625, 0.0, -0.12};  ///< blade centre in B
+  /// The spin axis in B, unit length (precondition); the blade frame's z is along it (against it
+  /// clockwise). z_B: a level blade, its frame aligned with B.
+  Eigen::Vector3d axis_B = Eigen::Vector3d::UnitZ();
   double mass_kg = 0.25;                          ///< blade with its hub
   double spin_inertia_kgm2 = 6.5e-4;              ///< blade plus motor rotor, about the spin axis
   std::string mesh_path;                          ///< blade mesh in the blade frame (centre, z = axis)
@@ -35,8 +38,8 @@ struct SawBodyParams {
   /// does, so the blade cuts no deeper than its radius minus this one.
   double housing_radius_m = 0.0;
   double housing_half_height_m = 0.01;  ///< (assumed) flanges either side of a 1.4 mm plate
-  /// The blade spins clockwise seen from above: its frame is turned half a turn about x_B (its z,
-  /// the spin axis, along -z_B), so that a positive speed about its own axis is its cutting spin.
+  /// The blade spins clockwise seen from above: its frame is turned half a turn about its x (its
+  /// z along -axis_B), so that a positive speed about its own axis is its cutting spin.
   bool clockwise = false;
 };
 
@@ -55,7 +58,7 @@ class SawBody {
   Eigen::Vector3d centre_W() const;
   /// The blade frame (centre, z = spin axis, turned by the spin) in W.
   Eigen::Isometry3d pose_W() const;
-  /// Blade rotation angle about its axis relative to the airframe (rendering), rad.
+  /// Blade rotation angle about its axis relative to its mount on the airframe (rendering), rad.
   double angle_rad() const;
   /// Torque about the spin axis on the blade (+) with its reaction on the airframe (-).
   void applySpinTorque(double torque_Nm);
@@ -75,6 +78,10 @@ class SawBody {
   const SawBodyParams& params() const { return p_; }
 
  private:
+  /// The blade's mount in B: its centre, and the airframe's axes turned from z_B to axis_B (the
+  /// identity for a level blade), before the clockwise half turn.
+  btTransform mount_B() const;
+
   World& world_;
   SawBodyParams p_;
   CollisionShape shape_;

@@ -62,9 +62,14 @@ struct SawConfig {
   std::string blade_mesh;                       ///< blade mesh (blade frame), relative to the robot file
   std::string blade_marks_mesh;  ///< optional, video only: teeth/stripe/nut drawn on the blade (blade frame)
   double blade_mesh_scale = 1.0;  ///< metres per mesh unit of both blade meshes (0.001: millimetres)
-  Eigen::Vector3d blade_centre_m{0.625, 0.0, -0.12};  ///< in B; spin axis z_B; contact at centre + R x_B
-  /// Its spin seen from above (about +z_B): ccw, the source paper's, or cw (the blade frame is then
-  /// turned half a turn about x_B, its z along -z_B; the cutting model is the same in that frame).
+  Eigen::Vector3d blade_centre_m{0.625, 0.0, -0.12};  ///< in B; contact at centre + R along x_B in the blade plane
+  /// The spin axis in B, a direction (normalised where it is used) within 60 deg of +z_B: the blade
+  /// plane is normal to it. Default z_B, a blade level with the airframe; tilted, the plane turns
+  /// with it (docs/model.md, "Tilted blades").
+  Eigen::Vector3d spin_axis_B{0.0, 0.0, 1.0};
+  /// Its spin seen from above (about +spin_axis_B): ccw, the source paper's, or cw (the blade frame
+  /// is then turned half a turn about the blade's x, its z along -spin_axis_B; the cutting model is
+  /// the same in that frame).
   RotorSpin spin = RotorSpin::Ccw;
   double blade_mass_kg = 0.25;
   cutting::SawGeometry blade;     ///< radius, teeth, kerf, plate
@@ -74,6 +79,7 @@ struct SawConfig {
     v.path("blade_marks_mesh", blade_marks_mesh);
     v.field("blade_mesh_scale", blade_mesh_scale, Range::closed(1e-6, 1e3));
     v.field("blade_centre_m", blade_centre_m);
+    v.field("spin_axis_B", spin_axis_B);
     v.choice("spin", spin, kRotorSpinNames);
     v.field("blade_mass_kg", blade_mass_kg, Range::positive());
     blade.fields(v);

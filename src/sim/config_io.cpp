@@ -961,11 +961,20 @@ void validateSaws(const Scenario& s, const Reject& bad, const char* mission, std
   if (saws.empty()) bad("robot.saws", std::string("a saw, required for ") + mission + " (the robot has none)");
   if (saws.size() > max_saws) {
     bad("robot.saws", "at most " + std::to_string(max_saws) + " saw(s) for " + mission + " (the robot has " +
-                          std::to_string(saws.size()) + "; a job flies one blade, not done yet for more)");
+                          std::to_string(saws.size()) + ")");
   }
   for (std::size_t i = 0; i < saws.size(); ++i) {
     const std::string prefix = saws.size() == 1 ? "robot.saw" : "robot.saws[" + std::to_string(i) + "]";
     if (saws[i].blade_mesh.empty()) bad(prefix + ".blade_mesh", std::string("required for ") + mission);
+    // The cut's geometry (the rim ahead of the centre, "seen from above" for the spin) needs a blade
+    // nearer level than upright.
+    const Eigen::Vector3d& axis = saws[i].spin_axis_B;
+    const double axis_norm = axis.norm();
+    if (!(axis_norm > 1e-9) || !std::isfinite(axis_norm) || axis.z() / axis_norm < 0.5) {
+      char got[96];
+      std::snprintf(got, sizeof got, "[%.6g, %.6g, %.6g]", axis.x(), axis.y(), axis.z());
+      bad(prefix + ".spin_axis_B", std::string("expected a direction in B within 60 deg of +z_B (got ") + got + ")");
+    }
     try {
       saws[i].blade.validate();
     } catch (const std::invalid_argument& e) {
@@ -1024,7 +1033,7 @@ void validateJob(const Scenario& s, const Reject& bad) {
   if (s.cutting.species_file.empty()) {
     bad("cutting.species_file", "required for a pruning job (e.g. ../assets/wood_species.yaml)");
   }
-  validateSaws(s, bad, "a pruning job", 1);
+  validateSaws(s, bad, "a pruning job", kMaxSaws);
   const auto table = speciesTableFor(s, bad);
   if (s.tree.generator.branches > 0) {
     checkSpecies(table, s.tree.generator.species, s.tree.generator.species_where, "tree.generator.species", s, bad);

@@ -2,6 +2,7 @@
 
 #include "cutting/branch_section.h"
 #include "sim/config_io.h"
+#include "sim/robot_geometry.h"
 #include "sim/species_table.h"
 
 #include <btBulletDynamicsCommon.h>
@@ -25,9 +26,17 @@ CutGeometry cutGeometry(const Scenario& s) {
   const Eigen::Vector3d& c = s.robot.saw().blade_centre_m;
   const double diameter_at_cut =
       s.branch.diameter_m + (g.tip_diameter_m - s.branch.diameter_m) * s.branch.cut_height_m / g.branch_length_m;
-  g.standoff_p_W_m = Eigen::Vector3d(
-      g.cut_point_W_m.x() - diameter_at_cut / 2.0 - s.mission.standoff_m - s.robot.saw().blade.blade_radius_m - c.x(),
-      g.cut_point_W_m.y() - c.y(), g.cut_point_W_m.z() - c.z());
+  const Eigen::Vector3d rim_dir_B = rimDirection_B(s.robot.saw());
+  if (rim_dir_B == Eigen::Vector3d::UnitX()) {
+    g.standoff_p_W_m = Eigen::Vector3d(
+        g.cut_point_W_m.x() - diameter_at_cut / 2.0 - s.mission.standoff_m - s.robot.saw().blade.blade_radius_m - c.x(),
+        g.cut_point_W_m.y() - c.y(), g.cut_point_W_m.z() - c.z());
+  } else {
+    // A blade whose axis leans along x_B: its rim ahead of the centre is off the centre's height,
+    // and that rim point is what comes up to the bark at the cut height.
+    const Eigen::Vector3d rim_B_m = c + s.robot.saw().blade.blade_radius_m * rim_dir_B;
+    g.standoff_p_W_m = g.cut_point_W_m - rim_B_m - (diameter_at_cut / 2.0 + s.mission.standoff_m) * Eigen::Vector3d::UnitX();
+  }
   return g;
 }
 
@@ -47,6 +56,7 @@ physics::SawBodyParams sawBodyParams(const Scenario& s, std::size_t blade) {
   const SawConfig& saw = s.robot.saws.at(blade);
   physics::SawBodyParams sp;
   sp.centre_B_m = saw.blade_centre_m;
+  sp.axis_B = spinAxis_B(saw);
   sp.mass_kg = saw.blade_mass_kg;
   sp.spin_inertia_kgm2 = saw.motor.inertia_kgm2;
   sp.mesh_path = saw.blade_mesh;
@@ -121,6 +131,14 @@ cutting::CutStatus combinedCutStatus(const std::vector<std::unique_ptr<cutting::
     }
   }
   return out;
+}
+
+unsigned contactMask(const std::vector<std::unique_ptr<cutting::CutEngine>>& engines) {
+  unsigned mask = 0;
+  for (std::size_t i = 0; i < engines.size(); ++i) {
+    if (engines[i]->status().contact) mask |= 1u << i;
+  }
+  return mask;
 }
 
 void shareSeparation(const std::vector<std::unique_ptr<cutting::CutEngine>>& engines, double t_s) {

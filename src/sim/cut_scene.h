@@ -52,6 +52,9 @@ std::vector<TelemetryColumn> bladeColumns(std::size_t n);
 void fillBladeColumns(const std::vector<std::unique_ptr<cutting::CutEngine>>& engines, TelemetryRow& row,
                       std::size_t first);
 
+/// Which engines' blades touch their branch now: bit i for engine i (0: none).
+unsigned contactMask(const std::vector<std::unique_ptr<cutting::CutEngine>>& engines);
+
 /// After every engine's afterStep: a branch that one blade separated frees the others.
 void shareSeparation(const std::vector<std::unique_ptr<cutting::CutEngine>>& engines, double t_s);
 

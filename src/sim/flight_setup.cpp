@@ -24,6 +24,7 @@ control::FlightStackConfig flightStackConfig(const Scenario& s, double control_d
   f.mass_kg = body.mass_kg;
   f.com_B_m = body.com_B_m;
   f.contact_point_B_m = s.robot.contact_point_m;
+  f.blade_contact_points_B_m = bladeContactPoints_B_m(s.robot);
   f.switching = carriesSaw(s) ? s.allocation_switching : control::AllocationSwitching::Off;
   f.blend_s = s.allocation_blend_s;
   f.torque_limit_Nm = hoverTorqueAuthority_Nm(s.robot, s.physics.gravity_mps2, body.mass_kg);

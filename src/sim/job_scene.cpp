@@ -22,7 +22,8 @@ double robotRadius_m(const Scenario& s) {
   for (const assets::MeshPart& part : assets::loadMeshFile(s.robot.mesh)) {
     for (const Eigen::Vector3d& v : part.vertices_m) r = std::max(r, v.norm());
   }
-  return std::max(r, s.robot.saw().blade_centre_m.norm() + s.robot.saw().blade.blade_radius_m);
+  for (const SawConfig& saw : s.robot.saws) r = std::max(r, saw.blade_centre_m.norm() + saw.blade.blade_radius_m);
+  return r;
 }
 }  // namespace
 
@@ -89,7 +90,7 @@ JobGeometry jobGeometry(const Scenario& s) {
 JobScene buildJobScene(physics::World& world, const Scenario& s, const std::filesystem::path& mesh_dir) {
   JobScene scene;
   scene.geometry = jobGeometry(s);
-  scene.saw = std::make_unique<physics::SawBody>(world, sawBodyParams(s));
+  scene.saws = addSaws(world, s);
   // One trunk for every branch (the first tree carries it, up to kTrunkAboveBase_m above the highest
   // base: the union of the trunks each branch's tree would have), one limb per branch.
   double top_z_m = -std::numeric_limits<double>::infinity();
@@ -119,7 +120,11 @@ JobScene buildJobScene(physics::World& world, const Scenario& s, const std::file
     const cutting::CutEngineParams ep = cutEngineParams(t.local);
     setWoodParams(tp, s, ep);
     scene.trees.push_back(std::make_unique<physics::Tree>(world, tp));
-    scene.engines.push_back(std::make_unique<cutting::CutEngine>(world, *scene.saw, *scene.trees.back(), ep));
+    std::vector<std::unique_ptr<cutting::CutEngine>>& engines = scene.engines.emplace_back();
+    for (std::size_t i = 0; i < scene.saws.size(); ++i) {
+      engines.push_back(std::make_unique<cutting::CutEngine>(world, *scene.saws[i], *scene.trees.back(),
+                                                             i == 0 ? ep : cutEngineParams(t.local, i)));
+    }
   }
   scene.line = std::make_unique<physics::LineDistance>(s.power_line.points_m);
   return scene;

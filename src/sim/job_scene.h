@@ -1,5 +1,5 @@
 // The scene of a pruning job built from the scenario: one trunk, a limb and a branch per target
-// (tree.branches), one saw, a cutting engine per branch, and the power line's distance query, all in
+// (tree.branches), the robot's saws, a cutting engine per branch and blade, and the power line's distance query, all in
 // the one Bullet world of the airframe. Each target is also a single cut in its own frame T (origin
 // at W's, turned about +z so that +x_T is the approach, towards the trunk): the cut sequencer and
 // the cut's geometry run there unchanged.
@@ -45,14 +45,15 @@ struct JobGeometry {
 JobGeometry jobGeometry(const Scenario& s);
 
 struct JobScene {
-  // Creation order: the saw, the trees, the engines (kerf joints) go in reverse.
-  std::unique_ptr<physics::SawBody> saw;
+  // Creation order: the saws, the trees, the engines (kerf joints) go in reverse.
+  std::vector<std::unique_ptr<physics::SawBody>> saws;  ///< one per robot.saws entry, blade 0 first
   /// One per branch, in tree.branches order: the first carries the one trunk (TreeParams::Trunk::
   /// Shared), every one its limb and branch. A branch is a static body until its engine wakes it
   /// (1 cm before the blade reaches the bark, or a force on it): then the dynamic body on its fixed
   /// joint that a single cut's branch is, so only the branch being cut is stepped.
   std::vector<std::unique_ptr<physics::Tree>> trees;
-  std::vector<std::unique_ptr<cutting::CutEngine>> engines;
+  /// engines[b][i]: blade i's cut of branch b (tree.branches order), as a single cut's engines.
+  std::vector<std::vector<std::unique_ptr<cutting::CutEngine>>> engines;
   std::unique_ptr<physics::LineDistance> line;
   JobGeometry geometry;
 };

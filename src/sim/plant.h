@@ -26,7 +26,7 @@ struct Simulation::Plant {
   physics::PositionSensor position_sensor;
   physics::Accelerometer accelerometer;
   /// The contact sensor: the true contact delayed by lag_s (a ring of one flag per physics tick).
-  std::vector<char> contact_ring;
+  std::vector<unsigned char> contact_ring;  ///< which blades touched (bit i: blade i), 0: none
 
   /// mission_start_W_m: where the mission starts the airframe (nullopt: the scenario's initial pose).
   Plant(const Scenario& sc, const std::optional<Eigen::Vector3d>& mission_start_W_m);

@@ -6,6 +6,7 @@
 #include "sim/config.h"
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
@@ -22,6 +23,34 @@ struct NominalBody {
   Eigen::Vector3d inertia_kgm2;
 };
 
+/// A blade's spin axis in B, unit length (SawConfig::spin_axis_B; validated at load).
+inline Eigen::Vector3d spinAxis_B(const SawConfig& saw) {
+  return saw.spin_axis_B == Eigen::Vector3d::UnitZ() ? Eigen::Vector3d::UnitZ() : saw.spin_axis_B.normalized();
+}
+/// Where a blade's rim points forward: x_B projected onto the blade plane, unit (x_B itself for a
+/// blade whose axis is normal to x_B, as every level one).
+inline Eigen::Vector3d rimDirection_B(const SawConfig& saw) {
+  const Eigen::Vector3d a = spinAxis_B(saw);
+  const double along = a.x();
+  if (along == 0.0) return Eigen::Vector3d::UnitX();
+  return (Eigen::Vector3d::UnitX() - along * a).normalized();
+}
+/// The blade's rim straight ahead of its centre: centre + R rimDirection_B, m in B.
+inline Eigen::Vector3d rimPoint_B_m(const SawConfig& saw) {
+  return saw.blade_centre_m + saw.blade.blade_radius_m * rimDirection_B(saw);
+}
+/// Each blade's contact point in B for the allocation's switch, blade 0 first: the robot file's
+/// contact_point_m is blade 0's; blade i's is it moved by the offset of blade i's rim point from
+/// blade 0's (so a blade 4 mm below another meets the branch 4 mm lower). Empty without saws.
+inline std::vector<Eigen::Vector3d> bladeContactPoints_B_m(const RobotConfig& r) {
+  std::vector<Eigen::Vector3d> out;
+  if (r.saws.empty()) return out;
+  out.push_back(r.contact_point_m);
+  const Eigen::Vector3d rim0 = rimPoint_B_m(r.saws.front());
+  for (std::size_t i = 1; i < r.saws.size(); ++i) out.push_back(r.contact_point_m + (rimPoint_B_m(r.saws[i]) - rim0));
+  return out;
+}
+
 /// The airframe alone (the robot file's mass and inertia, about B's origin), or with the saw blades
 /// it carries (with_saw: cut missions and jobs, where each blade is a body on its hinge): each
 /// blade's mass at its centre, its inertia a disc's (J about the axis, J/2 about diameters, as the
@@ -35,8 +64,12 @@ inline NominalBody nominalBody(const RobotConfig& r, bool with_saw) {
   Eigen::Matrix3d J_c = control::inertiaAboutPoint(r.inertia_kgm2.asDiagonal(), r.mass_kg, -c);
   for (const SawConfig& saw : r.saws) {
     const double J = saw.motor.inertia_kgm2;
-    J_c += control::inertiaAboutPoint(Eigen::Vector3d(J / 2.0, J / 2.0, J).asDiagonal(), saw.blade_mass_kg,
-                                      saw.blade_centre_m - c);
+    Eigen::Matrix3d J_blade = Eigen::Vector3d(J / 2.0, J / 2.0, J).asDiagonal();
+    if (saw.spin_axis_B != Eigen::Vector3d::UnitZ()) {  // a tilted disc: its tensor turned with its axis
+      const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), spinAxis_B(saw)).toRotationMatrix();
+      J_blade = R * J_blade * R.transpose();
+    }
+    J_c += control::inertiaAboutPoint(J_blade, saw.blade_mass_kg, saw.blade_centre_m - c);
   }
   return {m, c, J_c.diagonal()};
 }

@@ -281,6 +281,7 @@ void Simulation::control() {
   r.v_W_mps = plant_->position_sensor.read().v_WB_W_mps;
   r.accel_B_mps2 = plant_->accelerometer.read();
   r.contact_sensed = state_.contact_sensed;
+  r.contact_blades = state_.contact_blades;
   planMission();
   // A supervisor (skyprune run) watches the law's call: a crash or a hang inside it is named so.
   RunWatch* watch = runWatch();
@@ -361,10 +362,13 @@ void Simulation::integrate() {
 void Simulation::cutAfterStep() {
   const std::optional<bool> contact = mission_->afterStep(state_.t_s + dt_s_);
   if (!contact) return;  // no blade is live
-  std::vector<char>& ring = plant_->contact_ring;
-  ring[static_cast<std::size_t>(state_.tick) % ring.size()] = *contact ? 1 : 0;
+  std::vector<unsigned char>& ring = plant_->contact_ring;
+  // Each entry holds which blades touched (bit i: blade i), so the allocation pivots about theirs.
+  ring[static_cast<std::size_t>(state_.tick) % ring.size()] =
+      *contact ? static_cast<unsigned char>(mission_->bladesInContact()) : 0;
   // The oldest entry in the ring is the contact lag_s ago.
-  state_.contact_sensed = ring[static_cast<std::size_t>(state_.tick + 1) % ring.size()] != 0;
+  state_.contact_blades = ring[static_cast<std::size_t>(state_.tick + 1) % ring.size()];
+  state_.contact_sensed = state_.contact_blades != 0;
 }
 
 void Simulation::advanceClock() {
@@ -424,6 +428,7 @@ void Simulation::planMission() {
   if (request.restart_contact_sensor) {
     std::fill(plant_->contact_ring.begin(), plant_->contact_ring.end(), 0);
     state_.contact_sensed = false;
+    state_.contact_blades = 0;
   }
   state_.phase_index = mission_->phaseIndex();
   state_.cutting = mission_->cutting();

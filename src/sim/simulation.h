@@ -61,7 +61,8 @@ struct TargetReport {
   double estimate_Wh = 0.0;                     ///< the battery check's estimate for it and the way home
   std::optional<double> transit_start_s, arrive_s, end_s;
   double route_length_m = 0.0;
-  std::optional<cutting::CutStatus> cut;        ///< the cut's status (targets reached)
+  std::optional<cutting::CutStatus> cut;        ///< the cut's status (targets reached); several blades: combined
+  std::vector<cutting::CutStatus> cut_blades;   ///< several blades: each one's (targets reached), blade 0 first
   AttitudeStats cutting_attitude;               ///< over its cut phase
   std::vector<std::pair<std::string, double>> energy_by_phase_Wh;
   double energy_Wh = 0.0;
@@ -112,6 +113,7 @@ struct SimulationState {
   int target = -1;                    ///< the branch flown to or cut (tree.branches index), -1 none
   double energy_Wh = 0.0;             ///< drawn from the battery so far (missions that meter it)
   bool contact_sensed = false;        ///< the contact sensor, after its lag
+  unsigned contact_blades = 0;        ///< which blades it reports in contact, after its lag (bit i: blade i)
   bool airborne = true;               ///< off the ground (a robot that starts on it: once it left it)
   /// The airframe's body rate after the last step, and its derivative over that step (the true
   /// angular acceleration the ESO's truth is judged by).

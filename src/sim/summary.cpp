@@ -57,6 +57,27 @@ CutOutcome cutOutcome(const RunResult& r) {
   return o;
 }
 
+/// Each blade's cut, blade 0 first (summary.cut.blades[] and summary.job.targets[].blades[]).
+nlohmann::ordered_json bladesJson(const Scenario& sc, const std::vector<cutting::CutStatus>& cut_blades) {
+  auto opt = optTidy;
+  nlohmann::ordered_json blades = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < cut_blades.size(); ++i) {
+    const cutting::CutStatus& b = cut_blades[i];
+    nlohmann::ordered_json j;
+    j["blade"] = i;
+    j["spin"] = nameOf(kRotorSpinNames, sc.robot.saws.at(i).spin);
+    j["contact_time_s"] = opt(b.first_contact_s);
+    j["separation_time_s"] = opt(b.separation_s);
+    j["failure"] = b.failure != cutting::CutFailure::None ? nlohmann::ordered_json(cutting::toString(b.failure))
+                                                           : nlohmann::ordered_json(nullptr);
+    j["failure_time_s"] = opt(b.failure_s);
+    j["peak_cutting_force_N"] = tidy(b.peak_main_force_N);
+    j["min_blade_speed_radps"] = opt(b.min_blade_speed_radps);
+    blades.push_back(j);
+  }
+  return blades;
+}
+
 /// The cut block: filled by a cut mission, present with nothing attempted otherwise.
 nlohmann::ordered_json cutJson(const Scenario& sc, const RunResult& r, const CutOutcome& outcome) {
   nlohmann::ordered_json cut;
@@ -90,24 +111,8 @@ nlohmann::ordered_json cutJson(const Scenario& sc, const RunResult& r, const Cut
   // The cut-off piece striking the robot on its way down (null: it fell clear).
   cut["piece_strike_time_s"] = attempted ? opt(r.piece_strike_s) : nullptr;
   cut["piece_strike_part"] = attempted && r.piece_strike_s ? nlohmann::ordered_json(r.piece_strike_part) : nullptr;
-  if (!r.cut_blades.empty()) {  // several blades: each one's cut (one blade: the section above is its own)
-    nlohmann::ordered_json blades = nlohmann::ordered_json::array();
-    for (std::size_t i = 0; i < r.cut_blades.size(); ++i) {
-      const cutting::CutStatus& b = r.cut_blades[i];
-      nlohmann::ordered_json j;
-      j["blade"] = i;
-      j["spin"] = nameOf(kRotorSpinNames, sc.robot.saws.at(i).spin);
-      j["contact_time_s"] = opt(b.first_contact_s);
-      j["separation_time_s"] = opt(b.separation_s);
-      j["failure"] = b.failure != cutting::CutFailure::None ? nlohmann::ordered_json(cutting::toString(b.failure))
-                                                             : nlohmann::ordered_json(nullptr);
-      j["failure_time_s"] = opt(b.failure_s);
-      j["peak_cutting_force_N"] = tidy(b.peak_main_force_N);
-      j["min_blade_speed_radps"] = opt(b.min_blade_speed_radps);
-      blades.push_back(j);
-    }
-    cut["blades"] = blades;
-  }
+  // Several blades: each one's cut (one blade: the section above is its own).
+  if (!r.cut_blades.empty()) cut["blades"] = bladesJson(sc, r.cut_blades);
   return cut;
 }
 
@@ -197,6 +202,7 @@ nlohmann::ordered_json jobJson(const Scenario& sc, const RunResult& r, const Job
     o["piece_final_position_m"] = t.piece_final_W_m ? vec3Json(*t.piece_final_W_m) : nullptr;
     o["piece_min_line_distance_m"] = opt(t.piece_min_line_distance_m);
     o["piece_hit_line_s"] = opt(t.piece_hit_line_s);
+    if (!t.cut_blades.empty()) o["blades"] = bladesJson(sc, t.cut_blades);  // several blades, as summary.cut's
     targets.push_back(o);
   }
   job["targets_total"] = j.targets.size();

@@ -135,6 +135,80 @@ TEST(FlightStackTest, SwitchToTheContactPointIsBumpless) {
   EXPECT_LT((switched.rotor_omega_radps - plain.rotor_omega_radps).cwiseAbs().maxCoeff(), 5.0);
 }
 
+TEST(FlightStackTest, EachBladeSwitchesToItsOwnContactPoint) {
+  // Two blades meeting the branch at different points along x_B (0.70 m and 0.50 m from the CoM):
+  // the blade sensed in contact sets the pivot, so the frame offset lambda x_T f, the torque point
+  // and the pivot's inertia (b0) are that blade's; both in contact pivot about the middle.
+  FlightStackConfig c = config();
+  c.switching = AllocationSwitching::Step;
+  const Eigen::Vector3d r0(0.70, 0.0, -0.12), r1(0.50, 0.0, -0.20);
+  c.contact_point_B_m = r0;
+  c.blade_contact_points_B_m = {r0, r1};
+  struct Case {
+    unsigned blades;
+    Eigen::Vector3d point;
+  };
+  for (const Case& k : {Case{0b01u, r0}, Case{0b10u, r1}, Case{0b11u, 0.5 * (r0 + r1)}}) {
+    FlightStack stack(c, law("nftsm", c)), twin(c, law("nftsm", c));
+    RigidBody body;
+    body.euler_rad = {0.0, 0.02, 0.0};
+    const Eigen::Vector3d p_W_m(0.0, 0.0, 2.0);
+    for (int i = 0; i < 200; ++i) {
+      const FlightReadings r = body.readings(p_W_m);
+      twin.update(r, level(p_W_m), i * kDt_s);
+      body.step(c, stack.update(r, level(p_W_m), i * kDt_s), Eigen::Vector3d::Zero());
+    }
+    FlightReadings r = body.readings(p_W_m);
+    const FlightCommands plain = twin.update(r, level(p_W_m), 200 * kDt_s);
+    r.contact_sensed = true;
+    r.contact_blades = k.blades;
+    const FlightCommands switched = stack.update(r, level(p_W_m), 200 * kDt_s);
+    SCOPED_TRACE("blades " + std::to_string(k.blades));
+    EXPECT_LT((stack.contactPoint_B_m() - k.point).norm(), 1e-15);
+    EXPECT_NEAR(stack.torquePointX_m(), k.point.x(), 1e-15);
+    // The frame offset with this blade's lever arm, to the 1 % of the bumpless test above: blade
+    // 1's is 5/7 of blade 0's (0.50 against 0.70 m), far outside it.
+    const double offset_Nm = k.point.x() * plain.collective_N;
+    EXPECT_NEAR(switched.torque_B_Nm.y() - plain.torque_B_Nm.y(), offset_Nm, 0.01 * offset_Nm);
+    // b0 is that of the pivot at this blade's point (parallel axes), exactly as the closed form.
+    const Eigen::Vector3d J_pivot =
+        inertiaAboutPoint(c.inertia_kgm2.asDiagonal(), c.mass_kg, c.com_B_m - k.point).diagonal();
+    EXPECT_LT((stack.b0() - J_pivot.cwiseInverse()).cwiseAbs().maxCoeff(), 1e-12);
+    // The same rotor thrusts either way: the allocation maps the moment about this point back to
+    // the CoM with this lever arm (a wrong one would be off by (x_T0 - x_T1) f, ~18 N m).
+    EXPECT_LT((switched.rotor_omega_radps - plain.rotor_omega_radps).cwiseAbs().maxCoeff(), 5.0);
+  }
+}
+
+TEST(FlightStackTest, PivotMovesWithoutABumpWhenASecondBladeTouches) {
+  // In contact on blade 0, then blade 1 touches too: the pivot moves to the middle and the law's
+  // pitch torque shifts by (x_mid - x_0) f, the rotors' thrusts staying as they were.
+  FlightStackConfig c = config();
+  c.switching = AllocationSwitching::Step;
+  const Eigen::Vector3d r0(0.70, 0.0, -0.12), r1(0.50, 0.0, -0.12);
+  c.contact_point_B_m = r0;
+  c.blade_contact_points_B_m = {r0, r1};
+  FlightStack stack(c, law("nftsm", c));
+  RigidBody body;
+  const Eigen::Vector3d p_W_m(0.0, 0.0, 2.0);
+  FlightReadings r;
+  for (int i = 0; i < 200; ++i) {
+    r = body.readings(p_W_m);
+    r.contact_sensed = i >= 100;
+    r.contact_blades = i >= 100 ? 0b01u : 0u;
+    body.step(c, stack.update(r, level(p_W_m), i * kDt_s), Eigen::Vector3d::Zero());
+  }
+  const FlightCommands before = stack.commands();
+  r = body.readings(p_W_m);
+  r.contact_sensed = true;
+  r.contact_blades = 0b11u;
+  const FlightCommands after = stack.update(r, level(p_W_m), 200 * kDt_s);
+  EXPECT_NEAR(stack.torquePointX_m(), 0.60, 1e-15);
+  const double shift_Nm = (0.60 - 0.70) * after.collective_N;
+  EXPECT_NEAR(after.torque_B_Nm.y() - before.torque_B_Nm.y(), shift_Nm, 0.05 * std::abs(shift_Nm));
+  EXPECT_LT((after.rotor_omega_radps - before.rotor_omega_radps).cwiseAbs().maxCoeff(), 5.0);
+}
+
 TEST(FlightStackTest, BlendedSwitchRampsInAndDropsOutAtOnce) {
   FlightStackConfig c = config();
   c.switching = AllocationSwitching::Blend;

@@ -27,8 +27,9 @@ struct CutWorld {
   /// The airframe at the given pose and velocity; the tree's default layout: trunk axis at
   /// x = 1.8 m, limb at z = 1.95 m, branch from (1, 0, 2) upwards. `name` keeps the generated
   /// meshes of concurrent tests apart.
+  /// `saw_params`: the blade's (its mesh the shipped blade's when not given).
   CutWorld(const WorldParams& params, const Eigen::Vector3d& p_WB_m, const Eigen::Quaterniond& q_WB,
-           const Eigen::Vector3d& v_W_mps, const std::string& name)
+           const Eigen::Vector3d& v_W_mps, const std::string& name, SawBodyParams saw_params = {})
       : world(params), mesh_dir(std::filesystem::temp_directory_path() / ("skyprune_cut_world_" + name)) {
     BodyState s;
     s.p_WB_m = p_WB_m;
@@ -37,9 +38,8 @@ struct CutWorld {
     world.addAirframe({kAirframeMass_kg, Eigen::Vector3d(0.45, 0.80, 1.20),
                        std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/airframe.obj"},
                       s);
-    SawBodyParams sp;
-    sp.mesh_path = std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/saw_blade.obj";
-    saw = std::make_unique<SawBody>(world, sp);
+    if (saw_params.mesh_path.empty()) saw_params.mesh_path = std::string(SKYPRUNE_SOURCE_DIR) + "/assets/meshes/saw_blade.obj";
+    saw = std::make_unique<SawBody>(world, saw_params);
     TreeParams tp;
     tp.mesh_dir = mesh_dir.string();
     tree = std::make_unique<Tree>(world, tp);

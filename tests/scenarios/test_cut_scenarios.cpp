@@ -292,8 +292,8 @@ TEST(CutScenarioTest, TheTwinBladeCutsThePaperBranchAndItsBladesCancelEachOthers
   // into the branch, it comes off once for both, and their rim forces and motor reactions, opposite
   // in direction, cancel most of what one blade puts into yaw. Measured at 1 kHz: the largest yaw
   // error over the cut 0.054 deg against the single blade's 0.40; asserted with a factor 3 to spare.
-  // (Over the whole run they are alike, 1.3 against 1.0 deg: after the separation the piece strikes
-  // the blade of both.)
+  // (Over the whole run the largest comes after the separation, where the piece strikes the blade
+  // of both: 0.21 against 0.97 deg, a figure set by where the piece happens to hit.)
   const Flown twin = fly("paper_cut_45mm_twin_blade.yaml");
   const Flown one = fly("paper_cut_45mm.yaml");
   ASSERT_EQ(twin.result.exit_status, ExitStatus::Completed) << twin.result.exit_reason;

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 
@@ -62,6 +63,50 @@ TEST(JobScenarioTest, ThreeBranchesAllCutClearOfTheLine) {
   const double took_Wh = last.energy_Wh + return_Wh;
   EXPECT_GT(last.estimate_Wh, took_Wh);
   EXPECT_LT(last.estimate_Wh, 1.6 * took_Wh);
+}
+
+TEST(JobScenarioTest, TheTwinBladeCutsEveryTargetWithBothBladesAndLessYaw) {
+  // job_three_branches flown with the twin blade: each target cut with both blades (each into the
+  // wood before the branch comes off, one separation for both), the per-blade results beside each
+  // target's, and what the single cut shows (paper_cut_45mm_twin_blade) on every target: the
+  // blades' opposite rim forces and motor reactions cancel most of the yaw the single blade puts
+  // in. Measured at 1 kHz: the largest yaw error over each cut 0.04, 0.08 and 0.22 deg against
+  // 0.28, 0.29 and 0.60 (asserted at half); the job's energy 35.9 Wh against 33.8 (+6 %: the
+  // second motor and the feed thrust against two kerfs), asserted within 15 %.
+  const RunResult twin = fly("job_twin_blade.yaml");
+  const RunResult one = fly("job_three_branches.yaml");
+  ASSERT_EQ(twin.exit_status, ExitStatus::Completed) << twin.exit_reason;
+  ASSERT_TRUE(twin.job && one.job);
+  ASSERT_EQ(twin.job->targets.size(), 3u);
+  ASSERT_EQ(one.job->targets.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const TargetReport& t = twin.job->targets[i];
+    const TargetReport& o = one.job->targets[i];
+    ASSERT_EQ(t.branch, o.branch);
+    ASSERT_TRUE(t.cut && t.cut->separated()) << "branch " << t.branch;
+    ASSERT_EQ(t.cut_blades.size(), 2u) << "branch " << t.branch;
+    EXPECT_TRUE(o.cut_blades.empty());  // one blade: the target's own entries are its
+    for (const skyprune::cutting::CutStatus& b : t.cut_blades) {
+      ASSERT_TRUE(b.first_contact_s && b.separation_s) << "branch " << t.branch;
+      EXPECT_LT(*b.first_contact_s, *t.cut->separation_s - 0.3) << "branch " << t.branch;
+      EXPECT_EQ(*b.separation_s, *t.cut->separation_s);
+      EXPECT_GT(b.peak_main_force_N, 1.0);
+      EXPECT_EQ(b.failure, skyprune::cutting::CutFailure::None);
+    }
+    // The target's force is the blades' summed: its peak above either blade's.
+    EXPECT_GT(t.cut->peak_main_force_N, std::max(t.cut_blades[0].peak_main_force_N, t.cut_blades[1].peak_main_force_N));
+    EXPECT_LT(t.cutting_attitude.max_abs_yaw_error_deg, 0.5 * o.cutting_attitude.max_abs_yaw_error_deg)
+        << "branch " << t.branch;
+    EXPECT_LT(t.cutting_attitude.max_abs_roll_deg, 2.0);
+    EXPECT_LT(t.cutting_attitude.max_abs_pitch_deg, 2.0);
+    ASSERT_TRUE(t.piece_final_W_m);
+    EXPECT_FALSE(t.piece_hit_line_s);
+  }
+  EXPECT_GT(twin.job->energy_Wh, one.job->energy_Wh);
+  EXPECT_LT(twin.job->energy_Wh, 1.15 * one.job->energy_Wh);
+  ASSERT_TRUE(twin.job->min_line_distance_m);
+  EXPECT_GT(*twin.job->min_line_distance_m, 1.0);
+  EXPECT_TRUE(twin.checks_passed);
 }
 
 TEST(JobScenarioTest, TheBatteryCheckSkipsWhatTheReserveCannotCoverAndFliesHome) {

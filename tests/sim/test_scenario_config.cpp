@@ -350,14 +350,21 @@ TEST(ScenarioConfigTest, SawsAreAListAndSawIsTheOneBladeSpelling) {
   e = errorOf(kRobotLine + "name: t\nmission:\n  type: cut\ncutting:\n  species_file: ../assets/wood_species.yaml\n",
               {"robot.saws=[]"});
   EXPECT_NE(e.find("key 'robot.saws': a saw, required for a cut mission (the robot has none)"), std::string::npos) << e;
-  // A job flies one blade for now.
-  try {
-    (void)loadScenario(kRoot / "scenarios" / "job_three_branches.yaml",
-                       {"robot=" + (kRoot / "assets/robots/pruner_twin_blade.yaml").string()});
-    ADD_FAILURE() << "a job accepted two saws";
-  } catch (const ConfigError& err) {
-    EXPECT_NE(std::string(err.what()).find("key 'robot.saws': at most 1 saw(s) for a pruning job (the robot has 2"),
-              std::string::npos)
-        << err.what();
-  }
+  // A job flies every blade of the robot.
+  const Scenario job = loadScenario(kRoot / "scenarios" / "job_three_branches.yaml",
+                                    {"robot=" + (kRoot / "assets/robots/pruner_twin_blade.yaml").string()});
+  EXPECT_EQ(job.robot.saws.size(), 2u);
+  // A spin axis: by default z_B; tilted, kept as given; one nearer upright than level refused at
+  // the key, with what it got.
+  const Scenario cut = parse("name: t\nmission:\n  type: cut\ncutting:\n  species_file: ../assets/wood_species.yaml\n");
+  EXPECT_EQ(cut.robot.saw().spin_axis_B, Eigen::Vector3d::UnitZ());
+  const Scenario tilted =
+      parse("name: t\nmission:\n  type: cut\ncutting:\n  species_file: ../assets/wood_species.yaml\n",
+            {"robot.saw.spin_axis_B=[0, -0.3420201433, 0.9396926208]"});
+  EXPECT_NEAR(tilted.robot.saw().spin_axis_B.y(), -0.3420201433, 1e-12);
+  e = errorOf(kRobotLine + "name: t\nmission:\n  type: cut\ncutting:\n  species_file: ../assets/wood_species.yaml\n",
+              {"robot.saw.spin_axis_B=[1, 0, 0.2]"});
+  EXPECT_NE(e.find("key 'robot.saw.spin_axis_B': expected a direction in B within 60 deg of +z_B (got [1, 0, 0.2])"),
+            std::string::npos)
+      << e;
 }

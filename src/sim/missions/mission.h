@@ -111,6 +111,10 @@ class Mission {
   virtual void beforeStep(double /*t_s*/, double /*dt_s*/) {}
   /// After Bullet's step: the live blade's true contact, nullopt when no blade is live.
   virtual std::optional<bool> afterStep(double /*t_next_s*/) { return std::nullopt; }
+  /// When afterStep said contact: which blades touch (bit i: blade i, never 0), what the contact
+  /// sensor passes on for the allocation's pivot (docs/model.md, "Several blades"). Blade 0 unless
+  /// a mission with several blades says otherwise.
+  virtual unsigned bladesInContact() const { return 1u; }
   /// The mission's own checks after the step (energy, the line): may end the run through state.
   virtual void watch(const MissionWatch& /*w*/, SimulationState& /*state*/) {}
   /// When the mission is over (the run ends then as completed); nullopt: at the scenario's duration.

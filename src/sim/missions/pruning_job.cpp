@@ -1,6 +1,6 @@
 // mission.type: pruning_job. The targets of tree.branches in turn (sim/job_mission.h is its
-// sequencer, sim/job_scene.h its scene): only the engine of the branch flown to drives the saw and
-// works the wood. Its checks meter the battery (energy per phase and per target), and watch the
+// sequencer, sim/job_scene.h its scene): only the engines of the branch flown to (one per blade) drive
+// the saws and work the wood, as a single cut's do. Its checks meter the battery (energy per phase and per target), and watch the
 // line (the robot's and each falling piece's distance) and the tree (the airframe's contacts).
 #include "sim/poses.h"
 #include "sim/missions/pruning_job.h"
@@ -25,6 +25,16 @@ namespace {
 
 using Phase = JobMission::Phase;
 
+/// The telemetry columns of the job's own, before the blades'.
+constexpr std::size_t kJobColumns = 2;
+
+/// The electrical power of a saw's motor beyond blade 0's (which electricalPower counts): its drive
+/// torque times speed plus the winding's I^2 R, through the ESC's efficiency (sim/energy.h).
+double extraSawPower_W(const cutting::CutStatus& b, double resistance_ohm, double efficiency) {
+  const double mech_W = std::max(0.0, b.motor_torque_Nm * b.blade_speed_radps);
+  return (mech_W + b.motor_current_A * b.motor_current_A * resistance_ohm) / efficiency;
+}
+
 /// Each rotor's reaction-torque coefficient, rotor 1 first (the power model's).
 RotorVector rotorKm(const RotorsConfig& rotors) {
   const std::vector<RotorSpec> all = rotors.rotors();
@@ -43,8 +53,10 @@ class PruningJob final : public PruningJobMission {
 
   void buildScene(physics::World& world, const std::filesystem::path& mesh_dir) override {
     scene_.emplace(buildJobScene(world, s_, mesh_dir));
-    sequencer_.emplace(s_, scene_->geometry, scene_->engines.front()->params().motor.noLoadSpeed_radps(), plan_);
+    sequencer_.emplace(s_, scene_->geometry, scene_->engines.front().front()->params().motor.noLoadSpeed_radps(), plan_);
     const std::size_t n = scene_->engines.size();
+    blades_ = scene_->saws.size();
+    peak_summed_force_N_.assign(n, 0.0);
     power_ = {rotorKm(s_.robot.rotors), s_.robot.power.motor_esc_efficiency, s_.robot.power.duct_W_per_N,
               s_.robot.power.avionics_W, s_.robot.saw().motor.resistance_ohm};
     target_energy_.resize(n);
@@ -55,9 +67,19 @@ class PruningJob final : public PruningJobMission {
 
   MissionRequest plan(const MissionTick& tick, control::FlightTargets& t) override {
     const cutting::CutStatus* cs = cutStatus();
+    // The feed loop reads the saws as one, as in a single cut: their mean speed, summed current.
+    double blade_speed_radps = scene_->saws.front()->speed_radps(), current_A = cs != nullptr ? cs->motor_current_A : 0.0;
+    if (blades_ > 1) {
+      blade_speed_radps = 0.0;
+      for (const auto& saw : scene_->saws) blade_speed_radps += saw->speed_radps() / static_cast<double>(blades_);
+      current_A = 0.0;
+      if (live_ >= 0) {
+        for (const auto& engine : liveEngines()) current_A += engine->status().motor_current_A;
+      }
+    }
     const JobMission::Output plan =
         sequencer_->update({tick.t_s, tick.readings.p_W_m, tick.readings.v_W_mps, accelReading_W_mps2(tick),
-                            scene_->saw->speed_radps(), cs != nullptr ? cs->motor_current_A : 0.0,
+                            blade_speed_radps, current_A,
                             tick.last.attitude_ref.angle_rad[1], readingPitch_rad(tick), tick.contact_sensed,
                             cs != nullptr && cs->separated(), cs != nullptr && cs->failure != cutting::CutFailure::None,
                             energy_.total_Wh()},
@@ -66,7 +88,9 @@ class PruningJob final : public PruningJobMission {
     if (plan.target >= 0 && plan.target != live_) {
       // On to the next branch: the last one's saw is off already (backed off); the new one's engine
       // runs from here, and the contact sensor starts clear.
-      if (live_ >= 0) liveEngine().setMotorEnabled(false);
+      if (live_ >= 0) {
+        for (const auto& engine : liveEngines()) engine->setMotorEnabled(false);
+      }
       live_ = plan.target;
       request.restart_contact_sensor = true;
     }
@@ -77,9 +101,11 @@ class PruningJob final : public PruningJobMission {
     t.feed_pitch_rad = plan.feed_pitch_rad;
     t.duct_feed_N = plan.duct_feed_N;
     if (live_ >= 0) {
-      cutting::CutEngine& live = liveEngine();
-      live.setMotorEnabled(plan.saw_on);
-      if (plan.missed) live.markMissed(tick.t_s);
+      for (const auto& engine : liveEngines()) {
+        engine->setMotorEnabled(plan.saw_on);
+        if (plan.missed) engine->markMissed(tick.t_s);
+      }
+      if (blades_ > 1) combine();
     }
     phase_ = plan.phase;
     // Moving on: the pieces of the targets done with, once still, become static where they lie.
@@ -107,20 +133,37 @@ class PruningJob final : public PruningJobMission {
   bool cutting() const override { return phase_ == Phase::Cut; }
   int target() const override { return target_; }
   double energy_Wh() const override { return energy_.total_Wh(); }
-  std::vector<TelemetryColumn> telemetryColumns() const override { return {{"target", 0}, {"energy_Wh", 6}}; }
+  /// The job's own columns, then with more than one blade each blade's (of the branch flown to;
+  /// zero before the first).
+  std::vector<TelemetryColumn> telemetryColumns() const override {
+    std::vector<TelemetryColumn> columns = {{"target", 0}, {"energy_Wh", 6}};
+    for (const TelemetryColumn& c : bladeColumns(blades_)) columns.push_back(c);
+    return columns;
+  }
   void fillSample(TelemetryRow& row) const override {
     row.mission[0] = static_cast<double>(target_);
     row.mission[1] = energy_.total_Wh();
+    if (live_ >= 0) fillBladeColumns(scene_->engines[static_cast<std::size_t>(live_)], row, kJobColumns);
   }
 
   void beforeStep(double t_s, double dt_s) override {
-    if (live_ >= 0) liveEngine().beforeStep(t_s, dt_s);
+    if (live_ < 0) return;
+    for (const auto& engine : liveEngines()) engine->beforeStep(t_s, dt_s);
   }
   std::optional<bool> afterStep(double t_next_s) override {
     if (live_ < 0) return std::nullopt;
-    liveEngine().afterStep(t_next_s);
-    return liveEngine().status().contact;
+    if (blades_ == 1) {
+      liveEngine().afterStep(t_next_s);
+      return liveEngine().status().contact;
+    }
+    const auto& engines = liveEngines();
+    for (const auto& engine : engines) engine->afterStep(t_next_s);
+    shareSeparation(engines, t_next_s);
+    combine();
+    // The contact sensor: any blade's (the arm carries them together).
+    return std::any_of(engines.begin(), engines.end(), [](const auto& e) { return e->status().contact; });
   }
+  unsigned bladesInContact() const override { return live_ >= 0 ? contactMask(liveEngines()) : 0u; }
 
   void watch(const MissionWatch& w, SimulationState& st) override;
 
@@ -130,14 +173,24 @@ class PruningJob final : public PruningJobMission {
     return finished_s ? std::optional<double>(*finished_s + 1.0) : std::nullopt;
   }
 
+  /// The branch flown to: its engine's status (one blade), or its blades' combined (several, as a
+  /// single cut's: sim/cut_scene.h).
   const cutting::CutStatus* cutStatus() const override {
-    return live_ >= 0 ? &scene_->engines[static_cast<std::size_t>(live_)]->status() : nullptr;
+    if (live_ < 0) return nullptr;
+    return blades_ == 1 ? &liveEngines().front()->status() : &live_cut_;
+  }
+  std::vector<const cutting::CutStatus*> bladeCutStatuses() const override {
+    std::vector<const cutting::CutStatus*> out;
+    if (blades_ > 1 && live_ >= 0) {
+      for (const auto& engine : liveEngines()) out.push_back(&engine->status());
+    }
+    return out;
   }
 
   void addToSnapshot(render::Snapshot& snap) const override {
-    // Its one saw, every tree with its pieces as they fall, the cut point of the branch flown to
+    // Its saws, every tree with its pieces as they fall, the cut point of the branch flown to
     // (the robot's own contact point between targets).
-    addSaw(snap, s_.robot.saw(), *scene_->saw);
+    for (std::size_t i = 0; i < scene_->saws.size(); ++i) addSaw(snap, s_.robot.saws[i], *scene_->saws[i]);
     for (const std::unique_ptr<physics::Tree>& tree : scene_->trees) addTree(snap, *tree);
     addPowerLine(snap, s_.power_line);
     for (const JobTarget& t : scene_->geometry.targets) {
@@ -146,14 +199,26 @@ class PruningJob final : public PruningJobMission {
   }
 
   void addPoses(std::vector<PoseBody>& out) const override {
-    addSawPoses(out, s_.robot.saw(), *scene_->saw, 0);
+    for (std::size_t i = 0; i < scene_->saws.size(); ++i) {
+      addSawPoses(out, s_.robot.saws[i], *scene_->saws[i], static_cast<int>(i));
+    }
     for (std::size_t i = 0; i < scene_->trees.size(); ++i) addTreePoses(out, *scene_->trees[i], static_cast<int>(i));
   }
 
   void report(RunResult& r) const override { r.job = jobReport(); }
 
  private:
-  cutting::CutEngine& liveEngine() { return *scene_->engines[static_cast<std::size_t>(live_)]; }
+  cutting::CutEngine& liveEngine() { return *liveEngines().front(); }
+  const std::vector<std::unique_ptr<cutting::CutEngine>>& liveEngines() const {
+    return scene_->engines[static_cast<std::size_t>(live_)];
+  }
+  /// Several blades: the live branch's cut combined, with the peak of the summed force.
+  void combine() {
+    live_cut_ = combinedCutStatus(liveEngines());
+    double& peak_N = peak_summed_force_N_[static_cast<std::size_t>(live_)];
+    peak_N = std::max(peak_N, live_cut_.main_force_N);
+    live_cut_.peak_main_force_N = peak_N;
+  }
   JobReport jobReport() const;
 
   const Scenario& s_;
@@ -162,7 +227,10 @@ class PruningJob final : public PruningJobMission {
   std::optional<JobMission> sequencer_;
   std::optional<Phase> phase_;  ///< nullopt before the first control tick
   int target_ = -1;             ///< the branch flown to or cut (tree.branches index)
-  int live_ = -1;               ///< the branch whose cutting engine runs (the last one flown to)
+  int live_ = -1;               ///< the branch whose cutting engines run (the last one flown to)
+  std::size_t blades_ = 1;      ///< the robot's saws
+  cutting::CutStatus live_cut_;  ///< several blades: the live branch's cut combined, after the last step
+  std::vector<double> peak_summed_force_N_;  ///< several blades: per branch, the largest summed cutting force
   PowerModel power_;
   Meter energy_;
   std::vector<Meter> target_energy_;
@@ -177,12 +245,21 @@ void PruningJob::watch(const MissionWatch& w, SimulationState& st) {
   const JobScene& js = *scene_;
   // Energy over the step: the rotors, ducts and saw as they ran through it.
   const cutting::CutStatus* cs = cutStatus();
+  // (Several blades: blade 0's motor from its own status, the others' added.)
+  const cutting::CutStatus* saw0 = cs != nullptr && blades_ > 1 ? &liveEngines().front()->status() : cs;
   const PowerDraw pd = electricalPower(power_, w.rotors.speeds_radps(), w.ducts.left_N(), w.ducts.right_N(),
-                                       cs ? cs->motor_torque_Nm : 0.0, cs ? cs->blade_speed_radps : 0.0,
-                                       cs ? cs->motor_current_A : 0.0);
+                                       saw0 ? saw0->motor_torque_Nm : 0.0, saw0 ? saw0->blade_speed_radps : 0.0,
+                                       saw0 ? saw0->motor_current_A : 0.0);
+  double total_W = pd.total_W();
+  if (cs != nullptr && blades_ > 1) {
+    for (std::size_t i = 1; i < blades_; ++i) {
+      total_W += extraSawPower_W(liveEngines()[i]->status(), s_.robot.saws[i].motor.resistance_ohm,
+                                 s_.robot.power.motor_esc_efficiency);
+    }
+  }
   const auto phase = static_cast<std::size_t>(phase_.value_or(Phase::Hover));
-  energy_.add(pd.total_W(), w.dt_s, phase);
-  if (target_ >= 0) target_energy_[static_cast<std::size_t>(target_)].add(pd.total_W(), w.dt_s, phase);
+  energy_.add(total_W, w.dt_s, phase);
+  if (target_ >= 0) target_energy_[static_cast<std::size_t>(target_)].add(total_W, w.dt_s, phase);
   // The battery in use: what was drawn since it was put in.
   const double energy_Wh = energy_.total_Wh() - sequencer_->batteryStart_Wh();
   if (energy_Wh >= s_.robot.power.battery_capacity_Wh) {
@@ -198,8 +275,8 @@ void PruningJob::watch(const MissionWatch& w, SimulationState& st) {
   // the line, the airframe against the tree.
   if (!js.line->empty()) {
     const double beyond_m = min_line_m_.value_or(std::numeric_limits<double>::infinity());
-    const double d_m =
-        std::min(js.line->distance_m(w.world.airframeBody(), beyond_m), js.line->distance_m(js.saw->body(), beyond_m));
+    double d_m = js.line->distance_m(w.world.airframeBody(), beyond_m);
+    for (const auto& saw : js.saws) d_m = std::min(d_m, js.line->distance_m(saw->body(), beyond_m));
     if (d_m < beyond_m) {
       min_line_m_ = d_m;
       min_line_s_ = w.t_s;
@@ -259,7 +336,15 @@ JobReport PruningJob::jobReport() const {
       t.route_length_m = v->route_length_m;
     }
     if (t.arrive_s) {
-      t.cut = js.engines[b]->status();
+      const auto& engines = js.engines[b];
+      if (engines.size() == 1) {
+        t.cut = engines.front()->status();
+      } else {
+        cutting::CutStatus combined = combinedCutStatus(engines);
+        combined.peak_main_force_N = peak_summed_force_N_[b];
+        t.cut = combined;
+        for (const auto& engine : engines) t.cut_blades.push_back(engine->status());
+      }
       t.cutting_attitude = cutting_[b].stats();
     }
     for (std::size_t p = 0; p < JobMission::kPhaseCount; ++p) {

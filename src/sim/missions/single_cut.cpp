@@ -103,6 +103,7 @@ class SingleCut final : public Mission {
     // The contact sensor: any blade's contact (the arm carries them together).
     return std::any_of(scene_->engines.begin(), scene_->engines.end(), [](const auto& e) { return e->status().contact; });
   }
+  unsigned bladesInContact() const override { return contactMask(scene_->engines); }
 
   void watch(const MissionWatch& w, SimulationState&) override {
     // The falling piece against the robot, at the control rate, until it first strikes it: at the
