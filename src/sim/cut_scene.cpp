@@ -2,6 +2,7 @@
 
 #include "cutting/branch_section.h"
 #include "sim/config_io.h"
+#include "sim/robot_geometry.h"
 #include "sim/species_table.h"
 
 #include <btBulletDynamicsCommon.h>
@@ -30,8 +31,15 @@ CutGeometry cutGeometry(const Scenario& s) {
 Eigen::Vector3d standoffForCut(const Scenario& s, const Eigen::Vector3d& cut, double diameter_at_cut) {
   // Hover so the blade plane passes through the cut point and the rim stands off the bark.
   const Eigen::Vector3d& c = s.robot.saw().blade_centre_m;
-  return {cut.x() - diameter_at_cut / 2.0 - s.mission.standoff_m - s.robot.saw().blade.blade_radius_m - c.x(),
-          cut.y() - c.y(), cut.z() - c.z()};
+  const Eigen::Vector3d rim_dir_B = rimDirection_B(s.robot.saw());
+  if (rim_dir_B == Eigen::Vector3d::UnitX()) {
+    return {cut.x() - diameter_at_cut / 2.0 - s.mission.standoff_m - s.robot.saw().blade.blade_radius_m - c.x(),
+            cut.y() - c.y(), cut.z() - c.z()};
+  }
+  // A blade whose axis leans along x_B: its rim ahead of the centre is off the centre's height,
+  // and that rim point is what comes up to the bark at the cut height.
+  const Eigen::Vector3d rim_B_m = c + s.robot.saw().blade.blade_radius_m * rim_dir_B;
+  return cut - rim_B_m - (diameter_at_cut / 2.0 + s.mission.standoff_m) * Eigen::Vector3d::UnitX();
 }
 
 cutting::CutEngineParams cutEngineParams(const Scenario& s, std::size_t blade) {
@@ -50,6 +58,7 @@ physics::SawBodyParams sawBodyParams(const Scenario& s, std::size_t blade) {
   const SawConfig& saw = s.robot.saws.at(blade);
   physics::SawBodyParams sp;
   sp.centre_B_m = saw.blade_centre_m;
+  sp.axis_B = spinAxis_B(saw);
   sp.mass_kg = saw.blade_mass_kg;
   sp.spin_inertia_kgm2 = saw.motor.inertia_kgm2;
   sp.mesh_path = saw.blade_mesh;
@@ -124,6 +133,14 @@ cutting::CutStatus combinedCutStatus(const std::vector<std::unique_ptr<cutting::
     }
   }
   return out;
+}
+
+unsigned contactMask(const std::vector<std::unique_ptr<cutting::CutEngine>>& engines) {
+  unsigned mask = 0;
+  for (std::size_t i = 0; i < engines.size(); ++i) {
+    if (engines[i]->status().contact) mask |= 1u << i;
+  }
+  return mask;
 }
 
 void shareSeparation(const std::vector<std::unique_ptr<cutting::CutEngine>>& engines, double t_s) {
