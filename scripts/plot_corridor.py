@@ -113,7 +113,8 @@ def main():
             ax.set_ylabel(yl)
             ax.set_aspect("equal")
             ax.grid(alpha=0.3)
-            ax.legend(fontsize=7, loc="best", framealpha=0.85)
+            # Below the map, so that it hides no route, branch or landed piece.
+            ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, framealpha=0.85)
     # The same limits before and after: the tree, the start, the ground and the clearance near the tree.
     pts = [b["base_m"] for b in c["tree"]] + [b["tip_m"] for b in c["tree"]] + [scenario["initial"]["position_m"]]
     pts += [t["piece_final_position_m"] for t in c["targets"] if t["piece_final_position_m"]]
