@@ -138,6 +138,9 @@ class ClearCorridor final : public Mission {
   void addPoses(std::vector<PoseBody>& out) const override { job_->addPoses(out); }
   void report(RunResult& r) const override { job_->report(r); }
   void addSummary(nlohmann::ordered_json& summary, const RunResult& r) const override;
+  /// One planned target's entry in summary.corridor.targets; clears pieces_clear when its piece
+  /// entered the line's clearance.
+  nlohmann::ordered_json targetSummary(const CorridorTarget& t, const RunResult& r, bool& pieces_clear) const;
 
  private:
   const Scenario& s_;
@@ -145,6 +148,50 @@ class ClearCorridor final : public Mission {
   CorridorPlan plan_;
   std::unique_ptr<PruningJobMission> job_;
 };
+
+nlohmann::ordered_json ClearCorridor::targetSummary(const CorridorTarget& t, const RunResult& r, bool& pieces_clear) const {
+  nlohmann::ordered_json o;
+  o["branch"] = t.branch;
+  o["diameter_m"] = job_s_.tree.branches[static_cast<std::size_t>(t.branch)].diameter_m;
+  o["cut_point_m"] = vec(t.cut_point_W_m);
+  o["cut_along_m"] = tidyNumber(t.cut.along_m);
+  o["diameter_at_cut_m"] = tidyNumber(t.cut.diameter_m);
+  o["fall_path_line_gap_m"] = tidyNumber(t.fall.line_gap_m);
+  o["approach_offset_deg"] = t.cut_side.empty() ? nlohmann::ordered_json(nullptr)
+                                                : nlohmann::ordered_json(tidyNumber(t.approach_offset_rad * 180.0 / M_PI));
+  o["cut_side"] = t.cut_side.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(t.cut_side);
+  if (t.shorter_first) {
+    const TwoCuts& two = *t.shorter_first;
+    const BranchAxis& axis = plan_.axes[static_cast<std::size_t>(t.branch)];
+    o["shorter_first"] = {{"possible", two.ok},
+                          {"outer_cut_along_m", tidyNumber(two.outer_along_m)},
+                          {"outer_cut_point_m", vec(axis.at_W_m(two.outer_along_m))},
+                          {"outer_fall_path_line_gap_m", tidyNumber(two.outer_fall.line_gap_m)},
+                          {"inner_fall_path_line_gap_m", tidyNumber(two.inner_fall.line_gap_m)}};
+  } else {
+    o["shorter_first"] = nullptr;
+  }
+  const TargetReport* flown = nullptr;
+  if (r.job) {
+    for (const TargetReport& tr : r.job->targets) {
+      if (tr.branch == t.branch) flown = &tr;
+    }
+  }
+  if (!t.reason.empty() || flown == nullptr) {
+    o["result"] = "not_attempted";
+    o["reason"] = t.reason.empty() ? nlohmann::ordered_json("run_ended") : nlohmann::ordered_json(t.reason);
+    o["sortie"] = nullptr;
+    o["piece_final_position_m"] = nullptr;
+  } else {
+    const auto [result, failure] = jobTargetOutcome(*flown, r);
+    o["result"] = result;
+    o["reason"] = failure;
+    o["sortie"] = flown->transit_start_s ? nlohmann::ordered_json(flown->sortie) : nullptr;
+    o["piece_final_position_m"] = flown->piece_final_W_m ? vec(*flown->piece_final_W_m) : nullptr;
+    if (flown->piece_hit_line_s) pieces_clear = false;
+  }
+  return o;
+}
 
 void ClearCorridor::addSummary(nlohmann::ordered_json& summary, const RunResult& r) const {
   const std::vector<Eigen::Vector3d>& line = job_s_.power_line.points_m;
@@ -188,49 +235,7 @@ void ClearCorridor::addSummary(nlohmann::ordered_json& summary, const RunResult&
   c["residual_encroachment_at_m"] = worst_branch ? vec(worst_at) : nullptr;
   nlohmann::ordered_json targets = nlohmann::ordered_json::array();
   bool pieces_clear = true;
-  for (const CorridorTarget& t : plan_.intruding) {
-    nlohmann::ordered_json o;
-    o["branch"] = t.branch;
-    o["diameter_m"] = job_s_.tree.branches[static_cast<std::size_t>(t.branch)].diameter_m;
-    o["cut_point_m"] = vec(t.cut_point_W_m);
-    o["cut_along_m"] = tidyNumber(t.cut.along_m);
-    o["diameter_at_cut_m"] = tidyNumber(t.cut.diameter_m);
-    o["fall_path_line_gap_m"] = tidyNumber(t.fall.line_gap_m);
-    o["approach_offset_deg"] = t.cut_side.empty() ? nlohmann::ordered_json(nullptr)
-                                                  : nlohmann::ordered_json(tidyNumber(t.approach_offset_rad * 180.0 / M_PI));
-    o["cut_side"] = t.cut_side.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(t.cut_side);
-    if (t.shorter_first) {
-      const TwoCuts& two = *t.shorter_first;
-      const BranchAxis& axis = plan_.axes[static_cast<std::size_t>(t.branch)];
-      o["shorter_first"] = {{"possible", two.ok},
-                            {"outer_cut_along_m", tidyNumber(two.outer_along_m)},
-                            {"outer_cut_point_m", vec(axis.at_W_m(two.outer_along_m))},
-                            {"outer_fall_path_line_gap_m", tidyNumber(two.outer_fall.line_gap_m)},
-                            {"inner_fall_path_line_gap_m", tidyNumber(two.inner_fall.line_gap_m)}};
-    } else {
-      o["shorter_first"] = nullptr;
-    }
-    const TargetReport* flown = nullptr;
-    if (r.job) {
-      for (const TargetReport& tr : r.job->targets) {
-        if (tr.branch == t.branch) flown = &tr;
-      }
-    }
-    if (!t.reason.empty() || flown == nullptr) {
-      o["result"] = "not_attempted";
-      o["reason"] = t.reason.empty() ? nlohmann::ordered_json("run_ended") : nlohmann::ordered_json(t.reason);
-      o["sortie"] = nullptr;
-      o["piece_final_position_m"] = nullptr;
-    } else {
-      const auto [result, failure] = jobTargetOutcome(*flown, r);
-      o["result"] = result;
-      o["reason"] = failure;
-      o["sortie"] = flown->transit_start_s ? nlohmann::ordered_json(flown->sortie) : nullptr;
-      o["piece_final_position_m"] = flown->piece_final_W_m ? vec(*flown->piece_final_W_m) : nullptr;
-      if (flown->piece_hit_line_s) pieces_clear = false;
-    }
-    targets.push_back(o);
-  }
+  for (const CorridorTarget& t : plan_.intruding) targets.push_back(targetSummary(t, r, pieces_clear));
   c["targets"] = targets;
   const JobMission& seq = job_->sequencer();
   c["sorties"] = seq.batteriesUsed();
