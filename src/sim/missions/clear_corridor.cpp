@@ -262,8 +262,9 @@ void ClearCorridor::addSummary(nlohmann::ordered_json& summary, const RunResult&
   }
 }
 
-/// Whether a single cut lower down than t's (kCutStep_m apart, not below the stub, within the
-/// saw) leaves a piece that falls clear of the line's clearance: chooseApproach then takes it.
+/// Whether a single cut lower down than t's (kCutStep_m apart, no nearer the parent than stub_m,
+/// within the saw) leaves a piece that falls clear of the line's clearance: chooseApproach then
+/// takes it.
 bool lowerCutFallsClear(const Scenario& job_s, const CorridorTarget& t, const BranchAxis& axis, const SawCapacity& saw);
 
 /// An approach to a target: the cut's place, the heading and the side of the branch the blade enters.
@@ -275,7 +276,7 @@ struct Approach {
 
 /// The heading turns tried, smallest first: 0, +15, -15, ... +180 degrees.
 constexpr double kHeadingStep_rad = M_PI / 12.0;
-/// Lower cuts tried below the planned one, this far apart along the branch (down to the stub).
+/// Lower cuts tried below the planned one, this far apart along the branch (down to stub_m from the parent).
 constexpr double kCutStep_m = 0.2;
 /// Within this of vertical a branch is upright: its weight bends it too little to choose a side by.
 constexpr double kUprightLean_rad = M_PI / 180.0;
@@ -292,10 +293,10 @@ std::string cutSide(const JobTarget& t) {
   return along > across ? "tension" : along < -across ? "compression" : "across";
 }
 
-/// The highest cut (from the planned one down, kCutStep_m apart, not below the stub) and at it the
-/// smallest heading turn whose approach keeps the hull clear of `standing` and whose piece falls
-/// clear of the line's clearance, entering the branch from its tension side (or upright); failing
-/// that at every cut, the same entering across the bending, then from the compression side (the
+/// The highest cut (from the planned one down, kCutStep_m apart, no nearer the parent than stub_m)
+/// and at it the smallest heading turn whose approach keeps the hull clear of `standing` and whose
+/// piece falls clear of the line's clearance, entering the branch from its tension side (or
+/// upright); failing that at every cut, the same entering across the bending, then from the compression side (the
 /// kerf closes on the blade: a pinch risk); nullopt when no cut and heading are clear.
 std::optional<Approach> chooseApproach(Scenario& job_s, const CorridorTarget& target, const BranchAxis& axis,
                                        const RouteWorld& standing, const RobotHull& hull, const CutRules& rules) {
