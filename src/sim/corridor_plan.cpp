@@ -1,5 +1,6 @@
 #include "sim/corridor_plan.h"
 
+#include "common/golden_section.h"
 #include "sim/job_route.h"
 
 #include <algorithm>
@@ -19,26 +20,8 @@ double spanGap_m(const BranchAxis& br, const Eigen::Vector3d& a, const Eigen::Ve
 
 /// The minimum of a convex f on [lo, hi] by golden-section search (to ~1e-12 of the interval).
 template <class F> double convexArgmin(F f, double lo, double hi) {
-  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
-  double a = lo, b = hi;
-  double c = b - g * (b - a), d = a + g * (b - a);
-  double fc = f(c), fd = f(d);
-  for (int i = 0; i < 120 && b - a > 1e-12; ++i) {
-    if (fc <= fd) {
-      b = d;
-      d = c;
-      fd = fc;
-      c = b - g * (b - a);
-      fc = f(c);
-    } else {
-      a = c;
-      c = d;
-      fc = fd;
-      d = a + g * (b - a);
-      fd = f(d);
-    }
-  }
-  const double m = (a + b) / 2.0;
+  const GoldenBracket s = goldenSection(f, lo, hi, 120, 1e-12);
+  const double m = (s.a + s.b) / 2.0;
   // The ends, where a monotone f has its minimum.
   double best = m, fbest = f(m);
   for (double e : {lo, hi}) {

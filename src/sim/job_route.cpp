@@ -1,5 +1,7 @@
 #include "sim/job_route.h"
 
+#include "common/golden_section.h"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -165,25 +167,8 @@ namespace {
 /// the segment).
 double segmentPartDistance_m(const RobotHull::Part& part, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   auto f = [&](double t) { return hullPartDistance_m(part, a + t * (b - a)); };
-  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
-  double lo = 0.0, hi = 1.0;
-  double c = hi - g * (hi - lo), d = lo + g * (hi - lo), fc = f(c), fd = f(d);
-  for (int i = 0; i < 24; ++i) {
-    if (fc <= fd) {
-      hi = d;
-      d = c;
-      fd = fc;
-      c = hi - g * (hi - lo);
-      fc = f(c);
-    } else {
-      lo = c;
-      c = d;
-      fc = fd;
-      d = lo + g * (hi - lo);
-      fd = f(d);
-    }
-  }
-  return std::min({fc, fd, f(0.0), f(1.0)});
+  const GoldenBracket s = goldenSection(f, 0.0, 1.0, 24, 0.0);
+  return std::min({s.fc, s.fd, f(0.0), f(1.0)});
 }
 
 bool hullPoseClear(const RouteWorld& w, const RobotHull& hull, const Eigen::Vector3d& p_W, const Eigen::Matrix3d& R_BW,
