@@ -27,17 +27,11 @@ struct Push {
 // blade spinning at 900 rad/s with its motor on and no feed; then 0.1 s of a 5 N push along +y
 // (sideways in the blade plane: the direction of the main cutting force) at the contact point.
 Push pushSideways(double depth_m, const std::string& name) {
-  const physics::TreeParams tree_defaults;
-  const double up_m = 0.5;
-  const Eigen::Vector3d axis(std::sin(tree_defaults.lean_rad), 0.0, std::cos(tree_defaults.lean_rad));
-  const Eigen::Vector3d q = tree_defaults.base_W_m + up_m * axis;
-  const double D = tree_defaults.branch_diameter_m +
-                   (tree_defaults.branch_tip_diameter_m - tree_defaults.branch_diameter_m) * up_m / tree_defaults.branch_length_m;
+  const auto [q, D, half_width_x] = physics::test_support::defaultBranchSection(0.5);
   const SawGeometry saw;
   const Eigen::Vector3d centre_B(0.625, 0.0, -0.12);  // SawBodyParams' default
   // In the horizontal blade plane through q, the branch section is an ellipse (lean 10 deg): its
-  // near edge is D / (2 cos lean) from the axis along x.
-  const double half_width_x = D / (2.0 * std::cos(tree_defaults.lean_rad));
+  // near edge is half_width_x = D / (2 cos lean) from the axis along x.
   const Eigen::Vector3d centre_W(q.x() - half_width_x - saw.blade_radius_m + depth_m, 0.0, q.z());
   CutWorld w(physics::WorldParams{.rate_hz = 1000.0, .gravity_mps2 = 0.0}, centre_W - centre_B,
              Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), name);
@@ -85,15 +79,10 @@ TEST(KerfForming, ABladeBackInItsKerfIsHeldByItAndCutsOnlyBelowItsBottom) {
   // it), then out of the kerf along the feed and back in at 5 cm/s. The kerf stays in the wood: back in, its walls
   // hold the blade from the first touch, and the teeth meet wood only where they pass the kerf's
   // old bottom (docs/model.md section 8, "The kerf in the wood").
-  const physics::TreeParams tree_defaults;
-  const double up_m = 0.5, depth_m = 7.0e-3, start_depth_m = -1.0e-3;
-  const Eigen::Vector3d axis(std::sin(tree_defaults.lean_rad), 0.0, std::cos(tree_defaults.lean_rad));
-  const Eigen::Vector3d q = tree_defaults.base_W_m + up_m * axis;
-  const double D = tree_defaults.branch_diameter_m +
-                   (tree_defaults.branch_tip_diameter_m - tree_defaults.branch_diameter_m) * up_m / tree_defaults.branch_length_m;
+  const double depth_m = 7.0e-3, start_depth_m = -1.0e-3;
+  const auto [q, D, half_width_x] = physics::test_support::defaultBranchSection(0.5);
   const SawGeometry saw;
   const Eigen::Vector3d centre_B(0.625, 0.0, -0.12);
-  const double half_width_x = D / (2.0 * std::cos(tree_defaults.lean_rad));
   const Eigen::Vector3d centre_W(q.x() - half_width_x - saw.blade_radius_m + start_depth_m, 0.0, q.z());
   CutWorld w(physics::WorldParams{.rate_hz = 1000.0, .gravity_mps2 = 0.0}, centre_W - centre_B,
              Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), "kerf_kept");

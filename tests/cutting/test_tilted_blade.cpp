@@ -24,19 +24,13 @@ Eigen::Vector3d toEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 TEST(TiltedBlade, TheKerfAndTheForcesFollowTheSpinAxis) {
   const double tilt_rad = 20.0 * M_PI / 180.0;
   const Eigen::Vector3d axis_B(0.0, -std::sin(tilt_rad), std::cos(tilt_rad));  // +20 deg about x_B
-  const physics::TreeParams tree_defaults;
-  const double up_m = 0.5;
-  const Eigen::Vector3d branch_axis(std::sin(tree_defaults.lean_rad), 0.0, std::cos(tree_defaults.lean_rad));
-  const Eigen::Vector3d q = tree_defaults.base_W_m + up_m * branch_axis;
-  const double D = tree_defaults.branch_diameter_m +
-                   (tree_defaults.branch_tip_diameter_m - tree_defaults.branch_diameter_m) * up_m / tree_defaults.branch_length_m;
+  const auto [q, D, half_width_x] = physics::test_support::defaultBranchSection(0.5);
   const SawGeometry saw;
   physics::SawBodyParams sp;
   sp.axis_B = axis_B;
   // The blade plane (normal axis_B) contains x_B, so through the branch axis at y = 0 it meets the
   // branch at the centre's height, where the section's near edge is D / (2 cos lean) from the axis
   // along x, as for a level blade. The rim starts 2 mm short of the bark.
-  const double half_width_x = D / (2.0 * std::cos(tree_defaults.lean_rad));
   const Eigen::Vector3d centre_W(q.x() - half_width_x - saw.blade_radius_m - 2.0e-3, 0.0, q.z());
   const double feed_mps = 0.03;
   CutWorld w(physics::WorldParams{.rate_hz = 1000.0, .gravity_mps2 = 0.0}, centre_W - sp.centre_B_m,

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -17,6 +18,21 @@
 namespace skyprune::physics::test_support {
 
 constexpr double kAirframeMass_kg = 9.0;
+
+/// The default tree's branch up_m along its axis: the point on the axis, the tapered diameter
+/// there, and the section's near edge from the axis along x in the horizontal plane through that
+/// point (the leaning branch's section there is an ellipse: D / (2 cos lean)).
+struct BranchSection {
+  Eigen::Vector3d axis_point_W_m;
+  double diameter_m;
+  double half_width_x_m;
+};
+inline BranchSection defaultBranchSection(double up_m) {
+  const TreeParams t;
+  const Eigen::Vector3d axis(std::sin(t.lean_rad), 0.0, std::cos(t.lean_rad));
+  const double D = t.branch_diameter_m + (t.branch_tip_diameter_m - t.branch_diameter_m) * up_m / t.branch_length_m;
+  return {t.base_W_m + up_m * axis, D, D / (2.0 * std::cos(t.lean_rad))};
+}
 
 struct CutWorld {
   World world;
