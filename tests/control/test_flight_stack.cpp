@@ -106,13 +106,13 @@ TEST(FlightStackTest, EveryLawLevelsTheBodyFromATiltedStart) {
   }
 }
 
-TEST(FlightStackTest, SwitchToTheContactPointIsBumpless) {
-  // At the instant the contact is sensed the allocation's frame moves to the saw's contact point:
-  // the law's pitch torque then carries the frame offset lambda x_T f, and nothing else jumps. A twin
-  // stack that never senses contact gives the torque without the switch.
-  FlightStackConfig c = config();
-  c.switching = AllocationSwitching::Step;
-  FlightStack stack(c, law("nftsm", c)), twin(c, law("nftsm", c));
+/// The readings after flying `stack` 200 control ticks at hover from a 0.02 rad pitch, `twin`
+/// (the same stack, never sensing contact) updated on the same readings; then the commands of both
+/// at tick 200 for those readings: `twin` without contact, `stack` with the given blades in contact.
+struct SwitchedPair {
+  FlightCommands plain, switched;
+};
+SwitchedPair switchAfterHover(const FlightStackConfig& c, FlightStack& stack, FlightStack& twin, unsigned blades) {
   RigidBody body;
   body.euler_rad = {0.0, 0.02, 0.0};
   const Eigen::Vector3d p_W_m(0.0, 0.0, 2.0);
@@ -122,9 +122,22 @@ TEST(FlightStackTest, SwitchToTheContactPointIsBumpless) {
     body.step(c, stack.update(r, level(p_W_m), k * kDt_s), Eigen::Vector3d::Zero());
   }
   FlightReadings r = body.readings(p_W_m);
-  const FlightCommands plain = twin.update(r, level(p_W_m), 200 * kDt_s);
+  SwitchedPair out;
+  out.plain = twin.update(r, level(p_W_m), 200 * kDt_s);
   r.contact_sensed = true;
-  const FlightCommands switched = stack.update(r, level(p_W_m), 200 * kDt_s);
+  r.contact_blades = blades;
+  out.switched = stack.update(r, level(p_W_m), 200 * kDt_s);
+  return out;
+}
+
+TEST(FlightStackTest, SwitchToTheContactPointIsBumpless) {
+  // At the instant the contact is sensed the allocation's frame moves to the saw's contact point:
+  // the law's pitch torque then carries the frame offset lambda x_T f, and nothing else jumps. A twin
+  // stack that never senses contact gives the torque without the switch.
+  FlightStackConfig c = config();
+  c.switching = AllocationSwitching::Step;
+  FlightStack stack(c, law("nftsm", c)), twin(c, law("nftsm", c));
+  const auto [plain, switched] = switchAfterHover(c, stack, twin, FlightReadings{}.contact_blades);
   const double offset_Nm = c.contact_point_B_m.x() * plain.collective_N;
   EXPECT_EQ(stack.allocationMode(), AllocationMode::Contact);
   EXPECT_DOUBLE_EQ(switched.contact_weight, 1.0);
@@ -150,19 +163,7 @@ TEST(FlightStackTest, EachBladeSwitchesToItsOwnContactPoint) {
   };
   for (const Case& k : {Case{0b01u, r0}, Case{0b10u, r1}, Case{0b11u, 0.5 * (r0 + r1)}}) {
     FlightStack stack(c, law("nftsm", c)), twin(c, law("nftsm", c));
-    RigidBody body;
-    body.euler_rad = {0.0, 0.02, 0.0};
-    const Eigen::Vector3d p_W_m(0.0, 0.0, 2.0);
-    for (int i = 0; i < 200; ++i) {
-      const FlightReadings r = body.readings(p_W_m);
-      twin.update(r, level(p_W_m), i * kDt_s);
-      body.step(c, stack.update(r, level(p_W_m), i * kDt_s), Eigen::Vector3d::Zero());
-    }
-    FlightReadings r = body.readings(p_W_m);
-    const FlightCommands plain = twin.update(r, level(p_W_m), 200 * kDt_s);
-    r.contact_sensed = true;
-    r.contact_blades = k.blades;
-    const FlightCommands switched = stack.update(r, level(p_W_m), 200 * kDt_s);
+    const auto [plain, switched] = switchAfterHover(c, stack, twin, k.blades);
     SCOPED_TRACE("blades " + std::to_string(k.blades));
     EXPECT_LT((stack.contactPoint_B_m() - k.point).norm(), 1e-15);
     EXPECT_NEAR(stack.torquePointX_m(), k.point.x(), 1e-15);
