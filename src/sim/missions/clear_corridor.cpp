@@ -296,8 +296,9 @@ std::string cutSide(const JobTarget& t) {
 /// The highest cut (from the planned one down, kCutStep_m apart, no nearer the parent than stub_m)
 /// and at it the smallest heading turn whose approach keeps the hull clear of `standing` and whose
 /// piece falls clear of the line's clearance, entering the branch from its tension side (or
-/// upright); failing that at every cut, the same entering across the bending, then from the compression side (the
-/// kerf closes on the blade: a pinch risk); nullopt when no cut and heading are clear.
+/// upright); failing that at every cut, the same entering across the bending, then from the
+/// compression side (the kerf closes on the blade: a pinch risk); nullopt when no cut and heading
+/// are clear.
 std::optional<Approach> chooseApproach(Scenario& job_s, const CorridorTarget& target, const BranchAxis& axis,
                                        const RouteWorld& standing, const RobotHull& hull, const CutRules& rules) {
   const int b = target.branch;
